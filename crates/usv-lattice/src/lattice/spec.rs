@@ -1,0 +1,424 @@
+//! The lattice spec: everything primitive generation needs, as stated in a TOML file.
+//!
+//! ```toml
+//! name = "thesis"
+//! resolution_m = 1.0
+//! headings = "uniform8"            # or "nonuniform16", "nonuniform32", or [[1,0], [2,1], ...]
+//! heading_changes = [-4, -3, -2, -1, 0, 1, 2, 3, 4]   # end heading index − start index
+//!
+//! [[speeds]]
+//! speed_m_s = 1.5
+//! curvatures_1_m = [0.0]           # curvature levels at which primitives start and end
+//! max_curvature_1_m = 0.2          # |κ| bound along the primitive at this speed
+//! # max_curvature_rate_1_m2 = 0.05 # |dκ/ds| bound (omit for none)
+//! max_accel_m_s2 = 0.2
+//!
+//! [generation]
+//! knots = 10
+//! length_factor = 2.0              # primitive length ≤ factor × Euclidean distance
+//! max_ring = 12                    # largest L∞ ring searched for an end cell
+//!
+//! [footprint]                      # body frame: x forward, y to port (left), metres
+//! polygon_m = [[0.5, 0.0], [0.2, 0.3], [-0.5, 0.3], [-0.5, -0.3], [0.2, -0.3]]
+//! margin_m = 0.0
+//! ```
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use super::HeadingSet;
+
+/// A lattice spec could not be read or is inconsistent. Each variant names the field.
+#[derive(Debug, Error)]
+pub enum SpecError {
+    #[error("cannot read lattice spec {path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("lattice spec {path}: {message}")]
+    Toml { path: String, message: String },
+    #[error("lattice spec field `{field}` = {value}: {reason}")]
+    InvalidField {
+        field: String,
+        value: String,
+        reason: String,
+    },
+}
+
+fn invalid(field: impl Into<String>, value: impl std::fmt::Debug, reason: &str) -> SpecError {
+    SpecError::InvalidField {
+        field: field.into(),
+        value: format!("{value:?}"),
+        reason: reason.into(),
+    }
+}
+
+/// How the heading set is stated in a spec: a preset name or explicit vectors.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum HeadingsSpec {
+    /// `"uniform8"`, `"nonuniform16"` or `"nonuniform32"`.
+    Preset(String),
+    /// Explicit integer direction vectors, counter-clockwise.
+    Directions(Vec<[i32; 2]>),
+}
+
+/// One speed level of the lattice and the limits that hold at it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SpeedLevel {
+    /// Signed speed through the water (negative: reverse; 0: turning on the spot).
+    pub speed_m_s: f64,
+    /// Curvature levels a primitive may start or end with at this speed.
+    #[serde(default = "zero_curvature")]
+    pub curvatures_1_m: Vec<f64>,
+    /// Bound on |κ| along a primitive at this speed.
+    #[serde(default)]
+    pub max_curvature_1_m: f64,
+    /// Bound on |dκ/ds| along a primitive; `None` means unbounded.
+    #[serde(default)]
+    pub max_curvature_rate_1_m2: Option<f64>,
+    /// Bound on |dv/dt| when changing to or from this speed.
+    #[serde(default)]
+    pub max_accel_m_s2: Option<f64>,
+    /// Turn rate on the spot (only for speed 0).
+    #[serde(default)]
+    pub turn_rate_rad_s: Option<f64>,
+}
+
+fn zero_curvature() -> Vec<f64> {
+    vec![0.0]
+}
+
+/// Which speed changes primitives may make.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GenerationSpec {
+    /// Curvature knots per primitive (the curvature is linear between knots).
+    #[serde(default = "default_knots")]
+    pub knots: usize,
+    /// A primitive may be at most this factor times the Euclidean distance of its end cell.
+    #[serde(default = "default_length_factor")]
+    pub length_factor: f64,
+    /// The largest L∞ ring (in cells) searched for an end cell.
+    #[serde(default = "default_max_ring")]
+    pub max_ring: u32,
+    /// Largest change of speed index within one primitive (1: only to neighbouring levels).
+    #[serde(default = "default_speed_step")]
+    pub max_speed_step: usize,
+}
+
+fn default_knots() -> usize {
+    10
+}
+fn default_length_factor() -> f64 {
+    2.0
+}
+fn default_max_ring() -> u32 {
+    12
+}
+fn default_speed_step() -> usize {
+    1
+}
+
+impl Default for GenerationSpec {
+    fn default() -> Self {
+        Self {
+            knots: default_knots(),
+            length_factor: default_length_factor(),
+            max_ring: default_max_ring(),
+            max_speed_step: default_speed_step(),
+        }
+    }
+}
+
+/// Cost weights: cost = duration_s + curvature_weight · ∫κ² ds + reverse_weight · duration_s
+/// (if reversing).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CostSpec {
+    #[serde(default)]
+    pub curvature_weight: f64,
+    #[serde(default)]
+    pub reverse_weight: f64,
+}
+
+/// The vessel outline in the body frame (x forward, y to port), about the reference point
+/// that the lattice state places; `margin_m` is added all round.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FootprintSpec {
+    pub polygon_m: Vec<[f64; 2]>,
+    #[serde(default)]
+    pub margin_m: f64,
+}
+
+/// A full lattice spec (see the module doc for the TOML form).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LatticeSpec {
+    pub name: String,
+    pub resolution_m: f64,
+    pub headings: HeadingsSpec,
+    /// Allowed end-heading index offsets relative to the start heading.
+    pub heading_changes: Vec<i32>,
+    pub speeds: Vec<SpeedLevel>,
+    #[serde(default)]
+    pub generation: GenerationSpec,
+    #[serde(default)]
+    pub cost: CostSpec,
+    pub footprint: FootprintSpec,
+}
+
+impl LatticeSpec {
+    /// Reads and validates a spec from a TOML file.
+    pub fn from_toml_file(path: &Path) -> Result<Self, SpecError> {
+        let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Self::from_toml_str(&text).map_err(|e| match e {
+            SpecError::Toml { message, .. } => SpecError::Toml {
+                path: path.display().to_string(),
+                message,
+            },
+            other => other,
+        })
+    }
+
+    /// Parses and validates a spec from TOML text.
+    pub fn from_toml_str(text: &str) -> Result<Self, SpecError> {
+        let spec: Self = toml::from_str(text).map_err(|e| SpecError::Toml {
+            path: "<string>".into(),
+            message: e.to_string(),
+        })?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// The spec as TOML text.
+    pub fn to_toml_string(&self) -> String {
+        toml::to_string(self).expect("a validated spec always serialises")
+    }
+
+    /// The heading set the spec names.
+    pub fn heading_set(&self) -> Result<HeadingSet, SpecError> {
+        match &self.headings {
+            HeadingsSpec::Preset(name) => match name.as_str() {
+                "uniform8" => Ok(HeadingSet::uniform8()),
+                "nonuniform16" => Ok(HeadingSet::nonuniform16()),
+                "nonuniform32" => Ok(HeadingSet::nonuniform32()),
+                _ => Err(invalid(
+                    "headings",
+                    name,
+                    "expected uniform8, nonuniform16, nonuniform32 or a list of [dx, dy]",
+                )),
+            },
+            HeadingsSpec::Directions(d) => HeadingSet::from_directions(d.clone())
+                .ok_or_else(|| invalid("headings", d, "directions must be non-zero and distinct")),
+        }
+    }
+
+    /// Checks every field; the error names the first bad one.
+    pub fn validate(&self) -> Result<(), SpecError> {
+        let finite_pos = |field: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(invalid(field, v, "must be finite and > 0"))
+            }
+        };
+        finite_pos("resolution_m", self.resolution_m)?;
+        let headings = self.heading_set()?;
+        if self.heading_changes.is_empty() {
+            return Err(invalid(
+                "heading_changes",
+                &self.heading_changes,
+                "must not be empty",
+            ));
+        }
+        let n = headings.len() as i32;
+        for &c in &self.heading_changes {
+            if c.abs() > n / 2 {
+                return Err(invalid(
+                    "heading_changes",
+                    c,
+                    "must be within ± half the heading count",
+                ));
+            }
+        }
+        if self.speeds.is_empty() {
+            return Err(invalid(
+                "speeds",
+                "[]",
+                "at least one speed level is needed",
+            ));
+        }
+        for (i, s) in self.speeds.iter().enumerate() {
+            let f = |name: &str| format!("speeds[{i}].{name}");
+            if !s.speed_m_s.is_finite() {
+                return Err(invalid(f("speed_m_s"), s.speed_m_s, "must be finite"));
+            }
+            if s.speed_m_s == 0.0 {
+                match s.turn_rate_rad_s {
+                    Some(r) if r.is_finite() && r > 0.0 => {}
+                    other => {
+                        return Err(invalid(
+                            f("turn_rate_rad_s"),
+                            other,
+                            "speed 0 (turning on the spot) needs a turn rate > 0",
+                        ));
+                    }
+                }
+            } else {
+                finite_pos(&f("max_curvature_1_m"), s.max_curvature_1_m)?;
+            }
+            if s.curvatures_1_m.is_empty() {
+                return Err(invalid(
+                    f("curvatures_1_m"),
+                    &s.curvatures_1_m,
+                    "must not be empty",
+                ));
+            }
+            for &k in &s.curvatures_1_m {
+                if !k.is_finite()
+                    || (s.speed_m_s != 0.0 && k.abs() > s.max_curvature_1_m)
+                    || (s.speed_m_s == 0.0 && k != 0.0)
+                {
+                    return Err(invalid(
+                        f("curvatures_1_m"),
+                        k,
+                        "each level must be finite, within ±max_curvature_1_m (and 0 at speed 0)",
+                    ));
+                }
+            }
+            if let Some(r) = s.max_curvature_rate_1_m2 {
+                finite_pos(&f("max_curvature_rate_1_m2"), r)?;
+            }
+            if let Some(a) = s.max_accel_m_s2 {
+                finite_pos(&f("max_accel_m_s2"), a)?;
+            }
+            for j in 0..i {
+                if self.speeds[j].speed_m_s == s.speed_m_s {
+                    return Err(invalid(
+                        f("speed_m_s"),
+                        s.speed_m_s,
+                        "speed levels must be distinct",
+                    ));
+                }
+            }
+        }
+        let g = &self.generation;
+        if !(2..=64).contains(&g.knots) {
+            return Err(invalid(
+                "generation.knots",
+                g.knots,
+                "must be between 2 and 64",
+            ));
+        }
+        if !(g.length_factor.is_finite() && g.length_factor >= 1.0) {
+            return Err(invalid(
+                "generation.length_factor",
+                g.length_factor,
+                "must be finite and ≥ 1",
+            ));
+        }
+        if !(1..=200).contains(&g.max_ring) {
+            return Err(invalid(
+                "generation.max_ring",
+                g.max_ring,
+                "must be between 1 and 200",
+            ));
+        }
+        for (field, v) in [
+            ("cost.curvature_weight", self.cost.curvature_weight),
+            ("cost.reverse_weight", self.cost.reverse_weight),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(field, v, "must be finite and ≥ 0"));
+            }
+        }
+        let fp = &self.footprint;
+        if fp.polygon_m.len() < 3 {
+            return Err(invalid(
+                "footprint.polygon_m",
+                &fp.polygon_m,
+                "needs at least 3 vertices",
+            ));
+        }
+        if fp.polygon_m.iter().flatten().any(|v| !v.is_finite()) {
+            return Err(invalid(
+                "footprint.polygon_m",
+                &fp.polygon_m,
+                "vertices must be finite",
+            ));
+        }
+        if !(fp.margin_m.is_finite() && fp.margin_m >= 0.0) {
+            return Err(invalid(
+                "footprint.margin_m",
+                fp.margin_m,
+                "must be finite and ≥ 0",
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const THESIS_LIKE: &str = r#"
+name = "t"
+resolution_m = 1.0
+headings = "uniform8"
+heading_changes = [-1, 0, 1]
+[[speeds]]
+speed_m_s = 1.5
+max_curvature_1_m = 0.2
+[footprint]
+polygon_m = [[0.5, 0.0], [-0.5, 0.3], [-0.5, -0.3]]
+"#;
+
+    #[test]
+    fn parses_with_defaults_and_round_trips() {
+        let spec = LatticeSpec::from_toml_str(THESIS_LIKE).unwrap();
+        assert_eq!(spec.generation.knots, 10);
+        assert_eq!(spec.speeds[0].curvatures_1_m, vec![0.0]);
+        assert_eq!(spec.heading_set().unwrap().len(), 8);
+        let again = LatticeSpec::from_toml_str(&spec.to_toml_string()).unwrap();
+        assert_eq!(spec, again);
+    }
+
+    #[test]
+    fn bad_fields_are_named() {
+        let cases = [
+            ("resolution_m = 1.0", "resolution_m = -1.0", "resolution_m"),
+            ("\"uniform8\"", "\"hexagonal\"", "headings"),
+            (
+                "max_curvature_1_m = 0.2",
+                "max_curvature_1_m = nan",
+                "speeds[0].max_curvature_1_m",
+            ),
+            (
+                "heading_changes = [-1, 0, 1]",
+                "heading_changes = [9]",
+                "heading_changes",
+            ),
+        ];
+        for (from, to, field) in cases {
+            let text = THESIS_LIKE.replace(from, to);
+            match LatticeSpec::from_toml_str(&text) {
+                Err(SpecError::InvalidField { field: f, .. }) => assert_eq!(f, field),
+                other => panic!("{to}: expected an error naming {field}, got {other:?}"),
+            }
+        }
+        assert!(matches!(
+            LatticeSpec::from_toml_str("name = 3"),
+            Err(SpecError::Toml { .. })
+        ));
+    }
+}

@@ -1,0 +1,71 @@
+//! Motion primitives: short trajectories between lattice states, optimised offline.
+//!
+//! A primitive starts at the origin of a cell (its reference point on the cell's lattice
+//! point) with a given heading, curvature and speed level, and ends exactly on another
+//! lattice point, `end.dx_cells, end.dy_cells` away, at a heading, curvature and speed
+//! level. Its poses are relative to the start lattice point, in metres, map frame.
+
+pub mod optimise;
+
+use serde::{Deserialize, Serialize};
+
+use crate::lattice::LatticeSpec;
+
+/// Where a primitive starts: indices into the lattice's heading set, into the curvature
+/// levels of its speed level, and into the speed levels.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct StartState {
+    pub heading: u16,
+    pub curvature: u8,
+    pub speed: u8,
+}
+
+/// Where a primitive ends, relative to its start cell.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+pub struct EndState {
+    pub dx_cells: i32,
+    pub dy_cells: i32,
+    pub heading: u16,
+    pub curvature: u8,
+    pub speed: u8,
+}
+
+/// One sampled pose along a primitive or a path (map frame, metres, radians, seconds).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub x_m: f64,
+    pub y_m: f64,
+    pub heading_rad: f64,
+    pub curvature_1_m: f64,
+    pub speed_m_s: f64,
+    pub t_s: f64,
+}
+
+/// A motion primitive.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Primitive {
+    pub start: StartState,
+    pub end: EndState,
+    /// Curvature at equally spaced knots along the arc length (linear between knots);
+    /// empty for a turn on the spot or a primitive read from a file without controls.
+    pub curvature_knots_1_m: Vec<f64>,
+    /// Path length (0 for a turn on the spot).
+    pub length_m: f64,
+    /// Time to sail it under the speed profile.
+    pub duration_s: f64,
+    /// Search cost (see [`crate::lattice::spec::CostSpec`]).
+    pub cost: f64,
+    /// Dense samples from start to end, spacing ≤ resolution / 4; the first pose is the
+    /// start state at the origin, the last one the end state.
+    pub poses: Vec<Pose>,
+    /// Cells (relative to the start cell) that the footprint touches along the primitive,
+    /// sorted, without duplicates.
+    pub swath: Vec<[i32; 2]>,
+}
+
+/// A lattice spec and its primitives, ordered by start state, then end state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PrimitiveSet {
+    pub spec: LatticeSpec,
+    pub primitives: Vec<Primitive>,
+}

@@ -1,0 +1,1 @@
+//! The trajectory problem behind each primitive, solved by sequential convex programming.
