@@ -6,6 +6,8 @@
 //! level. Its poses are relative to the start lattice point, in metres, map frame.
 
 pub mod optimise;
+pub mod speed_profile;
+pub mod symmetry;
 
 use serde::{Deserialize, Serialize};
 
