@@ -15,12 +15,73 @@ use serde::{Deserialize, Serialize};
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct HeadingSet {
     directions: Vec<[i32; 2]>,
+    /// `Some(n)` for `n` uniformly spaced headings that integer vectors cannot represent
+    /// exactly (see [`HeadingSet::uniform`]): angles are then `k·2π/n`, and `directions`
+    /// hold integer approximations only.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    uniform: Option<u32>,
 }
 
 impl HeadingSet {
     /// The thesis' 8 uniform headings: multiples of 45°.
     pub fn uniform8() -> Self {
         Self::from_first_octant(&[[1, 0]])
+    }
+
+    /// `n` uniformly spaced headings, `k·2π/n` counter-clockwise from east (as SBPL `.mprim`
+    /// files with `numberofangles: n` use). For `n` = 4 or 8 this is the exact integer-vector
+    /// set (`uniform(8) == uniform8()`); for other `n` the angles are exact but
+    /// [`HeadingSet::direction`] returns only an integer approximation (the direction scaled
+    /// to length ≈ 1000, reduced), so straight moves need not land on cells: check
+    /// [`HeadingSet::is_integer_exact`]. Returns `None` for `n` = 0 or `n` > 65535.
+    ///
+    /// ```
+    /// use usv_lattice::lattice::HeadingSet;
+    /// assert_eq!(HeadingSet::uniform(8), Some(HeadingSet::uniform8()));
+    /// let h = HeadingSet::uniform(16).unwrap();
+    /// assert!((h.angle_rad(1) - std::f64::consts::PI / 8.0).abs() < 1e-15);
+    /// assert!(!h.is_integer_exact());
+    /// ```
+    pub fn uniform(n: usize) -> Option<Self> {
+        match n {
+            0 => None,
+            8 => Some(Self::uniform8()),
+            4 => Some(Self {
+                directions: vec![[1, 0], [0, 1], [-1, 0], [0, -1]],
+                uniform: None,
+            }),
+            n if n > usize::from(u16::MAX) => None,
+            n => {
+                let directions = (0..n)
+                    .map(|k| {
+                        let a = uniform_angle(k, n);
+                        let (x, y) = ((1000.0 * a.cos()).round(), (1000.0 * a.sin()).round());
+                        let (x, y) = (x as i32, y as i32);
+                        let g = gcd(x.unsigned_abs(), y.unsigned_abs()).max(1) as i32;
+                        [x / g, y / g]
+                    })
+                    .collect();
+                Some(Self {
+                    directions,
+                    uniform: Some(n as u32),
+                })
+            }
+        }
+    }
+
+    /// True if every heading is exactly the direction of its integer vector (all sets except
+    /// [`HeadingSet::uniform`] with `n` other than 4 or 8).
+    pub fn is_integer_exact(&self) -> bool {
+        self.uniform.is_none()
+    }
+
+    /// True if the headings are uniformly spaced (`k·2π/n`), exactly or by their vectors.
+    pub fn is_uniform(&self) -> bool {
+        let n = self.len();
+        n > 0
+            && (0..n).all(|k| {
+                angle_difference(self.angle_rad(k), uniform_angle(k, n)).abs() < 1e-12
+            })
     }
 
     /// 16 non-uniform headings from (1,0), (2,1), (1,1), (1,2) and their symmetric images
@@ -37,7 +98,10 @@ impl HeadingSet {
     /// Builds a set from explicit direction vectors, in the given order.
     /// Returns `None` if a vector is zero or two vectors point the same way.
     pub fn from_directions(directions: Vec<[i32; 2]>) -> Option<Self> {
-        let set = Self { directions };
+        let set = Self {
+            directions,
+            uniform: None,
+        };
         let n = set.len();
         for i in 0..n {
             let [x, y] = set.directions[i];
@@ -77,7 +141,10 @@ impl HeadingSet {
                 directions.push([x, y]);
             }
         }
-        Self { directions }
+        Self {
+            directions,
+            uniform: None,
+        }
     }
 
     /// Number of headings.
@@ -90,7 +157,8 @@ impl HeadingSet {
         self.directions.is_empty()
     }
 
-    /// The integer direction vector of heading `index`.
+    /// The integer direction vector of heading `index` (an approximation for a
+    /// [`HeadingSet::uniform`] set that is not [`HeadingSet::is_integer_exact`]).
     pub fn direction(&self, index: usize) -> [i32; 2] {
         self.directions[index]
     }
@@ -102,6 +170,15 @@ impl HeadingSet {
 
     /// The angle of heading `index` in radians, in (−π, π].
     pub fn angle_rad(&self, index: usize) -> f64 {
+        if let Some(n) = self.uniform {
+            assert!(index < n as usize, "heading index {index} out of range");
+            let a = uniform_angle(index, n as usize);
+            return if a > std::f64::consts::PI {
+                a - std::f64::consts::TAU
+            } else {
+                a
+            };
+        }
         let [x, y] = self.directions[index];
         f64::from(y).atan2(f64::from(x))
     }
@@ -117,6 +194,18 @@ impl HeadingSet {
         }
         best.1
     }
+}
+
+/// `k·2π/n` in [0, 2π).
+fn uniform_angle(k: usize, n: usize) -> f64 {
+    std::f64::consts::TAU * k as f64 / n as f64
+}
+
+fn gcd(mut a: u32, mut b: u32) -> u32 {
+    while b != 0 {
+        (a, b) = (b, a % b);
+    }
+    a
 }
 
 /// `a − b` wrapped into (−π, π].
@@ -157,5 +246,31 @@ mod tests {
             [[1, 0], [2, 1], [1, 1], [1, 2], [0, 1]]
         );
         assert_eq!(HeadingSet::nonuniform32().len(), 32);
+    }
+
+    #[test]
+    fn uniform_sets() {
+        assert_eq!(HeadingSet::uniform(8).unwrap(), HeadingSet::uniform8());
+        assert!(HeadingSet::uniform8().is_uniform());
+        assert!(!HeadingSet::nonuniform16().is_uniform());
+        assert!(HeadingSet::uniform(0).is_none());
+        for n in [1, 3, 4, 5, 16, 36, 72] {
+            let h = HeadingSet::uniform(n).unwrap();
+            assert_eq!(h.len(), n);
+            assert!(h.is_uniform(), "{n}");
+            for k in 0..n {
+                let want = std::f64::consts::TAU * k as f64 / n as f64;
+                assert!(angle_difference(h.angle_rad(k), want).abs() < 1e-12);
+                assert!(h.angle_rad(k) > -std::f64::consts::PI - 1e-12);
+                assert!(h.angle_rad(k) <= std::f64::consts::PI);
+                let [x, y] = h.direction(k);
+                let a = f64::from(y).atan2(f64::from(x));
+                assert!(angle_difference(a, want).abs() < 2e-3);
+                assert_eq!(h.nearest(want + 1e-4), k);
+            }
+        }
+        let h = HeadingSet::uniform(16).unwrap();
+        let json = serde_json::to_string(&h).unwrap();
+        assert_eq!(serde_json::from_str::<HeadingSet>(&json).unwrap(), h);
     }
 }

@@ -4,4 +4,4 @@ pub mod heading;
 pub mod spec;
 
 pub use heading::HeadingSet;
-pub use spec::{LatticeSpec, SpeedLevel};
+pub use spec::{EndCellRule, LatticeSpec, SpeedLevel};

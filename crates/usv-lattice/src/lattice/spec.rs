@@ -3,7 +3,8 @@
 //! ```toml
 //! name = "thesis"
 //! resolution_m = 1.0
-//! headings = "uniform8"            # or "nonuniform16", "nonuniform32", or [[1,0], [2,1], ...]
+//! headings = "uniform8"            # or "nonuniform16", "nonuniform32", "uniformN" (N uniform
+//!                                  # angles k·2π/N, e.g. "uniform16"), or [[1,0], [2,1], ...]
 //! heading_changes = [-4, -3, -2, -1, 0, 1, 2, 3, 4]   # end heading index − start index
 //!
 //! [[speeds]]
@@ -60,7 +61,7 @@ fn invalid(field: impl Into<String>, value: impl std::fmt::Debug, reason: &str) 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(untagged)]
 pub enum HeadingsSpec {
-    /// `"uniform8"`, `"nonuniform16"` or `"nonuniform32"`.
+    /// `"uniform8"`, `"nonuniform16"`, `"nonuniform32"` or `"uniformN"` (N uniform angles).
     Preset(String),
     /// Explicit integer direction vectors, counter-clockwise.
     Directions(Vec<[i32; 2]>),
@@ -109,6 +110,32 @@ pub struct GenerationSpec {
     /// Largest change of speed index within one primitive (1: only to neighbouring levels).
     #[serde(default = "default_speed_step")]
     pub max_speed_step: usize,
+    /// Hold the curvature at lattice states to the levels (continuous curvature along a
+    /// path). `false` leaves the end curvatures of each primitive free, as SBPL's (x, y, θ)
+    /// lattices and the thesis do: the curvature may jump where primitives join.
+    #[serde(default = "default_true")]
+    pub continuous_curvature: bool,
+    /// Which feasible end cell a connection takes.
+    #[serde(default)]
+    pub end_cell: EndCellRule,
+}
+
+/// How generation picks the end cell of a connection among the feasible ones.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndCellRule {
+    /// The cheapest feasible cell within `max_ring` (rings are searched outward until no
+    /// farther ring can hold a cheaper one). The thesis' set follows this rule.
+    #[default]
+    Cheapest,
+    /// The cheapest feasible cell of the nearest L∞ ring that has one (Pivtoraiko's rule):
+    /// shorter in cells, but it takes S-shaped detours where a farther cell is reached by a
+    /// plain turn.
+    NearestRing,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 fn default_knots() -> usize {
@@ -131,6 +158,8 @@ impl Default for GenerationSpec {
             length_factor: default_length_factor(),
             max_ring: default_max_ring(),
             max_speed_step: default_speed_step(),
+            continuous_curvature: true,
+            end_cell: EndCellRule::Cheapest,
         }
     }
 }
@@ -211,11 +240,20 @@ impl LatticeSpec {
                 "uniform8" => Ok(HeadingSet::uniform8()),
                 "nonuniform16" => Ok(HeadingSet::nonuniform16()),
                 "nonuniform32" => Ok(HeadingSet::nonuniform32()),
-                _ => Err(invalid(
-                    "headings",
-                    name,
-                    "expected uniform8, nonuniform16, nonuniform32 or a list of [dx, dy]",
-                )),
+                // "uniformN": N uniformly spaced headings (SBPL files with N angles).
+                other => other
+                    .strip_prefix("uniform")
+                    .filter(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+                    .and_then(|n| n.parse::<usize>().ok())
+                    .and_then(HeadingSet::uniform)
+                    .ok_or_else(|| {
+                        invalid(
+                            "headings",
+                            name,
+                            "expected uniform8, nonuniform16, nonuniform32, uniformN \
+                             (N from 1 to 65535) or a list of [dx, dy]",
+                        )
+                    }),
             },
             HeadingsSpec::Directions(d) => HeadingSet::from_directions(d.clone())
                 .ok_or_else(|| invalid("headings", d, "directions must be non-zero and distinct")),
@@ -415,6 +453,21 @@ polygon_m = [[0.5, 0.0], [-0.5, 0.3], [-0.5, -0.3]]
                 Err(SpecError::InvalidField { field: f, .. }) => assert_eq!(f, field),
                 other => panic!("{to}: expected an error naming {field}, got {other:?}"),
             }
+        }
+        let sixteen = THESIS_LIKE.replace("\"uniform8\"", "\"uniform16\"");
+        let spec = LatticeSpec::from_toml_str(&sixteen).unwrap();
+        assert_eq!(
+            spec.heading_set().unwrap(),
+            HeadingSet::uniform(16).unwrap()
+        );
+        for bad in [
+            "\"uniform\"",
+            "\"uniform0\"",
+            "\"uniform-3\"",
+            "\"uniform+3\"",
+        ] {
+            let text = THESIS_LIKE.replace("\"uniform8\"", bad);
+            assert!(LatticeSpec::from_toml_str(&text).is_err(), "{bad}");
         }
         assert!(matches!(
             LatticeSpec::from_toml_str("name = 3"),

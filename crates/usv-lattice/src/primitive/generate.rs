@@ -4,8 +4,10 @@
 //! For every start state (heading, curvature, speed) and every end target (heading change,
 //! curvature, speed) allowed by the spec, search the L∞ rings around the start cell, nearest
 //! first, for end cells that admit a feasible trajectory no longer than `length_factor` ×
-//! the Euclidean distance. The first ring with any feasible cell wins, and within it the
-//! cheapest cell (ties: the first in ring order, see [`ring_cells`]).
+//! the Euclidean distance. By default the cheapest such cell within `max_ring` wins (the
+//! thesis' set follows this rule); [`EndCellRule::NearestRing`] takes the cheapest cell of
+//! the first ring that has one, as Pivtoraiko proposed. Ties go to the first cell in ring
+//! order (see [`ring_cells`]).
 //!
 //! Only canonical start headings are solved; the others are images under the grid's
 //! symmetries ([`GridSymmetry`]), which map lattice cells to lattice cells exactly.
@@ -23,7 +25,7 @@ use super::swath::swath;
 use super::symmetry::GridSymmetry;
 use super::{EndState, Pose, Primitive, PrimitiveSet, StartState};
 use crate::lattice::heading::angle_difference;
-use crate::lattice::spec::SpecError;
+use crate::lattice::spec::{EndCellRule, SpecError};
 use crate::lattice::{HeadingSet, LatticeSpec};
 
 /// Generation failed before any primitive was solved.
@@ -65,10 +67,14 @@ struct Target {
 /// let generated = generate(&spec, &|_, _| {}).unwrap();
 /// assert!(!generated.set.primitives.is_empty());
 /// ```
-pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) -> Result<Generated, GenerateError> {
+pub fn generate(
+    spec: &LatticeSpec,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Generated, GenerateError> {
     spec.validate()?;
     let headings = spec.heading_set()?;
-    let footprint = Footprint::from_spec(&spec.footprint).map_err(|e| GenerateError::Footprint(e.to_string()))?;
+    let footprint =
+        Footprint::new(&spec.footprint).map_err(|e| GenerateError::Footprint(e.to_string()))?;
     let images = canonical_images(spec, &headings);
 
     let mut jobs = Vec::new();
@@ -78,7 +84,11 @@ pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) ->
         }
         for (speed, level) in spec.speeds.iter().enumerate() {
             for curvature in 0..level.curvatures_1_m.len() {
-                let start = StartState { heading: heading as u16, curvature: curvature as u8, speed: speed as u8 };
+                let start = StartState {
+                    heading: heading as u16,
+                    curvature: curvature as u8,
+                    speed: speed as u8,
+                };
                 for target in targets(spec, start) {
                     jobs.push((start, target));
                 }
@@ -91,7 +101,7 @@ pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) ->
     let results: Vec<(Option<Primitive>, usize)> = jobs
         .par_iter()
         .map(|&(start, target)| {
-            let out = connect(spec, &headings, start, target);
+            let out = connect(spec, &headings, footprint.reach_m(), start, target);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             out
         })
@@ -105,7 +115,10 @@ pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) ->
             Some(p) => canonical_prims.push(p),
             None => unreachable.push((
                 *start,
-                wrap_index(i32::from(start.heading) + target.heading_change, headings.len()),
+                wrap_index(
+                    i32::from(start.heading) + target.heading_change,
+                    headings.len(),
+                ),
                 target.curvature,
                 target.speed,
             )),
@@ -117,7 +130,8 @@ pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) ->
         .into_par_iter()
         .flat_map_iter(|heading| {
             let (canonical, symmetry) = images[heading];
-            let maps = SymmetryMaps::new(spec, &headings, symmetry).expect("checked when images were chosen");
+            let maps = SymmetryMaps::new(spec, &headings, symmetry)
+                .expect("checked when images were chosen");
             canonical_prims
                 .iter()
                 .filter(move |p| usize::from(p.start.heading) == canonical)
@@ -130,7 +144,14 @@ pub fn generate(spec: &LatticeSpec, progress: &(dyn Fn(usize, usize) + Sync)) ->
         })
         .collect();
     primitives.sort_by_key(|p| (p.start, p.end));
-    Ok(Generated { set: PrimitiveSet { spec: spec.clone(), primitives }, unreachable, solves })
+    Ok(Generated {
+        set: PrimitiveSet {
+            spec: spec.clone(),
+            primitives,
+        },
+        unreachable,
+        solves,
+    })
 }
 
 /// The end targets the spec asks of `start`.
@@ -149,7 +170,11 @@ fn targets(spec: &LatticeSpec, start: StartState) -> Vec<Target> {
                 continue;
             }
             for curvature in 0..level.curvatures_1_m.len() {
-                out.push(Target { heading_change, curvature: curvature as u8, speed: s1 as u8 });
+                out.push(Target {
+                    heading_change,
+                    curvature: curvature as u8,
+                    speed: s1 as u8,
+                });
             }
         }
     }
@@ -173,29 +198,73 @@ fn wrap_index(i: i32, n: usize) -> u16 {
 
 /// Cells of the L∞ ring `r` in a fixed order: by dx, then dy, ascending.
 pub fn ring_cells(r: i32) -> impl Iterator<Item = [i32; 2]> {
-    (-r..=r).flat_map(move |dx| (-r..=r).filter(move |dy| dx.abs().max(dy.abs()) == r).map(move |dy| [dx, dy]))
+    (-r..=r).flat_map(move |dx| {
+        (-r..=r)
+            .filter(move |dy| dx.abs().max(dy.abs()) == r)
+            .map(move |dy| [dx, dy])
+    })
 }
 
 /// Finds the primitive of one (start, target) connection; returns it (if any) and the
 /// number of trajectory problems solved.
-fn connect(spec: &LatticeSpec, headings: &HeadingSet, start: StartState, target: Target) -> (Option<Primitive>, usize) {
+fn connect(
+    spec: &LatticeSpec,
+    headings: &HeadingSet,
+    reach_m: f64,
+    start: StartState,
+    target: Target,
+) -> (Option<Primitive>, usize) {
     let (s0, s1) = (usize::from(start.speed), usize::from(target.speed));
     let (l0, l1) = (&spec.speeds[s0], &spec.speeds[s1]);
-    let end_heading = wrap_index(i32::from(start.heading) + target.heading_change, headings.len());
+    let end_heading = wrap_index(
+        i32::from(start.heading) + target.heading_change,
+        headings.len(),
+    );
     let turning = turning_rad(headings, usize::from(start.heading), target.heading_change);
     let heading0 = headings.angle_rad(usize::from(start.heading));
-    let end = EndState { dx_cells: 0, dy_cells: 0, heading: end_heading, curvature: target.curvature, speed: target.speed };
+    let end = EndState {
+        dx_cells: 0,
+        dy_cells: 0,
+        heading: end_heading,
+        curvature: target.curvature,
+        speed: target.speed,
+    };
 
     if l0.speed_m_s == 0.0 && l1.speed_m_s == 0.0 {
-        let rate = l0.turn_rate_rad_s.expect("validated: speed 0 has a turn rate");
-        return (Some(turn_on_the_spot(spec, start, end, heading0, turning, rate)), 0);
+        let rate = l0
+            .turn_rate_rad_s
+            .expect("validated: speed 0 has a turn rate");
+        return (
+            Some(turn_on_the_spot(
+                spec.resolution_m,
+                reach_m,
+                start,
+                end,
+                heading0,
+                turning,
+                rate,
+            )),
+            0,
+        );
     }
 
     // Limits that hold over the whole primitive: the tighter of the moving levels.
-    let moving: Vec<_> = [l0, l1].into_iter().filter(|l| l.speed_m_s != 0.0).collect();
-    let max_curvature = moving.iter().map(|l| l.max_curvature_1_m).fold(f64::INFINITY, f64::min);
-    let max_rate = moving.iter().filter_map(|l| l.max_curvature_rate_1_m2).reduce(f64::min);
-    let accel = [l0, l1].iter().filter_map(|l| l.max_accel_m_s2).reduce(f64::min);
+    let moving: Vec<_> = [l0, l1]
+        .into_iter()
+        .filter(|l| l.speed_m_s != 0.0)
+        .collect();
+    let max_curvature = moving
+        .iter()
+        .map(|l| l.max_curvature_1_m)
+        .fold(f64::INFINITY, f64::min);
+    let max_rate = moving
+        .iter()
+        .filter_map(|l| l.max_curvature_rate_1_m2)
+        .reduce(f64::min);
+    let accel = [l0, l1]
+        .iter()
+        .filter_map(|l| l.max_accel_m_s2)
+        .reduce(f64::min);
     let kappa0 = l0.curvatures_1_m[usize::from(start.curvature)];
     let kappa1 = l1.curvatures_1_m[usize::from(target.curvature)];
     if kappa0.abs() > max_curvature || kappa1.abs() > max_curvature {
@@ -204,47 +273,74 @@ fn connect(spec: &LatticeSpec, headings: &HeadingSet, start: StartState, target:
     // Reversing is solved as sailing forward along the direction of travel (heading + π);
     // with ψ' = v κ and v < 0 the path's own curvature is −κ.
     let reverse = l0.speed_m_s < 0.0 || l1.speed_m_s < 0.0;
-    let (travel0, path_sign) = if reverse { (heading0 + PI, -1.0) } else { (heading0, 1.0) };
+    let (travel0, path_sign) = if reverse {
+        (heading0 + PI, -1.0)
+    } else {
+        (heading0, 1.0)
+    };
 
+    let continuous = spec.generation.continuous_curvature;
+    let v_max = l0.speed_m_s.abs().max(l1.speed_m_s.abs());
     let r_m = spec.resolution_m;
     let min_radius = 1.0 / max_curvature;
     let mut solves = 0;
+    let mut best: Option<(f64, Primitive)> = None;
     for ring in 1..=spec.generation.max_ring as i32 {
-        let mut best: Option<(f64, Primitive)> = None;
         for [dx, dy] in ring_cells(ring) {
             let (x, y) = (f64::from(dx) * r_m, f64::from(dy) * r_m);
             let max_length = spec.generation.length_factor * x.hypot(y);
             let goal = [x, y, travel0 + turning];
-            if optimise::dubins_length([0.0, 0.0, travel0], goal, min_radius) > max_length {
+            // Dubins' length bounds every curvature-bounded path from below: skip cells that
+            // cannot be reached within the length factor, or not more cheaply than the best.
+            let lower_bound_m = optimise::dubins_length([0.0, 0.0, travel0], goal, min_radius);
+            let cheapest_possible_s = lower_bound_m / v_max;
+            if lower_bound_m > max_length
+                || best
+                    .as_ref()
+                    .is_some_and(|(c, _)| *c <= cheapest_possible_s)
+            {
                 continue;
             }
             let problem = TrajectoryProblem {
                 start: [0.0, 0.0, travel0],
-                start_curvature_1_m: path_sign * kappa0,
+                start_curvature_1_m: continuous.then_some(path_sign * kappa0),
                 end: goal,
-                end_curvature_1_m: Some(path_sign * kappa1),
+                end_curvature_1_m: continuous.then_some(path_sign * kappa1),
                 knots: spec.generation.knots,
                 max_curvature_1_m: max_curvature,
                 max_curvature_rate_1_m2: max_rate,
                 max_length_m: Some(max_length),
             };
             solves += 1;
-            let Ok(trajectory) = optimise::solve(&problem) else { continue };
-            let Some(profile) = SpeedProfile::new(l0.speed_m_s, l1.speed_m_s, accel, trajectory.length_m) else {
+            let Ok(trajectory) = optimise::solve(&problem) else {
+                continue;
+            };
+            let Some(profile) =
+                SpeedProfile::new(l0.speed_m_s, l1.speed_m_s, accel, trajectory.length_m)
+            else {
                 continue;
             };
             let duration = profile.duration_s();
-            let curvature_cost = integral_of_squared_curvature(&trajectory.curvature_knots_1_m, trajectory.length_m);
+            let curvature_cost =
+                integral_of_squared_curvature(&trajectory.curvature_knots_1_m, trajectory.length_m);
             let cost = duration
                 + spec.cost.curvature_weight * curvature_cost
-                + if reverse { spec.cost.reverse_weight * duration } else { 0.0 };
+                + if reverse {
+                    spec.cost.reverse_weight * duration
+                } else {
+                    0.0
+                };
             if best.as_ref().is_some_and(|(c, _)| *c <= cost) {
                 continue;
             }
             let spacing = r_m / 4.0;
             let samples = trajectory.sample([0.0, 0.0, travel0], spacing);
             let last = samples.len() - 1;
-            let sign = if l0.speed_m_s < 0.0 || l1.speed_m_s < 0.0 { -1.0 } else { 1.0 };
+            let sign = if l0.speed_m_s < 0.0 || l1.speed_m_s < 0.0 {
+                -1.0
+            } else {
+                1.0
+            };
             let poses = samples
                 .iter()
                 .enumerate()
@@ -254,18 +350,30 @@ fn connect(spec: &LatticeSpec, headings: &HeadingSet, start: StartState, target:
                     Pose {
                         x_m: if i == last { x } else { px },
                         y_m: if i == last { y } else { py },
-                        heading_rad: wrap_angle(if i == last { heading0 + turning } else { heading }),
+                        heading_rad: wrap_angle(if i == last {
+                            heading0 + turning
+                        } else {
+                            heading
+                        }),
                         curvature_1_m: path_sign * kappa,
                         speed_m_s: sign * profile.speed_at(s),
                         t_s: profile.time_at(s),
                     }
                 })
                 .collect();
-            let end = EndState { dx_cells: dx, dy_cells: dy, ..end };
+            let end = EndState {
+                dx_cells: dx,
+                dy_cells: dy,
+                ..end
+            };
             let primitive = Primitive {
                 start,
                 end,
-                curvature_knots_1_m: trajectory.curvature_knots_1_m.iter().map(|k| path_sign * k).collect(),
+                curvature_knots_1_m: trajectory
+                    .curvature_knots_1_m
+                    .iter()
+                    .map(|k| path_sign * k)
+                    .collect(),
                 length_m: trajectory.length_m,
                 duration_s: duration,
                 cost,
@@ -274,11 +382,17 @@ fn connect(spec: &LatticeSpec, headings: &HeadingSet, start: StartState, target:
             };
             best = Some((cost, primitive));
         }
-        if let Some((_, p)) = best {
-            return (Some(p), solves);
+        // No cell of a farther ring is nearer than `ring + 1` cells, so none can cost less
+        // than sailing that far at the faster end speed.
+        let farther_bound_s =
+            f64::from(ring + 1) * r_m / l0.speed_m_s.abs().max(l1.speed_m_s.abs());
+        match (&best, spec.generation.end_cell) {
+            (Some(_), EndCellRule::NearestRing) => break,
+            (Some((cost, _)), EndCellRule::Cheapest) if *cost <= farther_bound_s => break,
+            _ => {}
         }
     }
-    (None, solves)
+    (best.map(|(_, p)| p), solves)
 }
 
 /// ∫κ² ds of a curvature linear between equally spaced knots.
@@ -287,23 +401,49 @@ fn integral_of_squared_curvature(knots: &[f64], length_m: f64) -> f64 {
         return 0.0;
     }
     let h = length_m / (knots.len() - 1) as f64;
-    knots.windows(2).map(|w| h * (w[0] * w[0] + w[0] * w[1] + w[1] * w[1]) / 3.0).sum()
+    knots
+        .windows(2)
+        .map(|w| h * (w[0] * w[0] + w[0] * w[1] + w[1] * w[1]) / 3.0)
+        .sum()
 }
 
 /// A turn on the spot at `rate_rad_s`, sampled so that the footprint's farthest point moves
 /// at most a quarter cell between poses.
-fn turn_on_the_spot(spec: &LatticeSpec, start: StartState, end: EndState, heading0: f64, turning: f64, rate: f64) -> Primitive {
-    let reach = Footprint::from_spec(&spec.footprint).map(|f| f.reach_m()).unwrap_or(1.0).max(1e-3);
-    let step = (spec.resolution_m / 4.0) / reach;
+fn turn_on_the_spot(
+    resolution_m: f64,
+    reach_m: f64,
+    start: StartState,
+    end: EndState,
+    heading0: f64,
+    turning: f64,
+    rate: f64,
+) -> Primitive {
+    let step = (resolution_m / 4.0) / reach_m.max(1e-3);
     let n = (turning.abs() / step).ceil().max(1.0) as usize;
     let duration = turning.abs() / rate;
     let poses = (0..=n)
         .map(|i| {
             let f = i as f64 / n as f64;
-            Pose { x_m: 0.0, y_m: 0.0, heading_rad: wrap_angle(heading0 + f * turning), curvature_1_m: 0.0, speed_m_s: 0.0, t_s: f * duration }
+            Pose {
+                x_m: 0.0,
+                y_m: 0.0,
+                heading_rad: wrap_angle(heading0 + f * turning),
+                curvature_1_m: 0.0,
+                speed_m_s: 0.0,
+                t_s: f * duration,
+            }
         })
         .collect();
-    Primitive { start, end, curvature_knots_1_m: Vec::new(), length_m: 0.0, duration_s: duration, cost: duration, poses, swath: Vec::new() }
+    Primitive {
+        start,
+        end,
+        curvature_knots_1_m: Vec::new(),
+        length_m: 0.0,
+        duration_s: duration,
+        cost: duration,
+        poses,
+        swath: Vec::new(),
+    }
 }
 
 /// Wraps an angle into (−π, π].
@@ -314,13 +454,17 @@ pub fn wrap_angle(a: f64) -> f64 {
 /// For each heading: its canonical heading and the symmetry that maps the canonical one onto
 /// it. A heading is canonical when no earlier canonical heading maps onto it.
 fn canonical_images(spec: &LatticeSpec, headings: &HeadingSet) -> Vec<(usize, GridSymmetry)> {
-    let maps: Vec<SymmetryMaps> =
-        GridSymmetry::all().into_iter().filter_map(|s| SymmetryMaps::new(spec, headings, s)).collect();
+    let maps: Vec<SymmetryMaps> = GridSymmetry::all()
+        .into_iter()
+        .filter_map(|s| SymmetryMaps::new(spec, headings, s))
+        .collect();
     let mut images: Vec<(usize, GridSymmetry)> = Vec::with_capacity(headings.len());
     for h in 0..headings.len() {
-        let found = (0..h)
-            .filter(|&c| images[c].0 == c)
-            .find_map(|c| maps.iter().find(|m| m.heading[c] == h).map(|m| (c, m.symmetry)));
+        let found = (0..h).filter(|&c| images[c].0 == c).find_map(|c| {
+            maps.iter()
+                .find(|m| m.heading[c] == h)
+                .map(|m| (c, m.symmetry))
+        });
         images.push(found.unwrap_or((h, GridSymmetry::IDENTITY)));
     }
     images
@@ -342,10 +486,18 @@ impl SymmetryMaps {
         let heading = (0..headings.len())
             .map(|h| {
                 let d = symmetry.apply_cell(headings.direction(h));
-                headings.directions().iter().position(|&e| e[0] * d[1] == e[1] * d[0] && e[0] * d[0] + e[1] * d[1] > 0)
+                headings
+                    .directions()
+                    .iter()
+                    .position(|&e| e[0] * d[1] == e[1] * d[0] && e[0] * d[0] + e[1] * d[1] > 0)
             })
             .collect::<Option<Vec<_>>>()?;
-        if symmetry.mirror && spec.heading_changes.iter().any(|c| !spec.heading_changes.contains(&-c)) {
+        if symmetry.mirror
+            && spec
+                .heading_changes
+                .iter()
+                .any(|c| !spec.heading_changes.contains(&-c))
+        {
             return None;
         }
         let curvature = spec
@@ -354,12 +506,22 @@ impl SymmetryMaps {
             .map(|l| {
                 l.curvatures_1_m
                     .iter()
-                    .map(|&k| l.curvatures_1_m.iter().position(|&m| m == symmetry.apply_curvature(k)))
+                    .map(|&k| {
+                        l.curvatures_1_m
+                            .iter()
+                            .position(|&m| m == symmetry.apply_curvature(k))
+                    })
                     .collect::<Option<Vec<_>>>()
             })
             .collect::<Option<Vec<_>>>()?;
         let headings_rad = (0..headings.len()).map(|h| headings.angle_rad(h)).collect();
-        Some(Self { symmetry, heading, curvature, resolution_m: spec.resolution_m, headings_rad })
+        Some(Self {
+            symmetry,
+            heading,
+            curvature,
+            resolution_m: spec.resolution_m,
+            headings_rad,
+        })
     }
 
     fn apply(&self, p: &Primitive) -> Primitive {
@@ -367,7 +529,8 @@ impl SymmetryMaps {
         let [dx, dy] = s.apply_cell([p.end.dx_cells, p.end.dy_cells]);
         let start = StartState {
             heading: self.heading[usize::from(p.start.heading)] as u16,
-            curvature: self.curvature[usize::from(p.start.speed)][usize::from(p.start.curvature)] as u8,
+            curvature: self.curvature[usize::from(p.start.speed)][usize::from(p.start.curvature)]
+                as u8,
             speed: p.start.speed,
         };
         let end = EndState {
@@ -390,14 +553,24 @@ impl SymmetryMaps {
                     _ if i == last => self.headings_rad[usize::from(end.heading)],
                     _ => wrap_angle(s.apply_heading(q.heading_rad)),
                 };
-                Pose { x_m: x, y_m: y, heading_rad: heading, curvature_1_m: s.apply_curvature(q.curvature_1_m), ..*q }
+                Pose {
+                    x_m: x,
+                    y_m: y,
+                    heading_rad: heading,
+                    curvature_1_m: s.apply_curvature(q.curvature_1_m),
+                    ..*q
+                }
             })
             .collect();
         debug_assert!(self.resolution_m > 0.0);
         Primitive {
             start,
             end,
-            curvature_knots_1_m: p.curvature_knots_1_m.iter().map(|&k| s.apply_curvature(k)).collect(),
+            curvature_knots_1_m: p
+                .curvature_knots_1_m
+                .iter()
+                .map(|&k| s.apply_curvature(k))
+                .collect(),
             poses,
             swath: Vec::new(),
             ..p.clone()

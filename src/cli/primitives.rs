@@ -1,0 +1,140 @@
+//! `usv primitives generate|inspect|convert`.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use usv_lattice::format;
+use usv_lattice::lattice::LatticeSpec;
+use usv_lattice::primitive::generate::generate;
+use usv_lattice::primitive::PrimitiveSet;
+
+use super::CliError;
+use crate::inspect::{self, Summary};
+
+#[derive(Subcommand, Debug)]
+pub enum PrimitivesCommand {
+    /// Generate a primitive set from a lattice spec (TOML) into a .usvp file.
+    Generate(GenerateArgs),
+    /// Summarise a primitive file (.usvp, .mprim, Nav2 .json); optionally draw one start state.
+    Inspect(InspectArgs),
+    /// Convert between primitive formats, by extension: .mprim ↔ .usvp, Nav2 .json → .usvp.
+    Convert(ConvertArgs),
+}
+
+#[derive(Args, Debug)]
+pub struct GenerateArgs {
+    /// The lattice spec.
+    pub spec: PathBuf,
+    /// The .usvp file to write.
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+    /// Hide the progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct InspectArgs {
+    /// The primitive file.
+    pub file: PathBuf,
+    /// Print the summary as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the primitives (and swaths) of one start state into this SVG file.
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    /// The start heading index to draw.
+    #[arg(long, default_value_t = 0)]
+    pub heading: u16,
+}
+
+#[derive(Args, Debug)]
+pub struct ConvertArgs {
+    pub input: PathBuf,
+    pub output: PathBuf,
+    /// A lattice spec whose footprint (and speed) to give primitives read from SBPL or Nav2
+    /// files, which carry none.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
+    /// Replace the output file if it exists.
+    #[arg(long)]
+    pub force: bool,
+}
+
+pub fn run(command: &PrimitivesCommand) -> Result<u8, CliError> {
+    match command {
+        PrimitivesCommand::Generate(args) => run_generate(args),
+        PrimitivesCommand::Inspect(args) => run_inspect(args),
+        PrimitivesCommand::Convert(args) => run_convert(args),
+    }
+}
+
+/// Refuses to overwrite a file the user did not ask to replace.
+pub fn check_writable(path: &Path, force: bool) -> Result<(), CliError> {
+    if path.exists() && !force {
+        return Err(CliError::bad_input(format!("{} exists; pass --force to replace it", path.display())));
+    }
+    Ok(())
+}
+
+fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
+    check_writable(&args.output, args.force)?;
+    let spec = LatticeSpec::from_toml_file(&args.spec).map_err(CliError::bad_input)?;
+    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} connections ({elapsed})")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(spec.name.clone());
+    let generated = generate(&spec, &|done, total| {
+        bar.set_length(total as u64);
+        bar.set_position(done as u64);
+    })
+    .map_err(CliError::bad_input)?;
+    bar.finish_and_clear();
+    format::write_file(&generated.set, &args.output).map_err(CliError::failure)?;
+    println!(
+        "{}: {} primitives ({} trajectory solves), {} connections without an end cell within {} rings → {}",
+        spec.name,
+        generated.set.primitives.len(),
+        generated.solves,
+        generated.unreachable.len(),
+        spec.generation.max_ring,
+        args.output.display()
+    );
+    Ok(super::exit::OK)
+}
+
+fn load(path: &Path, spec: Option<&Path>) -> Result<PrimitiveSet, CliError> {
+    let spec = spec.map(LatticeSpec::from_toml_file).transpose().map_err(CliError::bad_input)?;
+    format::read_file(path, spec.as_ref()).map_err(CliError::bad_input)
+}
+
+fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
+    let set = load(&args.file, None)?;
+    let summary = Summary::of(&set);
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&summary).map_err(CliError::failure)?);
+    } else {
+        print!("{}", summary.table());
+    }
+    if let Some(svg) = &args.svg {
+        let drawing = inspect::draw_start_heading(&set, args.heading).map_err(CliError::bad_input)?;
+        std::fs::write(svg, drawing).map_err(|e| CliError::failure(format!("cannot write {}: {e}", svg.display())))?;
+    }
+    Ok(super::exit::OK)
+}
+
+fn run_convert(args: &ConvertArgs) -> Result<u8, CliError> {
+    check_writable(&args.output, args.force)?;
+    let set = load(&args.input, args.spec.as_deref())?;
+    format::write_file(&set, &args.output).map_err(CliError::failure)?;
+    println!("{} primitives: {} → {}", set.primitives.len(), args.input.display(), args.output.display());
+    Ok(super::exit::OK)
+}

@@ -1,0 +1,89 @@
+//! What a primitive set holds: counts per start state, length and curvature ranges, and a
+//! drawing of one start heading's primitives with their swaths.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use usv_lattice::primitive::PrimitiveSet;
+
+/// A summary of a primitive set.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    pub name: String,
+    pub resolution_m: f64,
+    pub headings: usize,
+    pub speeds_m_s: Vec<f64>,
+    pub primitives: usize,
+    pub start_states: usize,
+    pub per_start_state: Vec<StartStateSummary>,
+    pub length_m: [f64; 2],
+    pub duration_s: [f64; 2],
+    pub curvature_1_m: [f64; 2],
+    pub swath_cells: [usize; 2],
+}
+
+/// The primitives leaving one start state.
+#[derive(Debug, Clone, Serialize)]
+pub struct StartStateSummary {
+    pub heading: u16,
+    pub curvature: u8,
+    pub speed: u8,
+    pub primitives: usize,
+}
+
+fn range<T: PartialOrd + Copy>(values: impl Iterator<Item = T>, empty: T) -> [T; 2] {
+    let mut out: Option<[T; 2]> = None;
+    for v in values {
+        out = Some(match out {
+            None => [v, v],
+            Some([lo, hi]) => [if v < lo { v } else { lo }, if v > hi { v } else { hi }],
+        });
+    }
+    out.unwrap_or([empty, empty])
+}
+
+impl Summary {
+    /// Summarises `set`.
+    pub fn of(set: &PrimitiveSet) -> Self {
+        let mut per_start = BTreeMap::new();
+        for p in &set.primitives {
+            *per_start.entry(p.start).or_insert(0usize) += 1;
+        }
+        let prims = &set.primitives;
+        Self {
+            name: set.spec.name.clone(),
+            resolution_m: set.spec.resolution_m,
+            headings: set.spec.heading_set().map(|h| h.len()).unwrap_or(0),
+            speeds_m_s: set.spec.speeds.iter().map(|s| s.speed_m_s).collect(),
+            primitives: prims.len(),
+            start_states: per_start.len(),
+            per_start_state: per_start
+                .into_iter()
+                .map(|(s, n)| StartStateSummary { heading: s.heading, curvature: s.curvature, speed: s.speed, primitives: n })
+                .collect(),
+            length_m: range(prims.iter().map(|p| p.length_m), 0.0),
+            duration_s: range(prims.iter().map(|p| p.duration_s), 0.0),
+            curvature_1_m: range(prims.iter().flat_map(|p| p.poses.iter().map(|q| q.curvature_1_m)), 0.0),
+            swath_cells: range(prims.iter().map(|p| p.swath.len()), 0),
+        }
+    }
+
+    /// A readable table.
+    pub fn table(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(s, "primitive set  {}", self.name);
+        let _ = writeln!(s, "resolution     {} m, {} headings, speeds {:?} m/s", self.resolution_m, self.headings, self.speeds_m_s);
+        let _ = writeln!(s, "primitives     {} from {} start states", self.primitives, self.start_states);
+        let _ = writeln!(s, "length         {:.3} – {:.3} m", self.length_m[0], self.length_m[1]);
+        let _ = writeln!(s, "duration       {:.3} – {:.3} s", self.duration_s[0], self.duration_s[1]);
+        let _ = writeln!(s, "curvature      {:.4} – {:.4} 1/m", self.curvature_1_m[0], self.curvature_1_m[1]);
+        let _ = writeln!(s, "swath          {} – {} cells", self.swath_cells[0], self.swath_cells[1]);
+        let _ = writeln!(s, "\nheading curvature speed  primitives");
+        for st in &self.per_start_state {
+            let _ = writeln!(s, "{:>7} {:>9} {:>5}  {:>10}", st.heading, st.curvature, st.speed, st.primitives);
+        }
+        s
+    }
+}
