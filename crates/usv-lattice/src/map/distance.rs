@@ -1,0 +1,291 @@
+//! Exact Euclidean distance transform (Felzenszwalb & Huttenlocher, "Distance Transforms of
+//! Sampled Functions", 2012): a 1D lower-envelope-of-parabolas pass along every row, then
+//! along every column; O(cells). All arithmetic on squared cell distances is in integers
+//! (intersections compared by cross-multiplication), so the result is exact.
+
+use super::{OccupancyMap, Origin};
+
+/// Squared distance of a cell with no obstacle anywhere.
+pub(crate) const INF_SQ: u64 = u64::MAX;
+
+/// What lies outside the map, for the distance field.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Outside {
+    /// Only obstacles inside the map count (the default; the planner treats leaving the map
+    /// as a collision by itself).
+    #[default]
+    Free,
+    /// The ring of cells just outside the map counts as obstacles too.
+    Occupied,
+}
+
+/// Metres from every cell centre to the nearest blocked cell centre (0 on blocked cells,
+/// `f32::INFINITY` everywhere if nothing is blocked).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DistanceField {
+    width: u32,
+    height: u32,
+    resolution: f64,
+    origin: Origin,
+    outside: Outside,
+    dist_m: Vec<f32>,
+    cos_yaw: f64,
+    sin_yaw: f64,
+}
+
+impl DistanceField {
+    /// The distance field of `map`'s blocked cells ([`OccupancyMap::blocked_cells`]).
+    pub fn new(map: &OccupancyMap, outside: Outside) -> Self {
+        let (w, h) = (map.width() as usize, map.height() as usize);
+        let mut d2 = squared_distance_cells(map.blocked_cells(), w, h);
+        if outside == Outside::Occupied {
+            for row in 0..h {
+                for col in 0..w {
+                    let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
+                    let i = row * w + col;
+                    d2[i] = d2[i].min(ring * ring);
+                }
+            }
+        }
+        let res = map.resolution();
+        let dist_m = d2
+            .iter()
+            .map(|&d| {
+                if d == INF_SQ {
+                    f32::INFINITY
+                } else {
+                    ((d as f64).sqrt() * res) as f32
+                }
+            })
+            .collect();
+        DistanceField {
+            width: map.width(),
+            height: map.height(),
+            resolution: res,
+            origin: map.origin(),
+            outside,
+            dist_m,
+            cos_yaw: map.cos_yaw,
+            sin_yaw: map.sin_yaw,
+        }
+    }
+
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    pub fn resolution(&self) -> f64 {
+        self.resolution
+    }
+
+    pub fn origin(&self) -> Origin {
+        self.origin
+    }
+
+    /// Whether the ring outside the map counted as obstacles.
+    pub fn outside(&self) -> Outside {
+        self.outside
+    }
+
+    /// All distances in metres, row-major from the south-west corner.
+    pub fn values(&self) -> &[f32] {
+        &self.dist_m
+    }
+
+    /// Metres from the centre of cell (col, row) to the nearest obstacle; 0 outside the map.
+    #[inline]
+    pub fn distance(&self, col: i32, row: i32) -> f32 {
+        if col >= 0 && row >= 0 && (col as u32) < self.width && (row as u32) < self.height {
+            self.dist_m[row as usize * self.width as usize + col as usize]
+        } else {
+            0.0
+        }
+    }
+
+    /// The distance of the cell containing a map-frame point; 0 outside the map.
+    pub fn distance_at_point(&self, x_m: f64, y_m: f64) -> f32 {
+        let (dx, dy) = (x_m - self.origin.x_m, y_m - self.origin.y_m);
+        let gx = (self.cos_yaw * dx + self.sin_yaw * dy) / self.resolution;
+        let gy = (-self.sin_yaw * dx + self.cos_yaw * dy) / self.resolution;
+        let (c, r) = (gx.floor(), gy.floor());
+        if c >= 0.0 && r >= 0.0 && c < self.width as f64 && r < self.height as f64 {
+            self.distance(c as i32, r as i32)
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Squared distances, in cells², from each cell centre to the nearest cell with
+/// `blocked != 0`; [`INF_SQ`] if there is none.
+pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<u64> {
+    let n = w * h;
+    let mut g = vec![INF_SQ; n];
+    if n == 0 {
+        return g;
+    }
+    // Columns: 1D distance to the nearest blocked cell above or below (the input is 0 / ∞),
+    // by a sweep up and a sweep down, row by row so that memory is read in order.
+    let mut seen = vec![usize::MAX; w];
+    for row in 0..h {
+        let b = &blocked[row * w..(row + 1) * w];
+        let out = &mut g[row * w..(row + 1) * w];
+        for col in 0..w {
+            if b[col] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                let d = (row - seen[col]) as u64;
+                out[col] = d * d;
+            }
+        }
+    }
+    seen.fill(usize::MAX);
+    for row in (0..h).rev() {
+        let b = &blocked[row * w..(row + 1) * w];
+        let out = &mut g[row * w..(row + 1) * w];
+        for col in 0..w {
+            if b[col] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                let d = (seen[col] - row) as u64;
+                out[col] = out[col].min(d * d);
+            }
+        }
+    }
+    // Rows: lower envelope of parabolas.
+    let mut out = vec![0u64; w];
+    let mut scratch = Envelope::with_capacity(w);
+    for row in g.chunks_exact_mut(w) {
+        scratch.transform(row, &mut out);
+        row.copy_from_slice(&out);
+    }
+    g
+}
+
+/// Work space of the 1D transform: the sites of the lower envelope and the boundaries
+/// between them (as fractions num / den, den > 0).
+struct Envelope {
+    v: Vec<usize>,
+    z_num: Vec<i128>,
+    z_den: Vec<i128>,
+}
+
+impl Envelope {
+    fn with_capacity(n: usize) -> Self {
+        Envelope {
+            v: Vec::with_capacity(n),
+            z_num: Vec::with_capacity(n),
+            z_den: Vec::with_capacity(n),
+        }
+    }
+
+    /// Abscissa of the intersection of the parabolas rooted at sites a < b, as num / den.
+    #[inline]
+    fn intersection(f: &[u64], a: usize, b: usize) -> (i128, i128) {
+        let (ai, bi) = (a as i128, b as i128);
+        let num = (f[b] as i128 + bi * bi) - (f[a] as i128 + ai * ai);
+        (num, 2 * (bi - ai))
+    }
+
+    /// `out[q] = min_p (q − p)² + f[p]` over finite f[p]; all [`INF_SQ`] if none is finite.
+    fn transform(&mut self, f: &[u64], out: &mut [u64]) {
+        self.v.clear();
+        self.z_num.clear();
+        self.z_den.clear();
+        for (q, &fq) in f.iter().enumerate() {
+            if fq == INF_SQ {
+                continue;
+            }
+            while let Some(&p) = self.v.last() {
+                let (num, den) = Self::intersection(f, p, q);
+                let k = self.v.len();
+                // z_num[k-1]/z_den[k-1] is the left boundary of p's interval (k ≥ 2).
+                if k >= 2 && num * self.z_den[k - 1] <= self.z_num[k - 1] * den {
+                    self.v.pop();
+                    self.z_num.pop();
+                    self.z_den.pop();
+                } else {
+                    self.z_num.push(num);
+                    self.z_den.push(den);
+                    break;
+                }
+            }
+            if self.v.is_empty() {
+                // Placeholder boundary of the first site (−∞), never compared.
+                self.z_num.push(0);
+                self.z_den.push(1);
+            }
+            self.v.push(q);
+        }
+        if self.v.is_empty() {
+            out.fill(INF_SQ);
+            return;
+        }
+        let k = self.v.len();
+        let mut j = 0;
+        for (q, o) in out.iter_mut().enumerate() {
+            let qi = q as i128;
+            // Move right while the next boundary lies left of q.
+            while j + 1 < k && self.z_num[j + 1] < qi * self.z_den[j + 1] {
+                j += 1;
+            }
+            let p = self.v[j];
+            let d = q.abs_diff(p) as u64;
+            *o = d * d + f[p];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn brute(blocked: &[u8], w: usize, h: usize) -> Vec<u64> {
+        let mut out = vec![INF_SQ; w * h];
+        for r in 0..h {
+            for c in 0..w {
+                for rr in 0..h {
+                    for cc in 0..w {
+                        if blocked[rr * w + cc] != 0 {
+                            let d = (r.abs_diff(rr).pow(2) + c.abs_diff(cc).pow(2)) as u64;
+                            out[r * w + c] = out[r * w + c].min(d);
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn matches_brute_force_on_pseudo_random_grids() {
+        let mut s: u64 = 0x9E37_79B9_7F4A_7C15;
+        for case in 0..300 {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let w = 1 + (s >> 59) as usize % 17;
+            let h = 1 + (s >> 54) as usize % 13;
+            let density = (s >> 40) % 5; // 0: empty grid sometimes
+            let blocked: Vec<u8> = (0..w * h)
+                .map(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    u8::from(density > 0 && (s >> 33).is_multiple_of(2 + density * 3))
+                })
+                .collect();
+            assert_eq!(
+                squared_distance_cells(&blocked, w, h),
+                brute(&blocked, w, h),
+                "case {case} {w}x{h}"
+            );
+        }
+    }
+}

@@ -1,0 +1,239 @@
+//! ROS map_server YAML (a flat mapping), read with `saphyr`, written by hand (it is flat).
+//!
+//! ```yaml
+//! image: harbour.png          # relative to this file unless absolute
+//! resolution: 1.0             # metres per cell
+//! origin: [0.0, 0.0, 0.0]     # x, y, yaw of the lower-left cell's corner
+//! negate: 0                   # 0/1 or false/true (optional, default 0)
+//! occupied_thresh: 0.65
+//! free_thresh: 0.196
+//! mode: trinary               # optional: trinary (default), scale, raw
+//! ```
+
+use std::path::{Path, PathBuf};
+
+use saphyr::{LoadableYamlNode, Scalar, Yaml};
+
+use super::{
+    Interpretation, MAX_YAML_BYTES, MapError, MapMode, Origin, check_interpretation, check_origin,
+    check_resolution, read_capped,
+};
+
+/// The contents of a ROS map_server YAML file, validated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RosMapYaml {
+    /// The image as written in the file (relative to the YAML file's folder unless absolute).
+    pub image: PathBuf,
+    /// Metres per cell (finite, > 0).
+    pub resolution: f64,
+    pub origin: Origin,
+    /// `negate`, thresholds (in [0, 1], free < occupied) and `mode`.
+    pub interpretation: Interpretation,
+}
+
+fn describe(v: &Yaml) -> String {
+    match v {
+        Yaml::Value(Scalar::String(s)) => format!("{s:?}"),
+        Yaml::Value(Scalar::Integer(i)) => i.to_string(),
+        Yaml::Value(Scalar::FloatingPoint(f)) => f.to_string(),
+        Yaml::Value(Scalar::Boolean(b)) => b.to_string(),
+        Yaml::Value(Scalar::Null) => "null".into(),
+        Yaml::Sequence(s) => format!("a sequence of {} items", s.len()),
+        Yaml::Mapping(m) => format!("a mapping of {} keys", m.len()),
+        _ => "an unsupported YAML node".into(),
+    }
+}
+
+impl RosMapYaml {
+    /// Reads and validates a map YAML file (at most [`MAX_YAML_BYTES`]).
+    pub fn load(path: &Path) -> Result<Self, MapError> {
+        let bytes = read_capped(path, MAX_YAML_BYTES)?;
+        let text = std::str::from_utf8(&bytes).map_err(|e| MapError::Yaml {
+            path: path.to_path_buf(),
+            message: format!("not UTF-8: {e}"),
+        })?;
+        Self::parse(text, path)
+    }
+
+    /// Parses and validates map YAML text; `path` is used in errors only.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, MapError> {
+        let p = || path.to_path_buf();
+        let docs = Yaml::load_from_str(text).map_err(|e| MapError::Yaml {
+            path: p(),
+            message: e.to_string(),
+        })?;
+        let doc = match docs.first() {
+            Some(d) if d.is_mapping() => d,
+            _ => return Err(MapError::NotAMapping { path: p() }),
+        };
+        let get = |key: &'static str| doc.as_mapping_get(key);
+        let require = |key: &'static str| get(key).ok_or(MapError::MissingKey { path: p(), key });
+        let bad = |key: &'static str, v: &Yaml, reason: &'static str| MapError::BadValue {
+            path: p(),
+            key,
+            value: describe(v),
+            reason,
+        };
+        let number = |key: &'static str, v: &Yaml| -> Result<f64, MapError> {
+            match v {
+                Yaml::Value(Scalar::Integer(i)) => Ok(*i as f64),
+                Yaml::Value(Scalar::FloatingPoint(f)) => Ok(f.into_inner()),
+                _ => Err(bad(key, v, "expected a number")),
+            }
+        };
+
+        let image_node = require("image")?;
+        let image = match image_node {
+            Yaml::Value(Scalar::String(s)) if !s.is_empty() => PathBuf::from(s.as_ref()),
+            _ => return Err(bad("image", image_node, "expected a file name")),
+        };
+
+        let resolution = number("resolution", require("resolution")?)?;
+        check_resolution(path, resolution)?;
+
+        let origin_node = require("origin")?;
+        let origin = match origin_node {
+            Yaml::Sequence(s) if s.len() == 3 => Origin {
+                x_m: number("origin", &s[0])?,
+                y_m: number("origin", &s[1])?,
+                yaw_rad: number("origin", &s[2])?,
+            },
+            _ => return Err(bad("origin", origin_node, "expected [x, y, yaw]")),
+        };
+        check_origin(path, origin)?;
+
+        let negate = match get("negate") {
+            None => false,
+            Some(Yaml::Value(Scalar::Integer(i))) => *i != 0,
+            Some(Yaml::Value(Scalar::Boolean(b))) => *b,
+            Some(v) => return Err(bad("negate", v, "expected 0, 1, true or false")),
+        };
+        let occupied_thresh = number("occupied_thresh", require("occupied_thresh")?)?;
+        let free_thresh = number("free_thresh", require("free_thresh")?)?;
+        let mode = match get("mode") {
+            None => MapMode::Trinary,
+            Some(Yaml::Value(Scalar::String(s))) => match s.as_ref() {
+                "trinary" => MapMode::Trinary,
+                "scale" => MapMode::Scale,
+                "raw" => MapMode::Raw,
+                other => {
+                    return Err(MapError::UnknownMode {
+                        path: p(),
+                        mode: other.to_string(),
+                    });
+                }
+            },
+            Some(v) => return Err(bad("mode", v, "expected trinary, scale or raw")),
+        };
+        let interpretation = Interpretation {
+            negate,
+            occupied_thresh,
+            free_thresh,
+            mode,
+        };
+        check_interpretation(path, &interpretation)?;
+        Ok(RosMapYaml {
+            image,
+            resolution,
+            origin,
+            interpretation,
+        })
+    }
+
+    /// The image path resolved against the folder of `yaml_path`.
+    pub fn image_path(&self, yaml_path: &Path) -> PathBuf {
+        if self.image.is_absolute() {
+            self.image.clone()
+        } else {
+            yaml_path
+                .parent()
+                .unwrap_or_else(|| Path::new(""))
+                .join(&self.image)
+        }
+    }
+
+    /// The YAML text (keys in map_saver's order).
+    pub fn to_yaml_string(&self) -> String {
+        let i = &self.interpretation;
+        format!(
+            "image: {}\nresolution: {:?}\norigin: [{:?}, {:?}, {:?}]\nnegate: {}\noccupied_thresh: {:?}\nfree_thresh: {:?}\nmode: {}\n",
+            self.image.display(),
+            self.resolution,
+            self.origin.x_m,
+            self.origin.y_m,
+            self.origin.yaw_rad,
+            u8::from(i.negate),
+            i.occupied_thresh,
+            i.free_thresh,
+            i.mode.as_str(),
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const OK: &str = "image: m.pgm\nresolution: 0.05\norigin: [-1, 2.5, 0.1]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+    #[test]
+    fn parses_and_round_trips() {
+        let m = RosMapYaml::parse(OK, Path::new("a/b.yaml")).unwrap();
+        assert_eq!(m.image, PathBuf::from("m.pgm"));
+        assert_eq!(m.resolution, 0.05);
+        assert_eq!(m.origin.x_m, -1.0);
+        assert_eq!(m.origin.yaw_rad, 0.1);
+        assert_eq!(m.interpretation.mode, MapMode::Trinary);
+        assert_eq!(
+            m.image_path(Path::new("a/b.yaml")),
+            PathBuf::from("a/m.pgm")
+        );
+        let again = RosMapYaml::parse(&m.to_yaml_string(), Path::new("x")).unwrap();
+        assert_eq!(again, m);
+    }
+
+    #[test]
+    fn named_errors() {
+        let path = Path::new("t.yaml");
+        let cases: &[(&str, &str)] = &[
+            ("image: m.pgm\n", "ros_missing_resolution"),
+            ("resolution: 1\n", "missing_image"),
+        ];
+        for (text, what) in cases {
+            assert!(RosMapYaml::parse(text, path).is_err(), "{what}");
+        }
+        let e = RosMapYaml::parse(&OK.replace("resolution: 0.05", "resolution: -1"), path);
+        assert!(matches!(e, Err(MapError::BadResolution { .. })));
+        let e = RosMapYaml::parse(&OK.replace("resolution: 0.05", "resolution: .nan"), path);
+        assert!(matches!(e, Err(MapError::BadResolution { .. })));
+        let e = RosMapYaml::parse(&format!("{OK}mode: fancy\n"), path);
+        assert!(matches!(e, Err(MapError::UnknownMode { .. })));
+        let e = RosMapYaml::parse(&OK.replace("free_thresh: 0.196", "free_thresh: 0.7"), path);
+        assert!(matches!(e, Err(MapError::ThresholdOrder { .. })));
+        let e = RosMapYaml::parse(
+            &OK.replace("occupied_thresh: 0.65", "occupied_thresh: 1.5"),
+            path,
+        );
+        assert!(matches!(
+            e,
+            Err(MapError::ThresholdOutOfRange {
+                key: "occupied_thresh",
+                ..
+            })
+        ));
+        let e = RosMapYaml::parse(&OK.replace("free_thresh: 0.196\n", ""), path);
+        assert!(matches!(
+            e,
+            Err(MapError::MissingKey {
+                key: "free_thresh",
+                ..
+            })
+        ));
+        let e = RosMapYaml::parse(&OK.replace("[-1, 2.5, 0.1]", "[1, 2]"), path);
+        assert!(matches!(e, Err(MapError::BadValue { key: "origin", .. })));
+        let e = RosMapYaml::parse("[1, 2]", path);
+        assert!(matches!(e, Err(MapError::NotAMapping { .. })));
+        let e = RosMapYaml::parse("a: [", path);
+        assert!(matches!(e, Err(MapError::Yaml { .. })));
+    }
+}
