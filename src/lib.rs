@@ -4,6 +4,8 @@
 //! search). This crate adds the command line and the output writers.
 
 pub mod cli;
+pub mod output;
+pub mod svg;
 
 pub use usv_dynamics as dynamics;
 pub use usv_lattice as lattice;

@@ -1,0 +1,142 @@
+//! The environment: an irrotational ocean current and a wind, constant or scheduled.
+
+use nalgebra::{Matrix3, Vector3};
+use serde::{Deserialize, Serialize};
+
+/// A uniform, irrotational current in NED.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Current {
+    /// Current speed V_c (m/s).
+    pub speed_m_s: f64,
+    /// The direction the current flows *towards*, β_c, clockwise from north (rad).
+    pub direction_rad: f64,
+}
+
+impl Current {
+    /// The current velocity in NED.
+    pub fn velocity_ned(&self) -> Vector3<f64> {
+        let (s, c) = self.direction_rad.sin_cos();
+        Vector3::new(self.speed_m_s * c, self.speed_m_s * s, 0.0)
+    }
+
+    /// ν_c: the current's linear velocity in BODY, Rᵀ v_c (the angular part is zero).
+    pub fn velocity_body(&self, rotation: &Matrix3<f64>) -> Vector3<f64> {
+        rotation.transpose() * self.velocity_ned()
+    }
+}
+
+/// A uniform wind.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wind {
+    /// True wind speed V_w (m/s), at the height of the windage data (10 m).
+    pub speed_m_s: f64,
+    /// The direction the wind comes *from*, clockwise from north (rad; meteorological).
+    pub direction_from_rad: f64,
+}
+
+impl Wind {
+    /// The wind (air) velocity in NED.
+    pub fn velocity_ned(&self) -> Vector3<f64> {
+        let (s, c) = self.direction_from_rad.sin_cos();
+        Vector3::new(-self.speed_m_s * c, -self.speed_m_s * s, 0.0)
+    }
+}
+
+/// Current and wind at one instant.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Environment {
+    #[serde(default)]
+    pub current: Current,
+    #[serde(default)]
+    pub wind: Wind,
+}
+
+impl Environment {
+    /// Calm water, no wind.
+    pub const CALM: Environment = Environment {
+        current: Current {
+            speed_m_s: 0.0,
+            direction_rad: 0.0,
+        },
+        wind: Wind {
+            speed_m_s: 0.0,
+            direction_from_rad: 0.0,
+        },
+    };
+}
+
+/// A piecewise-constant schedule of environments: `segments[i].1` holds from time
+/// `segments[i].0` (s) until the next segment starts. Before the first start the first
+/// environment holds.
+///
+/// ```
+/// use usv_dynamics::environment::{Current, Environment, EnvironmentSchedule};
+/// let gust = Environment { current: Current { speed_m_s: 1.0, direction_rad: 0.0 }, ..Environment::CALM };
+/// let s = EnvironmentSchedule::new(vec![(0.0, Environment::CALM), (60.0, gust)]);
+/// assert_eq!(s.at(30.0).current.speed_m_s, 0.0);
+/// assert_eq!(s.at(90.0).current.speed_m_s, 1.0);
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct EnvironmentSchedule {
+    segments: Vec<(f64, Environment)>,
+}
+
+impl EnvironmentSchedule {
+    /// A schedule; segments are sorted by start time (an empty list means calm).
+    pub fn new(mut segments: Vec<(f64, Environment)>) -> Self {
+        segments.sort_by(|a, b| a.0.total_cmp(&b.0));
+        Self { segments }
+    }
+
+    /// The same environment all the time.
+    pub fn constant(env: Environment) -> Self {
+        Self {
+            segments: vec![(0.0, env)],
+        }
+    }
+
+    /// The environment at time `t_s` (no allocation: a binary search).
+    #[inline]
+    pub fn at(&self, t_s: f64) -> Environment {
+        if self.segments.is_empty() {
+            return Environment::CALM;
+        }
+        let i = self.segments.partition_point(|s| s.0 <= t_s);
+        self.segments[i.saturating_sub(1)].1
+    }
+}
+
+impl From<Environment> for EnvironmentSchedule {
+    fn from(env: Environment) -> Self {
+        Self::constant(env)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::frames::rotation_zyx;
+
+    #[test]
+    fn current_in_body_axes() {
+        let c = Current {
+            speed_m_s: 1.0,
+            direction_rad: std::f64::consts::FRAC_PI_2,
+        }; // to the east
+        let r = rotation_zyx(0.0, 0.0, std::f64::consts::FRAC_PI_2); // heading east
+        let b = c.velocity_body(&r);
+        assert!((b.x - 1.0).abs() < 1e-12 && b.y.abs() < 1e-12);
+    }
+
+    #[test]
+    fn wind_from_north_blows_south() {
+        let w = Wind {
+            speed_m_s: 10.0,
+            direction_from_rad: 0.0,
+        };
+        assert!((w.velocity_ned().x + 10.0).abs() < 1e-12);
+    }
+}
