@@ -11,3 +11,4 @@ pub mod format;
 pub mod lattice;
 pub mod map;
 pub mod primitive;
+pub mod search;

@@ -5,7 +5,6 @@ use std::collections::BTreeSet;
 use std::path::PathBuf;
 
 use usv_lattice::lattice::LatticeSpec;
-use usv_lattice::lattice::heading::angle_difference;
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::primitive::generate::generate;
 
@@ -92,7 +91,11 @@ fn primitives_land_on_the_lattice_within_their_bounds() {
         assert_eq!((first.x_m, first.y_m), (0.0, 0.0));
         assert_eq!(first.heading_rad, headings.angle_rad(usize::from(p.start.heading)));
         assert_eq!((last.x_m, last.y_m), (f64::from(p.end.dx_cells) * r, f64::from(p.end.dy_cells) * r));
-        assert_eq!(last.heading_rad, headings.angle_rad(usize::from(p.end.heading)));
+        // Headings are continuous along a primitive: the last one is the end state's angle
+        // up to whole turns.
+        let end_rad = headings.angle_rad(usize::from(p.end.heading));
+        let turns = ((last.heading_rad - end_rad) / std::f64::consts::TAU).round();
+        assert_eq!(last.heading_rad, end_rad + turns * std::f64::consts::TAU);
         assert!((last.t_s - p.duration_s).abs() < 1e-9);
         assert!((p.duration_s - p.length_m / 1.5).abs() < 1e-9);
         let euclid = f64::from(p.end.dx_cells).hypot(f64::from(p.end.dy_cells)) * r;
@@ -102,7 +105,7 @@ fn primitives_land_on_the_lattice_within_their_bounds() {
             let step = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
             assert!(step <= r / 4.0 + 1e-9, "pose spacing {step}");
             // The heading follows the path: it changes by at most κ_max × step.
-            assert!(angle_difference(w[1].heading_rad, w[0].heading_rad).abs() <= kappa_max * step * 1.01 + 1e-9);
+            assert!((w[1].heading_rad - w[0].heading_rad).abs() <= kappa_max * step * 1.01 + 1e-9);
         }
         assert!(!p.swath.is_empty() && p.swath.contains(&[0, 0]) && p.swath.contains(&[p.end.dx_cells, p.end.dy_cells]));
     }

@@ -1,1 +1,125 @@
-//! (in progress)
+//! Primitive files.
+//!
+//! - [`usvp`]: our own binary format (specified in `docs/usvp-format.md`): versioned,
+//!   little-endian, one CRC-32 per section; [`write_usvp`], [`read_usvp`].
+//! - [`mprim`]: SBPL `.mprim` text files, read ([`read_mprim`]) and written
+//!   ([`write_mprim`]), and converted to and from a [`PrimitiveSet`].
+//! - [`nav2`]: Nav2 Smac lattice-planner JSON ([`read_nav2_json`]), converted to a
+//!   [`PrimitiveSet`].
+//!
+//! Every reader returns a typed [`FormatError`] naming the file, section, line or primitive
+//! and what is wrong; none panics or allocates beyond what the input justifies.
+//!
+//! [`PrimitiveSet`]: crate::primitive::PrimitiveSet
+
+pub mod mprim;
+pub mod nav2;
+pub mod usvp;
+
+mod convert;
+
+pub use convert::ImportOptions;
+pub use mprim::{
+    MprimPrimitive, MprimSet, mprim_to_primitive_set, mprim_to_string, primitive_set_to_mprim,
+    read_mprim, read_mprim_file, write_mprim, write_mprim_file,
+};
+pub use nav2::{Nav2Lattice, nav2_to_primitive_set, read_nav2_json, read_nav2_json_file};
+pub use usvp::{
+    UsvpContents, read_usvp, read_usvp_contents, read_usvp_file, write_usvp, write_usvp_file,
+    write_usvp_with_heuristic,
+};
+
+use thiserror::Error;
+
+/// A primitive file could not be read or written.
+#[derive(Debug, Error)]
+pub enum FormatError {
+    /// The file itself could not be opened, read or written.
+    #[error("{path}: {source}")]
+    Io {
+        path: String,
+        source: std::io::Error,
+    },
+    /// Writing to a stream failed.
+    #[error("write failed: {0}")]
+    Write(#[from] std::io::Error),
+    /// An error inside a named file (added by the `*_file` helpers).
+    #[error("{path}: {source}")]
+    InFile {
+        path: String,
+        source: Box<FormatError>,
+    },
+    /// A `.usvp` file is malformed: where (`section` is `header` or the section tag,
+    /// `offset` the byte offset in the file) and what.
+    #[error(
+        ".usvp {section} at byte {offset}{}: {message}",
+        primitive.map(|p| format!(", primitive {p}")).unwrap_or_default()
+    )]
+    Usvp {
+        section: String,
+        offset: u64,
+        primitive: Option<usize>,
+        message: String,
+    },
+    /// A text file (`.mprim`) is malformed at a line (1-based).
+    #[error(
+        "{format} line {line}{}: {message}",
+        primitive.map(|p| format!(" (primitive {p})")).unwrap_or_default()
+    )]
+    Line {
+        format: &'static str,
+        line: usize,
+        primitive: Option<usize>,
+        message: String,
+    },
+    /// A JSON file is not valid JSON or does not have the expected shape.
+    #[error("{format} JSON line {line} column {column}: {message}")]
+    Json {
+        format: &'static str,
+        line: usize,
+        column: usize,
+        message: String,
+    },
+    /// The content is well-formed but inconsistent (e.g. an index out of range); names the
+    /// primitive (its position, or its id in the file) if one is at fault.
+    #[error(
+        "{format}{}: {message}",
+        primitive.map(|p| format!(" primitive {p}")).unwrap_or_default()
+    )]
+    Invalid {
+        format: &'static str,
+        primitive: Option<usize>,
+        message: String,
+    },
+    /// The embedded or derived lattice spec is invalid.
+    #[error("{format}: lattice spec: {source}")]
+    Spec {
+        format: &'static str,
+        source: crate::lattice::spec::SpecError,
+    },
+    /// The footprint given for swath computation is unusable.
+    #[error("footprint: {0}")]
+    Footprint(#[from] crate::primitive::footprint::FootprintError),
+    /// The set cannot be expressed in the target format (e.g. several speeds in `.mprim`).
+    #[error("{format} cannot hold this set: {message}")]
+    Unsupported {
+        format: &'static str,
+        message: String,
+    },
+}
+
+impl FormatError {
+    pub(crate) fn in_file(self, path: &std::path::Path) -> Self {
+        FormatError::InFile {
+            path: path.display().to_string(),
+            source: Box::new(self),
+        }
+    }
+
+    pub(crate) fn io(path: &std::path::Path, source: std::io::Error) -> Self {
+        FormatError::Io {
+            path: path.display().to_string(),
+            source,
+        }
+    }
+}

@@ -79,9 +79,8 @@ impl HeadingSet {
     pub fn is_uniform(&self) -> bool {
         let n = self.len();
         n > 0
-            && (0..n).all(|k| {
-                angle_difference(self.angle_rad(k), uniform_angle(k, n)).abs() < 1e-12
-            })
+            && (0..n)
+                .all(|k| angle_difference(self.angle_rad(k), uniform_angle(k, n)).abs() < 1e-12)
     }
 
     /// 16 non-uniform headings from (1,0), (2,1), (1,1), (1,2) and their symmetric images

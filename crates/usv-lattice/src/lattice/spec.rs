@@ -191,6 +191,10 @@ pub struct FootprintSpec {
 pub struct LatticeSpec {
     pub name: String,
     pub resolution_m: f64,
+    /// The cell size of the swaths: the resolution of the maps the set plans on. The lattice
+    /// resolution must be a whole multiple of it. Default: the lattice resolution.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub swath_resolution_m: Option<f64>,
     pub headings: HeadingsSpec,
     /// Allowed end-heading index offsets relative to the start heading.
     pub heading_changes: Vec<i32>,
@@ -231,6 +235,16 @@ impl LatticeSpec {
     /// The spec as TOML text.
     pub fn to_toml_string(&self) -> String {
         toml::to_string(self).expect("a validated spec always serialises")
+    }
+
+    /// The cell size of the swaths (see [`LatticeSpec::swath_resolution_m`]).
+    pub fn swath_cell_size_m(&self) -> f64 {
+        self.swath_resolution_m.unwrap_or(self.resolution_m)
+    }
+
+    /// How many swath cells make one lattice cell (validated to be a whole number ≥ 1).
+    pub fn swath_cells_per_lattice_cell(&self) -> i32 {
+        (self.resolution_m / self.swath_cell_size_m()).round() as i32
     }
 
     /// The heading set the spec names.
@@ -400,6 +414,17 @@ impl LatticeSpec {
                 fp.margin_m,
                 "must be finite and ≥ 0",
             ));
+        }
+        if let Some(r) = self.swath_resolution_m {
+            finite_pos("swath_resolution_m", r)?;
+            let k = self.resolution_m / r;
+            if k.round() < 1.0 || (k - k.round()).abs() > 1e-9 * k {
+                return Err(invalid(
+                    "swath_resolution_m",
+                    r,
+                    "the lattice resolution must be a whole multiple of it",
+                ));
+            }
         }
         Ok(())
     }

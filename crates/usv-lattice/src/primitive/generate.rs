@@ -12,7 +12,7 @@
 //! Only canonical start headings are solved; the others are images under the grid's
 //! symmetries ([`GridSymmetry`]), which map lattice cells to lattice cells exactly.
 
-use std::f64::consts::PI;
+use std::f64::consts::{PI, TAU};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -139,7 +139,7 @@ pub fn generate(
                 .collect::<Vec<_>>()
         })
         .map(|mut p| {
-            p.swath = swath(&p.poses, &footprint, spec.resolution_m);
+            p.swath = swath(&p.poses, &footprint, spec.swath_cell_size_m());
             p
         })
         .collect();
@@ -283,6 +283,20 @@ fn connect(
     let v_max = l0.speed_m_s.abs().max(l1.speed_m_s.abs());
     let r_m = spec.resolution_m;
     let min_radius = 1.0 / max_curvature;
+    // No cell is reached in less than the turning and the change of speed take.
+    let change_m = SpeedProfile::change_length(l0.speed_m_s, l1.speed_m_s, accel);
+    let min_length_m = min_turning_length(
+        turning,
+        path_sign * kappa0,
+        path_sign * kappa1,
+        max_curvature,
+        max_rate,
+        continuous,
+    )
+    .max(change_m);
+    if !min_length_m.is_finite() {
+        return (None, 0);
+    }
     let mut solves = 0;
     let mut best: Option<(f64, Primitive)> = None;
     for ring in 1..=spec.generation.max_ring as i32 {
@@ -292,7 +306,8 @@ fn connect(
             let goal = [x, y, travel0 + turning];
             // Dubins' length bounds every curvature-bounded path from below: skip cells that
             // cannot be reached within the length factor, or not more cheaply than the best.
-            let lower_bound_m = optimise::dubins_length([0.0, 0.0, travel0], goal, min_radius);
+            let lower_bound_m =
+                optimise::dubins_length([0.0, 0.0, travel0], goal, min_radius).max(min_length_m);
             let cheapest_possible_s = lower_bound_m / v_max;
             if lower_bound_m > max_length
                 || best
@@ -350,11 +365,11 @@ fn connect(
                     Pose {
                         x_m: if i == last { x } else { px },
                         y_m: if i == last { y } else { py },
-                        heading_rad: wrap_angle(if i == last {
+                        heading_rad: if i == last {
                             heading0 + turning
                         } else {
                             heading
-                        }),
+                        },
                         curvature_1_m: path_sign * kappa,
                         speed_m_s: sign * profile.speed_at(s),
                         t_s: profile.time_at(s),
@@ -395,6 +410,63 @@ fn connect(
     (best.map(|(_, p)| p), solves)
 }
 
+/// The shortest arc length in which the heading can turn by `turning_rad` with |κ| ≤
+/// `max_curvature`, |dκ/ds| ≤ `max_rate` and (if `pinned`) the curvature going from `kappa0`
+/// to `kappa1`; infinite if no length can. A lower bound on every primitive of the
+/// connection, so cells that cannot beat it are never solved.
+pub fn min_turning_length(
+    turning_rad: f64,
+    kappa0: f64,
+    kappa1: f64,
+    max_curvature: f64,
+    max_rate: Option<f64>,
+    pinned: bool,
+) -> f64 {
+    let Some(rate) = max_rate.filter(|_| pinned) else {
+        return turning_rad.abs() / max_curvature;
+    };
+    // Turn left without loss of generality.
+    let (k0, k1, target) = if turning_rad >= 0.0 {
+        (kappa0, kappa1, turning_rad)
+    } else {
+        (-kappa0, -kappa1, -turning_rad)
+    };
+    // The most turning a length L allows: curvature up at the rate limit, capped, then down
+    // to the end level.
+    let most_turning = |l: f64| {
+        let a = (max_curvature - k0) / rate;
+        let b = (max_curvature - k1) / rate;
+        if a + b <= l {
+            (k0 + max_curvature) / 2.0 * a
+                + max_curvature * (l - a - b)
+                + (k1 + max_curvature) / 2.0 * b
+        } else {
+            let s = ((k1 - k0) / rate + l) / 2.0;
+            k0 * s + rate * s * s / 2.0 + k1 * (l - s) + rate * (l - s).powi(2) / 2.0
+        }
+    };
+    let mut lo = (k1 - k0).abs() / rate;
+    if most_turning(lo) >= target {
+        return lo;
+    }
+    let mut hi = lo.max(1.0);
+    while most_turning(hi) < target {
+        hi *= 2.0;
+        if hi > 1e7 {
+            return f64::INFINITY;
+        }
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if most_turning(mid) >= target {
+            hi = mid
+        } else {
+            lo = mid
+        }
+    }
+    lo
+}
+
 /// ∫κ² ds of a curvature linear between equally spaced knots.
 fn integral_of_squared_curvature(knots: &[f64], length_m: f64) -> f64 {
     if knots.len() < 2 {
@@ -427,7 +499,7 @@ fn turn_on_the_spot(
             Pose {
                 x_m: 0.0,
                 y_m: 0.0,
-                heading_rad: wrap_angle(heading0 + f * turning),
+                heading_rad: heading0 + f * turning,
                 curvature_1_m: 0.0,
                 speed_m_s: 0.0,
                 t_s: f * duration,
@@ -444,11 +516,6 @@ fn turn_on_the_spot(
         poses,
         swath: Vec::new(),
     }
-}
-
-/// Wraps an angle into (−π, π].
-pub fn wrap_angle(a: f64) -> f64 {
-    angle_difference(a, 0.0)
 }
 
 /// For each heading: its canonical heading and the symmetry that maps the canonical one onto
@@ -541,17 +608,28 @@ impl SymmetryMaps {
             speed: p.end.speed,
         };
         let last = p.poses.len().saturating_sub(1);
+        // Headings stay continuous along the primitive, from the start state's own angle;
+        // the last one is the end state's angle up to whole turns.
+        let start_rad = self.headings_rad[usize::from(start.heading)];
+        let turns = |a: f64, b: f64| ((a - b) / TAU).round() * TAU;
+        let offset = p
+            .poses
+            .first()
+            .map_or(0.0, |q| turns(start_rad, s.apply_heading(q.heading_rad)));
         let poses = p
             .poses
             .iter()
             .enumerate()
             .map(|(i, q)| {
                 let (x, y) = s.apply_point(q.x_m, q.y_m);
-                // The first and last poses sit exactly on lattice states.
+                let heading = s.apply_heading(q.heading_rad) + offset;
                 let heading = match i {
-                    0 => self.headings_rad[usize::from(start.heading)],
-                    _ if i == last => self.headings_rad[usize::from(end.heading)],
-                    _ => wrap_angle(s.apply_heading(q.heading_rad)),
+                    0 => start_rad,
+                    _ if i == last => {
+                        let end_rad = self.headings_rad[usize::from(end.heading)];
+                        end_rad + turns(heading, end_rad)
+                    }
+                    _ => heading,
                 };
                 Pose {
                     x_m: x,
@@ -575,5 +653,26 @@ impl SymmetryMaps {
             swath: Vec::new(),
             ..p.clone()
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn turning_length_bounds() {
+        // No rate bound: the arc at the curvature bound.
+        assert!((min_turning_length(1.0, 0.0, 0.0, 0.2, None, true) - 5.0).abs() < 1e-12);
+        // Rate 0.01 1/m², κ from 0 to 0.1 and back: 10 m up, 10 m down turn 1 rad exactly.
+        assert!((min_turning_length(1.0, 0.0, 0.0, 0.1, Some(0.01), true) - 20.0).abs() < 1e-9);
+        // A plateau: 2 rad = 1 rad of ramps + 10 m at 0.1 1/m.
+        assert!((min_turning_length(2.0, 0.0, 0.0, 0.1, Some(0.01), true) - 30.0).abs() < 1e-9);
+        // Right turns mirror left ones.
+        let left = min_turning_length(0.5, 0.02, -0.01, 0.05, Some(0.003), true);
+        let right = min_turning_length(-0.5, -0.02, 0.01, 0.05, Some(0.003), true);
+        assert_eq!(left, right);
+        // Going from one curvature to another takes |Δκ| / rate even without turning.
+        assert!(min_turning_length(0.0, -0.01, 0.01, 0.05, Some(0.001), true) >= 20.0 - 1e-9);
     }
 }

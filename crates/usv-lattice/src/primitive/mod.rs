@@ -5,8 +5,11 @@
 //! lattice point, `end.dx_cells, end.dy_cells` away, at a heading, curvature and speed
 //! level. Its poses are relative to the start lattice point, in metres, map frame.
 
+pub mod footprint;
+pub mod generate;
 pub mod optimise;
 pub mod speed_profile;
+pub mod swath;
 pub mod symmetry;
 
 use serde::{Deserialize, Serialize};
@@ -62,6 +65,8 @@ pub struct Primitive {
     pub poses: Vec<Pose>,
     /// Cells (relative to the start cell) that the footprint touches along the primitive,
     /// sorted, without duplicates.
+    /// Lattice points are cell centres: cell `(i, j)` spans `i·r ± r/2`, `j·r ± r/2`, `r` the
+    /// spec's swath cell size (see [`swath`](crate::primitive::swath)).
     pub swath: Vec<[i32; 2]>,
 }
 

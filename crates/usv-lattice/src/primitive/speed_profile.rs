@@ -32,6 +32,17 @@ impl SpeedProfile {
         (profile.change_length_m() <= length_m + 1e-12 && a.max(b) > 0.0).then_some(profile)
     }
 
+    /// Distance a change from `start_m_s` to `end_m_s` takes at `accel_m_s2` (0 for none;
+    /// infinite if the speed changes without an acceleration limit).
+    pub fn change_length(start_m_s: f64, end_m_s: f64, accel_m_s2: Option<f64>) -> f64 {
+        let (a, b) = (start_m_s.abs(), end_m_s.abs());
+        match accel_m_s2 {
+            _ if a == b => 0.0,
+            Some(accel) => (a * a - b * b).abs() / (2.0 * accel),
+            None => f64::INFINITY,
+        }
+    }
+
     /// Distance taken by the change of speed.
     pub fn change_length_m(&self) -> f64 {
         if self.accel_m_s2.is_infinite() {

@@ -1,0 +1,271 @@
+//! Planning throughput: latency of whole plans, expansions per second, swath-check cost and
+//! memory per state, on a synthetic 500×500 open map with rectangular obstacles.
+//!
+//! The figures that criterion does not measure (expansions/s, ns per swath check, bytes per
+//! state) are printed before the criterion runs. Bundled maps are to be added once the map
+//! module lands.
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use criterion::Criterion;
+use usv_lattice::primitive::PrimitiveSet;
+use usv_lattice::search::synthetic::{sbpl_like_set, synthetic_set};
+use usv_lattice::search::{
+    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, Lattice, Obstacles,
+    Planner, PoseQuery, Query, Relaxation, SearchConfig, SearchMode,
+};
+
+const SIZE: i32 = 500;
+
+/// 500×500 cells at 1 m: 70 seeded rectangles of 4–30 cells a side, corners kept free.
+fn open_map() -> GridObstacles {
+    let mut occ = vec![false; (SIZE * SIZE) as usize];
+    let mut seed = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = |n: i32| {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed % n as u64) as i32
+    };
+    for _ in 0..70 {
+        let (w, h) = (4 + next(27), 4 + next(27));
+        let (c0, r0) = (next(SIZE - w), next(SIZE - h));
+        for r in r0..r0 + h {
+            for c in c0..c0 + w {
+                let near_corner = (c < 40 && r < 40) || (c > SIZE - 40 && r > SIZE - 40);
+                if !near_corner {
+                    occ[(r * SIZE + c) as usize] = true;
+                }
+            }
+        }
+    }
+    GridObstacles::new(SIZE, SIZE, 1.0, occ)
+}
+
+fn query(set: &PrimitiveSet, from: [i32; 3], to: [i32; 3]) -> Query {
+    let hs = set.spec.heading_set().unwrap();
+    let p = |s: [i32; 3]| {
+        PoseQuery::new(
+            f64::from(s[0]),
+            f64::from(s[1]),
+            hs.angle_rad(s[2] as usize),
+            set.spec.speeds[0].speed_m_s,
+        )
+    };
+    Query {
+        start: p(from),
+        goal: GoalQuery::exact(p(to)),
+    }
+}
+
+struct Case {
+    name: &'static str,
+    set: PrimitiveSet,
+    lattice: Lattice,
+    table: FreeSpaceTable,
+    query: Query,
+}
+
+fn cases() -> Vec<Case> {
+    let mut out = Vec::new();
+    let synth = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
+    let lattice = Lattice::new(&synth, &CostModel::default()).unwrap();
+    let table = FreeSpaceTable::compute(&lattice, 12);
+    out.push(Case {
+        name: "synthetic16/time",
+        query: query(&synth, [20, 20, 0], [480, 480, 4]),
+        set: synth,
+        lattice,
+        table,
+    });
+    for headings in ["uniform8", "nonuniform16"] {
+        let set = sbpl_like_set(headings, 1.0, 1.0, 0.3, 2.0);
+        let lattice = Lattice::new(&set, &CostModel::sbpl(1.0, 2.0)).unwrap();
+        let table = FreeSpaceTable::compute(&lattice, 12);
+        out.push(Case {
+            name: if headings == "uniform8" {
+                "sbpl-like8/sbpl-cost"
+            } else {
+                "sbpl-like16/sbpl-cost"
+            },
+            query: query(&set, [20, 20, 0], [480, 480, 2]),
+            set,
+            lattice,
+            table,
+        });
+    }
+    out
+}
+
+fn config(mode: SearchMode, table: bool) -> SearchConfig {
+    SearchConfig {
+        mode,
+        use_table: table,
+        ..SearchConfig::default()
+    }
+}
+
+/// Prints expansions/s (warm 2D heuristic, so the search alone), latency (cold), memory.
+fn report(map: &GridObstacles, cases: &[Case]) {
+    println!("\n== planning report: {SIZE}×{SIZE} map, start (20,20) → goal (480,480) ==");
+    for c in cases {
+        let per_state = c.lattice.edges().len() as f64 / c.lattice.local_count() as f64;
+        println!(
+            "{}: {} primitives ({per_state:.1} per state), table {} KiB, grid k = {:?}",
+            c.name,
+            c.lattice.edges().len(),
+            c.table.size_bytes() / 1024,
+            c.lattice.grid_scale()
+        );
+        for relaxation in [Relaxation::Grid16, Relaxation::Displacements] {
+            let Ok(lattice) = c.lattice.clone().with_relaxation(relaxation) else {
+                continue;
+            };
+            let planner = Planner::new(&lattice, map)
+                .unwrap()
+                .with_table(&c.table)
+                .unwrap();
+            for (label, mode, table) in [
+                ("A*", SearchMode::AStar, false),
+                ("A*", SearchMode::AStar, true),
+                ("WA* ε=2", SearchMode::Weighted { epsilon: 2.0 }, true),
+                (
+                    "ARA* 3→1",
+                    SearchMode::Anytime {
+                        initial_epsilon: 3.0,
+                        decrement: 0.5,
+                    },
+                    true,
+                ),
+            ] {
+                let cfg = config(mode, table);
+                let t0 = Instant::now();
+                let cold = planner.plan(&c.query, &cfg, &mut HeuristicCache::default());
+                let cold_s = t0.elapsed().as_secs_f64();
+                let mut cache = HeuristicCache::default();
+                let _ = planner.plan(&c.query, &cfg, &mut cache);
+                // Warm: the 2D heuristic is settled; best of 3.
+                let mut best = f64::INFINITY;
+                let mut last = None;
+                for _ in 0..3 {
+                    let t = Instant::now();
+                    let p = planner.plan(&c.query, &cfg, &mut cache);
+                    best = best.min(t.elapsed().as_secs_f64());
+                    last = Some(p);
+                }
+                match (cold, last.unwrap()) {
+                    (Ok(_), Ok(p)) => println!(
+                        "  {:13} {label:9} table={table:5}: cost {:9.2} bound {:.2} | cold {:7.2} ms | \
+                         warm {:7.2} ms | {:7} exp {:8} gen | {:5.2} M exp/s warm | {:4.1} B/state",
+                        format!("{relaxation:?}"),
+                        p.cost,
+                        p.epsilon_bound,
+                        cold_s * 1e3,
+                        best * 1e3,
+                        p.expansions,
+                        p.generated,
+                        p.expansions as f64 / best / 1e6,
+                        p.bytes_per_state()
+                    ),
+                    (a, b) => println!("  {label} table={table}: {a:?} / {b:?}"),
+                }
+            }
+        }
+    }
+    // Swath checks: every primitive of the first case at 200k cells, full walk and with the
+    // clearance early-out, as the search does it.
+    let c = &cases[0];
+    let edges = c.lattice.edges();
+    let span = i64::from(SIZE - 80);
+    let cells: Vec<[i32; 2]> = (0..200_000i64)
+        .map(|i| {
+            [
+                40 + ((i * 7919) % span) as i32,
+                40 + ((i * 104_729) % span) as i32,
+            ]
+        })
+        .collect();
+    let t = Instant::now();
+    let mut free = 0u64;
+    let mut walked_cells = 0u64;
+    for &[col, row] in &cells {
+        for e in edges {
+            let sw = c.lattice.swath(e);
+            walked_cells += sw.len() as u64;
+            free += u64::from(map.cells_free(col, row, sw));
+        }
+    }
+    let full = t.elapsed().as_secs_f64();
+    let n = (cells.len() * edges.len()) as f64;
+    let t = Instant::now();
+    let mut free2 = 0u64;
+    for &[col, row] in &cells {
+        let cl = map.clearance_cells(col, row);
+        for e in edges {
+            free2 += u64::from(cl > e.reach || map.cells_free(col, row, c.lattice.swath(e)));
+        }
+    }
+    let early = t.elapsed().as_secs_f64();
+    assert_eq!(black_box(free), black_box(free2));
+    println!(
+        "swath check ({}, {:.1} cells/swath avg): {:.1} ns full walk, {:.1} ns with early-out ({:.2} ns/cell)",
+        c.name,
+        walked_cells as f64 / n,
+        full / n * 1e9,
+        early / n * 1e9,
+        full / walked_cells as f64 * 1e9
+    );
+    println!();
+}
+
+fn main() {
+    let map = open_map();
+    let cases = cases();
+    report(&map, &cases);
+    let mut crit = Criterion::default().configure_from_args().sample_size(10);
+    for c in &cases {
+        let planner = Planner::new(&c.lattice, &map)
+            .unwrap()
+            .with_table(&c.table)
+            .unwrap();
+        let cfg = config(SearchMode::AStar, true);
+        crit.bench_function(&format!("plan/{}/A*/cold", c.name), |b| {
+            b.iter(|| {
+                let mut cache = HeuristicCache::default();
+                black_box(
+                    planner
+                        .plan(black_box(&c.query), &cfg, &mut cache)
+                        .unwrap()
+                        .cost,
+                )
+            })
+        });
+        let mut cache = HeuristicCache::default();
+        let _ = planner.plan(&c.query, &cfg, &mut cache);
+        crit.bench_function(&format!("plan/{}/A*/warm", c.name), |b| {
+            b.iter(|| {
+                black_box(
+                    planner
+                        .plan(black_box(&c.query), &cfg, &mut cache)
+                        .unwrap()
+                        .cost,
+                )
+            })
+        });
+        let wcfg = config(SearchMode::Weighted { epsilon: 2.0 }, true);
+        crit.bench_function(&format!("plan/{}/WA*2/cold", c.name), |b| {
+            b.iter(|| {
+                let mut cache = HeuristicCache::default();
+                black_box(
+                    planner
+                        .plan(black_box(&c.query), &wcfg, &mut cache)
+                        .unwrap()
+                        .cost,
+                )
+            })
+        });
+    }
+    let _ = cases.iter().map(|c| c.set.primitives.len()).sum::<usize>();
+    crit.final_summary();
+}

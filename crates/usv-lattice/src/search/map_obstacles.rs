@@ -1,0 +1,78 @@
+//! The search's view of an [`OccupancyMap`]: its blocked cells and their distance field.
+
+use super::Obstacles;
+use crate::map::{DistanceField, OccupancyMap, Outside};
+
+/// An occupancy map (already inflated if a safety margin is wanted) with its exact distance
+/// field, as the planner reads them. Lattice cell `(col, row)` is map cell `(col, row)`:
+/// the lattice frame's origin is the centre of the map's cell (0, 0).
+///
+/// ```
+/// use usv_lattice::map::{Occupancy, OccupancyMap, Origin};
+/// use usv_lattice::search::{MapObstacles, Obstacles};
+/// let mut cells = vec![Occupancy::Free; 9];
+/// cells[4] = Occupancy::Occupied;
+/// let map = OccupancyMap::from_cells(3, 3, 1.0, Origin::new(0.0, 0.0), cells).unwrap();
+/// let obstacles = MapObstacles::new(map);
+/// assert!(obstacles.occupied(1, 1) && !obstacles.occupied(0, 0));
+/// assert_eq!(obstacles.clearance_cells(0, 1), 1.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct MapObstacles {
+    map: OccupancyMap,
+    field: DistanceField,
+}
+
+impl MapObstacles {
+    /// Wraps `map`, computing its distance field (obstacles inside the map only; leaving
+    /// the map is checked by the search itself).
+    pub fn new(map: OccupancyMap) -> Self {
+        let field = DistanceField::new(&map, Outside::Free);
+        Self { map, field }
+    }
+
+    /// The map.
+    pub fn map(&self) -> &OccupancyMap {
+        &self.map
+    }
+
+    /// The distance field (metres).
+    pub fn distance_field(&self) -> &DistanceField {
+        &self.field
+    }
+}
+
+impl Obstacles for MapObstacles {
+    fn width(&self) -> i32 {
+        self.map.width() as i32
+    }
+
+    fn height(&self) -> i32 {
+        self.map.height() as i32
+    }
+
+    fn resolution_m(&self) -> f64 {
+        self.map.resolution()
+    }
+
+    #[inline]
+    fn occupied(&self, col: i32, row: i32) -> bool {
+        self.map.occupied(col, row)
+    }
+
+    #[inline]
+    fn clearance_cells(&self, col: i32, row: i32) -> f64 {
+        f64::from(self.field.distance(col, row)) / self.map.resolution()
+    }
+
+    #[inline]
+    fn cells_free(&self, col: i32, row: i32, offsets: &[[i16; 2]]) -> bool {
+        let blocked = self.map.blocked_cells();
+        let width = self.map.width() as i32;
+        // The search calls this only when every cell is inside the map.
+        offsets.iter().all(|&[dx, dy]| {
+            let index = (row + i32::from(dy)) * width + col + i32::from(dx);
+            blocked[index as usize] == 0
+        })
+    }
+}

@@ -1,0 +1,626 @@
+//! Primitive files: `.usvp`, SBPL `.mprim`, Nav2 lattice JSON.
+
+use std::f64::consts::{FRAC_PI_2, PI, TAU};
+
+use proptest::prelude::*;
+use usv_lattice::format::{
+    FormatError, ImportOptions, MprimSet, mprim_to_primitive_set, mprim_to_string,
+    nav2_to_primitive_set, primitive_set_to_mprim, read_mprim, read_nav2_json, read_usvp,
+    read_usvp_contents, read_usvp_file, write_usvp, write_usvp_file, write_usvp_with_heuristic,
+};
+use usv_lattice::lattice::HeadingSet;
+use usv_lattice::lattice::spec::{FootprintSpec, HeadingsSpec};
+use usv_lattice::primitive::PrimitiveSet;
+
+const THESIS: &str = include_str!("data/thesis_test1.mprim");
+const NAV2: &str = include_str!("data/nav2_small_lattice.json");
+
+fn footprint() -> FootprintSpec {
+    FootprintSpec {
+        polygon_m: vec![
+            [0.5, 0.0],
+            [0.2, 0.3],
+            [-0.5, 0.3],
+            [-0.5, -0.3],
+            [0.2, -0.3],
+        ],
+        margin_m: 0.1,
+    }
+}
+
+fn thesis_set() -> PrimitiveSet {
+    let m = read_mprim(THESIS).unwrap();
+    let mut opts = ImportOptions::new(footprint());
+    opts.name = "thesis".into();
+    opts.nominal_speed_m_s = 1.5;
+    mprim_to_primitive_set(&m, &opts).unwrap()
+}
+
+fn usvp_bytes(set: &PrimitiveSet) -> Vec<u8> {
+    let mut out = Vec::new();
+    write_usvp(set, &mut out).unwrap();
+    out
+}
+
+// ---------------------------------------------------------------- SBPL .mprim
+
+#[test]
+fn thesis_mprim_reads_with_its_quirks() {
+    let m = read_mprim(THESIS).unwrap();
+    assert_eq!(m.resolution_m, 1.0);
+    assert_eq!(m.number_of_angles, 8);
+    assert_eq!(m.primitives.len(), 72);
+    for p in &m.primitives {
+        assert!(p.end_angle < 8);
+        assert_eq!(p.poses.len(), 10);
+        assert_eq!(p.cost_multiplier, 1);
+        assert_eq!(p.poses[0][..2], [0.0, 0.0]);
+        let last = p.poses[9];
+        assert_eq!(
+            [last[0], last[1]],
+            [f64::from(p.end_dx), f64::from(p.end_dy)],
+            "end snapped"
+        );
+        for q in &p.poses {
+            assert!((0.0..TAU).contains(&q[2]), "θ {} not in [0, 2π)", q[2]);
+        }
+    }
+    // Primitive 0 of start angle 0: θ written as 6.2832 reads as 0.
+    assert!(m.primitives[0].poses.iter().all(|q| q[2] == 0.0));
+    // The five end angles written as 8 read as 0 (primID 1 of start angle 1: "5 2 8").
+    let eights = THESIS
+        .lines()
+        .filter(|l| l.starts_with("endpose_c:") && l.ends_with(" 8"))
+        .count();
+    assert_eq!(eights, 5);
+    let p = m
+        .primitives
+        .iter()
+        .find(|p| p.start_angle == 1 && p.end_dx == 5 && p.end_dy == 2)
+        .unwrap();
+    assert_eq!(p.end_angle, 0);
+}
+
+#[test]
+fn thesis_mprim_round_trips() {
+    let m = read_mprim(THESIS).unwrap();
+    let text = mprim_to_string(&m);
+    let again = read_mprim(&text).unwrap();
+    assert_eq!(m, again);
+    assert_eq!(text, mprim_to_string(&again));
+    // SBPL-style text: 4 decimals.
+    assert!(
+        text.contains("\n1.0000 0.0000 0.0000\n") || text.contains("\n1.0000 -0.0000 0.0000\n")
+    );
+}
+
+#[test]
+fn thesis_converts_to_a_primitive_set() {
+    let set = thesis_set();
+    assert_eq!(set.spec.headings, HeadingsSpec::Preset("uniform8".into()));
+    assert_eq!(set.spec.heading_set().unwrap(), HeadingSet::uniform8());
+    assert_eq!(set.spec.heading_changes, vec![-3, -2, -1, 0, 1, 2, 3, 4]);
+    assert_eq!(set.primitives.len(), 72);
+    let h = HeadingSet::uniform8();
+    for w in set.primitives.windows(2) {
+        assert!((w[0].start, w[0].end) <= (w[1].start, w[1].end), "sorted");
+    }
+    for p in &set.primitives {
+        let first = p.poses[0];
+        let last = p.poses[p.poses.len() - 1];
+        assert_eq!(first.heading_rad, h.angle_rad(usize::from(p.start.heading)));
+        let d = (last.heading_rad - h.angle_rad(usize::from(p.end.heading))) / TAU;
+        assert!(
+            (d - d.round()).abs() < 1e-12,
+            "last heading on the end angle"
+        );
+        for w in p.poses.windows(2) {
+            assert!(
+                (w[1].heading_rad - w[0].heading_rad).abs() < PI,
+                "continuous"
+            );
+        }
+        assert!((p.duration_s - p.length_m / 1.5).abs() < 1e-12);
+        assert_eq!(p.cost, p.duration_s);
+        assert!(p.swath.contains(&[0, 0]));
+        assert!(p.swath.contains(&[p.end.dx_cells, p.end.dy_cells]));
+        assert!(p.swath.windows(2).all(|w| w[0] < w[1]));
+    }
+    // (0,0,0) → (5,5,π/2): a 5 m quarter circle (7.854 m), as a 10-pose polyline.
+    let q = set
+        .primitives
+        .iter()
+        .find(|p| p.start.heading == 0 && p.end.dx_cells == 5 && p.end.dy_cells == 5)
+        .unwrap();
+    assert_eq!(q.end.heading, 2);
+    assert!(
+        (q.length_m - 5.0 * FRAC_PI_2).abs() < 0.02,
+        "{}",
+        q.length_m
+    );
+    assert!((q.poses[5].curvature_1_m - 0.2).abs() < 0.01);
+    // (0,0,0) → (0,10,π): a 5 m semicircle.
+    let s = set
+        .primitives
+        .iter()
+        .find(|p| p.start.heading == 0 && p.end.dx_cells == 0 && p.end.dy_cells == 10)
+        .unwrap();
+    assert!((s.length_m - 5.0 * PI).abs() < 0.1, "{}", s.length_m);
+}
+
+#[test]
+fn primitive_set_round_trips_through_mprim() {
+    let set = thesis_set();
+    let m = primitive_set_to_mprim(&set).unwrap();
+    let text = mprim_to_string(&m);
+    let mut opts = ImportOptions::new(footprint());
+    opts.name = "thesis".into();
+    opts.nominal_speed_m_s = 1.5;
+    let again = mprim_to_primitive_set(&read_mprim(&text).unwrap(), &opts).unwrap();
+    assert_eq!(set, again);
+    // The multiplier survives in the cost.
+    let tripled = THESIS.replace("additionalactioncostmult: 1", "additionalactioncostmult: 3");
+    let set3 = mprim_to_primitive_set(&read_mprim(&tripled).unwrap(), &opts).unwrap();
+    assert!(
+        set3.primitives
+            .iter()
+            .all(|p| (p.cost - 3.0 * p.duration_s).abs() < 1e-12)
+    );
+    let m3 = primitive_set_to_mprim(&set3).unwrap();
+    assert!(m3.primitives.iter().all(|p| p.cost_multiplier == 3));
+}
+
+#[test]
+fn mprim_sets_with_other_headings() {
+    // 16 uniform angles: a straight primitive per heading.
+    let mut text =
+        String::from("resolution_m: 0.5\nnumberofangles: 16\ntotalnumberofprimitives: 16\n");
+    for k in 0..16 {
+        let a = TAU * f64::from(k) / 16.0;
+        let (dx, dy) = ((2.0 * a.cos()).round(), (2.0 * a.sin()).round());
+        text += &format!(
+            "primID: 0\nstartangle_c: {k}\nendpose_c: {dx} {dy} {k}\nadditionalactioncostmult: 1\n\
+             intermediateposes: 2\n0.0000 0.0000 {a:.4}\n{:.4} {:.4} {a:.4}\n",
+            dx * 0.5,
+            dy * 0.5
+        );
+    }
+    let m = read_mprim(&text).unwrap();
+    let set = mprim_to_primitive_set(&m, &ImportOptions::new(footprint())).unwrap();
+    assert_eq!(set.spec.headings, HeadingsSpec::Preset("uniform16".into()));
+    let back = primitive_set_to_mprim(&set).unwrap();
+    let again = mprim_to_primitive_set(
+        &read_mprim(&mprim_to_string(&back)).unwrap(),
+        &ImportOptions::new(footprint()),
+    )
+    .unwrap();
+    assert_eq!(set, again);
+}
+
+fn expect_line_error(text: &str, line: usize, needle: &str) {
+    match read_mprim(text) {
+        Err(e @ FormatError::Line { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains(&format!("line {line}")), "{msg}");
+            assert!(msg.contains(needle), "{msg}");
+        }
+        other => panic!("expected a line error ({needle}), got {other:?}"),
+    }
+}
+
+#[test]
+fn mprim_errors_name_line_and_primitive() {
+    // Last pose of primID 1 (start angle 0) moved 0.6 cells off its end cell (line 33).
+    let bad = THESIS.replacen("5.0000 2.0000 0.7854", "5.0000 2.6000 0.7854", 1);
+    expect_line_error(&bad, 33, "primitive 1");
+    expect_line_error(&bad, 33, "half a cell");
+    // Within half a cell is accepted and snapped.
+    let ok = THESIS.replacen("5.0000 2.0000 0.7854", "5.0000 2.4000 0.7854", 1);
+    assert_eq!(read_mprim(&ok).unwrap(), read_mprim(THESIS).unwrap());
+    expect_line_error(
+        &THESIS.replacen("numberofangles: 8", "numberofangles: x", 1),
+        2,
+        "integer",
+    );
+    expect_line_error(&THESIS.replacen("primID: 3", "primID 3", 1), 49, "primID");
+    expect_line_error(
+        &THESIS.replacen("0.6081 0.0371 0.1219", "0.6081 nan 0.1219", 1),
+        25,
+        "finite",
+    );
+    expect_line_error(
+        &THESIS.replacen("startangle_c: 0", "startangle_c: 9", 1),
+        5,
+        "startangle_c",
+    );
+    expect_line_error(
+        &THESIS.replacen(
+            "totalnumberofprimitives: 72",
+            "totalnumberofprimitives: 99999999",
+            1,
+        ),
+        3,
+        "exceeds",
+    );
+    expect_line_error(
+        &THESIS.replacen(
+            "totalnumberofprimitives: 72",
+            "totalnumberofprimitives: 71",
+            1,
+        ),
+        1069,
+        "unexpected",
+    );
+    let truncated = &THESIS[..THESIS.len() / 2];
+    assert!(matches!(
+        read_mprim(truncated),
+        Err(FormatError::Line { .. })
+    ));
+    assert!(read_mprim("").is_err());
+    // Conversion errors name the primitive: a last heading that is not the end angle.
+    let wrong = THESIS.replacen("5.0000 2.0000 0.7854", "5.0000 2.0000 1.2000", 1);
+    let e = mprim_to_primitive_set(
+        &read_mprim(&wrong).unwrap(),
+        &ImportOptions::new(footprint()),
+    )
+    .unwrap_err();
+    assert!(e.to_string().contains("primitive 1"), "{e}");
+}
+
+#[test]
+fn mprim_writer_refuses_several_speeds() {
+    let mut set = thesis_set();
+    let mut s2 = set.spec.speeds[0].clone();
+    s2.speed_m_s = 3.0;
+    set.spec.speeds.push(s2);
+    assert!(matches!(
+        primitive_set_to_mprim(&set),
+        Err(FormatError::Unsupported { .. })
+    ));
+}
+
+// ---------------------------------------------------------------- .usvp
+
+#[test]
+fn usvp_round_trips_and_is_deterministic() {
+    let set = thesis_set();
+    let bytes = usvp_bytes(&set);
+    assert_eq!(&bytes[..4], b"USVP");
+    assert_eq!(bytes, usvp_bytes(&set.clone()), "same set, same bytes");
+    assert_eq!(read_usvp(&bytes).unwrap(), set);
+    let c = read_usvp_contents(&bytes).unwrap();
+    assert_eq!(c.version, 1);
+    assert!(c.heuristic.is_none());
+    assert!(c.footprint_m.len() >= 5);
+    // With a heuristic table.
+    let mut with = Vec::new();
+    write_usvp_with_heuristic(&set, Some(&[1, 2, 3, 4, 5]), &mut with).unwrap();
+    let c = read_usvp_contents(&with).unwrap();
+    assert_eq!(c.heuristic.as_deref(), Some(&[1u8, 2, 3, 4, 5][..]));
+    assert_eq!(c.set, set);
+    // Through a file.
+    let dir = std::env::temp_dir().join(format!("usvp-test-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("thesis.usvp");
+    write_usvp_file(&set, &path).unwrap();
+    assert_eq!(read_usvp_file(&path).unwrap(), set);
+    let e = read_usvp_file(&dir.join("missing.usvp")).unwrap_err();
+    assert!(e.to_string().contains("missing.usvp"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn usvp_round_trips_swaths_finer_than_the_lattice() {
+    let mut set = thesis_set();
+    set.spec.swath_resolution_m = Some(0.25);
+    set.spec.validate().unwrap();
+    usv_lattice::primitive::swath::recompute_swaths(&mut set).unwrap();
+    let coarse = thesis_set();
+    assert!(set.primitives[5].swath.len() > 4 * coarse.primitives[5].swath.len() / 2);
+    assert_eq!(read_usvp(&usvp_bytes(&set)).unwrap(), set);
+}
+
+/// Appends a section (tag, flags, payload) to a valid file and fixes the section count and
+/// header checksum.
+fn with_extra_section(bytes: &[u8], tag: &[u8; 4], flags: u16, payload: &[u8]) -> Vec<u8> {
+    let mut out = bytes.to_vec();
+    let n = u32::from_le_bytes(out[8..12].try_into().unwrap()) + 1;
+    out[8..12].copy_from_slice(&n.to_le_bytes());
+    let crc = crc32(&out[..12]);
+    out[12..16].copy_from_slice(&crc.to_le_bytes());
+    out.extend_from_slice(tag);
+    out.extend_from_slice(&flags.to_le_bytes());
+    out.extend_from_slice(&0u16.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// CRC-32 (IEEE), bitwise: an independent check of the writer's checksums.
+fn crc32(data: &[u8]) -> u32 {
+    let mut c = !0u32;
+    for &b in data {
+        c ^= u32::from(b);
+        for _ in 0..8 {
+            c = if c & 1 != 0 {
+                (c >> 1) ^ 0xEDB8_8320
+            } else {
+                c >> 1
+            };
+        }
+    }
+    !c
+}
+
+/// (payload start, payload length) of every section.
+fn sections(bytes: &[u8]) -> Vec<(usize, usize)> {
+    let n = u32::from_le_bytes(bytes[8..12].try_into().unwrap()) as usize;
+    let mut pos = 16;
+    let mut out = Vec::new();
+    for _ in 0..n {
+        let len = u64::from_le_bytes(bytes[pos + 8..pos + 16].try_into().unwrap()) as usize;
+        out.push((pos + 20, len));
+        pos += 20 + len;
+    }
+    out
+}
+
+#[test]
+fn usvp_sections_checksums_and_versions() {
+    let set = thesis_set();
+    let bytes = usvp_bytes(&set);
+    // Checksums agree with an independent CRC-32.
+    for (start, len) in sections(&bytes) {
+        let stored = u32::from_le_bytes(bytes[start - 4..start].try_into().unwrap());
+        assert_eq!(stored, crc32(&bytes[start..start + len]));
+    }
+    // Unknown optional sections are skipped, unknown required ones rejected.
+    let opt = with_extra_section(&bytes, b"XTRA", 0, b"future stuff");
+    assert_eq!(read_usvp(&opt).unwrap(), set);
+    let req = with_extra_section(&bytes, b"XTRA", 1, b"future stuff");
+    let e = read_usvp(&req).unwrap_err();
+    assert!(e.to_string().contains("unknown required section"), "{e}");
+    // A flipped payload byte fails the section checksum.
+    let (start, _) = sections(&bytes)[2];
+    let mut bad = bytes.clone();
+    bad[start + 10] ^= 0x40;
+    let e = read_usvp(&bad).unwrap_err();
+    assert!(
+        e.to_string().contains("PRIM") && e.to_string().contains("checksum"),
+        "{e}"
+    );
+    // Magic, version.
+    let mut bad = bytes.clone();
+    bad[0] = b'X';
+    assert!(read_usvp(&bad).unwrap_err().to_string().contains("magic"));
+    let mut bad = bytes.clone();
+    bad[4] = 2;
+    let crc = crc32(&bad[..12]);
+    bad[12..16].copy_from_slice(&crc.to_le_bytes());
+    assert!(
+        read_usvp(&bad)
+            .unwrap_err()
+            .to_string()
+            .contains("version 2")
+    );
+    // Trailing bytes and truncation.
+    let mut bad = bytes.clone();
+    bad.push(0);
+    assert!(read_usvp(&bad).is_err());
+    assert!(read_usvp(&bytes[..bytes.len() - 1]).is_err());
+    assert!(read_usvp(&[]).is_err());
+}
+
+#[test]
+fn usvp_reader_checks_indices_behind_valid_checksums() {
+    let set = thesis_set();
+    // A heading index out of range, written by hand (the writer refuses it).
+    let mut broken = set.clone();
+    broken.primitives[3].end.heading = 8;
+    assert!(matches!(
+        write_usvp(&broken, &mut Vec::new()),
+        Err(FormatError::Invalid {
+            primitive: Some(3),
+            ..
+        })
+    ));
+    let bytes = usvp_bytes(&set);
+    let (start, len) = sections(&bytes)[2];
+    // The first primitive's start heading (offset 4 in PRIM) := 9, checksum fixed up.
+    let mut bad = bytes.clone();
+    bad[start + 4] = 9;
+    let crc = crc32(&bad[start..start + len]);
+    bad[start - 4..start].copy_from_slice(&crc.to_le_bytes());
+    let e = read_usvp(&bad).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("primitive 0") && msg.contains("heading index 9"),
+        "{msg}"
+    );
+    // A huge pose count is caught before allocating.
+    let mut bad = bytes.clone();
+    let knots_at = start + 4 + 40;
+    let poses_at = knots_at + 4; // no knots in an SBPL import
+    bad[poses_at..poses_at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+    let crc = crc32(&bad[start..start + len]);
+    bad[start - 4..start].copy_from_slice(&crc.to_le_bytes());
+    let msg = read_usvp(&bad).unwrap_err().to_string();
+    assert!(msg.contains("pose count"), "{msg}");
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+
+    /// Random byte edits, truncations and insertions — with or without fixed-up checksums —
+    /// give Ok or a typed error, never a panic.
+    #[test]
+    fn usvp_mutations_never_panic(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), any::<u8>()), 1..8),
+        cut in any::<prop::sample::Index>(),
+        mode in 0..4u8,
+    ) {
+        static BYTES: std::sync::OnceLock<Vec<u8>> = std::sync::OnceLock::new();
+        let bytes = BYTES.get_or_init(|| usvp_bytes(&thesis_set()));
+        let mut b = bytes.clone();
+        match mode {
+            0 => b.truncate(cut.index(b.len())),
+            1 => for (i, v) in &edits { let k = i.index(b.len()); b[k] = *v; },
+            2 => for (i, v) in &edits { let k = i.index(b.len()); b.insert(k, *v); },
+            _ => {
+                // Edit inside sections and fix every checksum, so the section parsers see it.
+                for (i, v) in &edits { let k = 16 + i.index(b.len() - 16); b[k] = *v; }
+                let crc = crc32(&b[..12]);
+                b[12..16].copy_from_slice(&crc.to_le_bytes());
+                let n = (u32::from_le_bytes(b[8..12].try_into().unwrap()) as usize).min(8);
+                let mut pos = 16;
+                for _ in 0..n {
+                    if pos + 20 > b.len() { break; }
+                    let len = u64::from_le_bytes(b[pos + 8..pos + 16].try_into().unwrap());
+                    let Ok(len) = usize::try_from(len) else { break };
+                    let Some(end) = (pos + 20).checked_add(len) else { break };
+                    if end > b.len() { break; }
+                    let crc = crc32(&b[pos + 20..end]);
+                    b[pos + 16..pos + 20].copy_from_slice(&crc.to_le_bytes());
+                    pos = end;
+                }
+            }
+        }
+        match read_usvp(&b) {
+            Ok(set) => prop_assert_eq!(set.primitives.len() <= 72 * 2, true),
+            Err(e) => prop_assert!(!e.to_string().is_empty()),
+        }
+    }
+
+    /// Arbitrary field values (any finite bit pattern, −0.0, subnormals) round-trip exactly.
+    #[test]
+    fn usvp_round_trips_random_values(
+        k in 0..72usize,
+        vals in prop::collection::vec(prop::num::f64::NORMAL | prop::num::f64::SUBNORMAL | prop::num::f64::ZERO, 8),
+        knots in prop::collection::vec(-1.0..1.0f64, 0..12),
+        heuristic in prop::option::of(prop::collection::vec(any::<u8>(), 0..64)),
+    ) {
+        let mut set = thesis_set();
+        let p = &mut set.primitives[k];
+        p.length_m = vals[0].abs();
+        p.duration_s = vals[1].abs();
+        p.cost = vals[2].abs();
+        p.curvature_knots_1_m = knots;
+        let q = &mut p.poses[3];
+        q.heading_rad = vals[3];
+        q.curvature_1_m = vals[4];
+        q.speed_m_s = vals[5];
+        q.t_s = vals[6];
+        q.x_m = (vals[7] % 50.0).abs();
+        let mut bytes = Vec::new();
+        write_usvp_with_heuristic(&set, heuristic.as_deref(), &mut bytes).unwrap();
+        let c = read_usvp_contents(&bytes).unwrap();
+        prop_assert_eq!(&c.set, &set);
+        prop_assert_eq!(c.heuristic, heuristic);
+        for (a, b) in c.set.primitives.iter().zip(&set.primitives) {
+            for (x, y) in a.poses.iter().zip(&b.poses) {
+                prop_assert_eq!(x.heading_rad.to_bits(), y.heading_rad.to_bits());
+            }
+        }
+    }
+
+    /// Random edits of the .mprim text never panic either.
+    #[test]
+    fn mprim_mutations_never_panic(
+        edits in prop::collection::vec((any::<prop::sample::Index>(), prop::sample::select(vec!["", "-", "9", "8", " ", "\n", "1e308", "x", ".", "99999999999"])), 1..6),
+    ) {
+        let mut t = THESIS.to_string();
+        for (i, s) in &edits {
+            let mut k = i.index(t.len());
+            while !t.is_char_boundary(k) { k -= 1; }
+            t.replace_range(k..(k + 1).min(t.len()), s);
+        }
+        if let Ok(m) = read_mprim(&t) {
+            let _ = mprim_to_primitive_set(&m, &ImportOptions::new(footprint()));
+        }
+    }
+}
+
+// ---------------------------------------------------------------- Nav2 JSON
+
+#[test]
+fn nav2_fixture_reads_and_converts() {
+    let lattice = read_nav2_json(NAV2).unwrap();
+    assert_eq!(lattice.lattice_metadata.num_of_headings, 16);
+    assert_eq!(lattice.primitives.len(), 6);
+    let set = nav2_to_primitive_set(&lattice, &ImportOptions::new(footprint())).unwrap();
+    assert_eq!(
+        set.spec.headings,
+        HeadingsSpec::Preset("nonuniform16".into())
+    );
+    assert_eq!(set.spec.resolution_m, 0.05);
+    assert_eq!(set.primitives.len(), 6);
+    let h = HeadingSet::nonuniform16();
+    for p in &set.primitives {
+        assert_eq!(p.poses[0].x_m, 0.0);
+        assert_eq!(
+            p.poses[0].heading_rad,
+            h.angle_rad(usize::from(p.start.heading))
+        );
+        assert!(p.swath.contains(&[p.end.dx_cells, p.end.dy_cells]));
+    }
+    let arc = set
+        .primitives
+        .iter()
+        .find(|p| p.start.heading == 0 && p.end.heading == 4)
+        .unwrap();
+    assert_eq!((arc.end.dx_cells, arc.end.dy_cells), (10, 10));
+    assert!((arc.length_m - 0.25 * PI).abs() < 1e-4);
+    // Turn on the spot 0 → 15 goes clockwise through 0, at π/4 rad/s.
+    let spin = set
+        .primitives
+        .iter()
+        .find(|p| p.start.heading == 0 && p.end.heading == 15)
+        .unwrap();
+    assert_eq!(spin.length_m, 0.0);
+    let turn = spin.poses.last().unwrap().heading_rad;
+    assert!((turn + 0.5f64.atan()).abs() < 1e-12, "{turn}");
+    assert!((spin.duration_s - 0.5f64.atan() / (PI / 4.0)).abs() < 1e-12);
+    assert!(spin.poses.iter().all(|q| q.speed_m_s == 0.0));
+    assert_eq!(set.spec.speeds[0].turn_rate_rad_s, Some(PI / 4.0));
+    // And it survives .usvp.
+    assert_eq!(read_usvp(&usvp_bytes(&set)).unwrap(), set);
+}
+
+#[test]
+fn nav2_errors_are_typed() {
+    match read_nav2_json("{ \"lattice_metadata\": { \"grid_resolution\": 0.05,\n  oops } }") {
+        Err(FormatError::Json { line: 2, .. }) => {}
+        other => panic!("expected a JSON error on line 2, got {other:?}"),
+    }
+    assert!(matches!(
+        read_nav2_json("[]"),
+        Err(FormatError::Json { .. })
+    ));
+    assert!(matches!(
+        read_nav2_json(&NAV2.replace("\"num_of_headings\": 16", "\"num_of_headings\": 15")),
+        Err(FormatError::Invalid { .. })
+    ));
+    let e = read_nav2_json(&NAV2.replacen("\"end_angle_index\": 0", "\"end_angle_index\": 16", 1))
+        .unwrap_err();
+    assert!(
+        e.to_string().contains("primitive 0") && e.to_string().contains("end_angle_index 16"),
+        "{e}"
+    );
+    // Renamed key is accepted.
+    let renamed = NAV2.replace("num_of_headings", "number_of_headings");
+    assert_eq!(
+        read_nav2_json(&renamed).unwrap(),
+        read_nav2_json(NAV2).unwrap()
+    );
+    // A last pose between cells.
+    let e = read_nav2_json(&NAV2.replacen("0.15,\n          0.0,", "0.175,\n          0.0,", 1));
+    assert!(e.is_err(), "{e:?}");
+}
+
+#[test]
+fn mprim_set_type_is_plain_data() {
+    // MprimSet is comparable and clonable (round-trip tests rely on it).
+    let m: MprimSet = read_mprim(THESIS).unwrap();
+    assert_eq!(m.clone(), m);
+}
