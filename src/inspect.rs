@@ -87,3 +87,55 @@ impl Summary {
         s
     }
 }
+
+/// An SVG drawing of the primitives leaving start heading `heading` (every curvature and
+/// speed level), each with its swath cells shaded, in metres about the start lattice point.
+pub fn draw_start_heading(set: &PrimitiveSet, heading: u16) -> Result<String, String> {
+    use crate::svg::{Axes, Style, Svg, TextStyle};
+    let prims: Vec<_> = set.primitives.iter().filter(|p| p.start.heading == heading).collect();
+    if prims.is_empty() {
+        return Err(format!("no primitive starts at heading index {heading}"));
+    }
+    let cell = set.spec.swath_cell_size_m();
+    let (mut lo, mut hi) = ((0.0f64, 0.0f64), (0.0f64, 0.0f64));
+    for p in &prims {
+        for &[i, j] in &p.swath {
+            let (x, y) = (f64::from(i) * cell, f64::from(j) * cell);
+            lo = (lo.0.min(x - cell), lo.1.min(y - cell));
+            hi = (hi.0.max(x + cell), hi.1.max(y + cell));
+        }
+        for q in &p.poses {
+            lo = (lo.0.min(q.x_m), lo.1.min(q.y_m));
+            hi = (hi.0.max(q.x_m), hi.1.max(q.y_m));
+        }
+    }
+    // Equal scales on both axes.
+    let span = (hi.0 - lo.0).max(hi.1 - lo.1).max(1.0);
+    let size = 720.0;
+    let mut svg = Svg::new(size + 100.0, size + 100.0);
+    let axes = Axes::new((70.0, 30.0, size, size), (lo.0, lo.0 + span), (lo.1, lo.1 + span));
+    let swath_style = Style::filled("rgba(30,120,220,0.08)", "none", 0.0);
+    let half = cell / 2.0;
+    for p in &prims {
+        for &[i, j] in &p.swath {
+            let (x, y) = (f64::from(i) * cell, f64::from(j) * cell);
+            let (x0, y0) = axes.to_px(x - half, y + half);
+            let (x1, y1) = axes.to_px(x + half, y - half);
+            svg.rect(x0, y0, x1 - x0, y1 - y0, &swath_style);
+        }
+    }
+    let colours = ["#c0392b", "#2471a3", "#229954", "#7d3c98", "#d68910"];
+    for p in &prims {
+        let path: Vec<(f64, f64)> = p.poses.iter().map(|q| (q.x_m, q.y_m)).collect();
+        let colour = colours[usize::from(p.end.speed) % colours.len()];
+        svg.polyline(&axes.map(&path), &Style::stroke(colour, 1.5));
+    }
+    axes.draw(&mut svg, "x (m)", "y (m)");
+    let title = format!(
+        "{}: {} primitives from heading {heading} (colour: end speed level; shaded: swaths at {cell} m)",
+        set.spec.name,
+        prims.len()
+    );
+    svg.text(70.0, 20.0, &title, &TextStyle::new(13.0));
+    Ok(svg.finish())
+}

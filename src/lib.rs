@@ -4,7 +4,10 @@
 //! search). This crate adds the command line and the output writers.
 
 pub mod cli;
+pub mod inspect;
+pub mod primitive_files;
 pub mod output;
+pub mod planning;
 pub mod svg;
 
 pub use usv_dynamics as dynamics;

@@ -194,6 +194,16 @@ impl Svg {
         );
     }
 
+    /// A PNG image (its bytes embedded as a data URI) stretched over a pixel rectangle.
+    pub fn png_image(&mut self, x: f64, y: f64, w: f64, h: f64, png: &[u8]) {
+        use base64::Engine;
+        let data = base64::engine::general_purpose::STANDARD.encode(png);
+        let _ = writeln!(
+            self.body,
+            r#"<image x="{x:.2}" y="{y:.2}" width="{w:.2}" height="{h:.2}" preserveAspectRatio="none" style="image-rendering:pixelated" href="data:image/png;base64,{data}"/>"#
+        );
+    }
+
     /// A small circle marker.
     pub fn circle(&mut self, x: f64, y: f64, r: f64, style: &Style) {
         let _ = writeln!(

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use usv_lattice::format;
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::primitive::generate::generate;
 use usv_lattice::primitive::PrimitiveSet;
 
 use super::CliError;
 use crate::inspect::{self, Summary};
+use crate::primitive_files;
 
 #[derive(Subcommand, Debug)]
 pub enum PrimitivesCommand {
@@ -98,7 +98,13 @@ fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
     })
     .map_err(CliError::bad_input)?;
     bar.finish_and_clear();
-    format::write_file(&generated.set, &args.output).map_err(CliError::failure)?;
+    for (start, heading, curvature, speed) in generated.unreachable.iter().filter(|_| !args.quiet) {
+        eprintln!(
+            "no end cell: from heading {} curvature {} speed {} to heading {heading} curvature {curvature} speed {speed}",
+            start.heading, start.curvature, start.speed
+        );
+    }
+    primitive_files::write_file(&generated.set, &args.output).map_err(CliError::failure)?;
     println!(
         "{}: {} primitives ({} trajectory solves), {} connections without an end cell within {} rings → {}",
         spec.name,
@@ -113,7 +119,7 @@ fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
 
 fn load(path: &Path, spec: Option<&Path>) -> Result<PrimitiveSet, CliError> {
     let spec = spec.map(LatticeSpec::from_toml_file).transpose().map_err(CliError::bad_input)?;
-    format::read_file(path, spec.as_ref()).map_err(CliError::bad_input)
+    primitive_files::read_file(path, spec.as_ref()).map_err(CliError::bad_input)
 }
 
 fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
@@ -134,7 +140,7 @@ fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
 fn run_convert(args: &ConvertArgs) -> Result<u8, CliError> {
     check_writable(&args.output, args.force)?;
     let set = load(&args.input, args.spec.as_deref())?;
-    format::write_file(&set, &args.output).map_err(CliError::failure)?;
+    primitive_files::write_file(&set, &args.output).map_err(CliError::failure)?;
     println!("{} primitives: {} → {}", set.primitives.len(), args.input.display(), args.output.display());
     Ok(super::exit::OK)
 }

@@ -298,116 +298,149 @@ fn connect(
         return (None, 0);
     }
     let mut solves = 0;
-    let mut best: Option<(f64, Primitive)> = None;
+    // Candidate end cells with a lower bound on their length: Dubins' length bounds every
+    // curvature-bounded path from below, and no cell is nearer than the turning and the
+    // change of speed take. Cells beyond the length factor are dropped unsolved.
+    let mut candidates = Vec::new();
     for ring in 1..=spec.generation.max_ring as i32 {
-        for [dx, dy] in ring_cells(ring) {
+        for (order, [dx, dy]) in ring_cells(ring).enumerate() {
             let (x, y) = (f64::from(dx) * r_m, f64::from(dy) * r_m);
             let max_length = spec.generation.length_factor * x.hypot(y);
             let goal = [x, y, travel0 + turning];
-            // Dubins' length bounds every curvature-bounded path from below: skip cells that
-            // cannot be reached within the length factor, or not more cheaply than the best.
             let lower_bound_m =
                 optimise::dubins_length([0.0, 0.0, travel0], goal, min_radius).max(min_length_m);
-            let cheapest_possible_s = lower_bound_m / v_max;
-            if lower_bound_m > max_length
-                || best
-                    .as_ref()
-                    .is_some_and(|(c, _)| *c <= cheapest_possible_s)
-            {
-                continue;
+            if lower_bound_m <= max_length {
+                candidates.push(Candidate {
+                    ring,
+                    order,
+                    dx,
+                    dy,
+                    lower_bound_m,
+                    max_length,
+                    goal,
+                });
             }
-            let problem = TrajectoryProblem {
-                start: [0.0, 0.0, travel0],
-                start_curvature_1_m: continuous.then_some(path_sign * kappa0),
-                end: goal,
-                end_curvature_1_m: continuous.then_some(path_sign * kappa1),
-                knots: spec.generation.knots,
-                max_curvature_1_m: max_curvature,
-                max_curvature_rate_1_m2: max_rate,
-                max_length_m: Some(max_length),
-            };
-            solves += 1;
-            let Ok(trajectory) = optimise::solve(&problem) else {
-                continue;
-            };
-            let Some(profile) =
-                SpeedProfile::new(l0.speed_m_s, l1.speed_m_s, accel, trajectory.length_m)
-            else {
-                continue;
-            };
-            let duration = profile.duration_s();
-            let curvature_cost =
-                integral_of_squared_curvature(&trajectory.curvature_knots_1_m, trajectory.length_m);
-            let cost = duration
-                + spec.cost.curvature_weight * curvature_cost
-                + if reverse {
-                    spec.cost.reverse_weight * duration
-                } else {
-                    0.0
-                };
-            if best.as_ref().is_some_and(|(c, _)| *c <= cost) {
-                continue;
-            }
-            let spacing = r_m / 4.0;
-            let samples = trajectory.sample([0.0, 0.0, travel0], spacing);
-            let last = samples.len() - 1;
-            let sign = if l0.speed_m_s < 0.0 || l1.speed_m_s < 0.0 {
-                -1.0
-            } else {
-                1.0
-            };
-            let poses = samples
-                .iter()
-                .enumerate()
-                .map(|(i, &[px, py, travel, kappa])| {
-                    let s = trajectory.length_m * i as f64 / last as f64;
-                    let heading = if reverse { travel - PI } else { travel };
-                    Pose {
-                        x_m: if i == last { x } else { px },
-                        y_m: if i == last { y } else { py },
-                        heading_rad: if i == last {
-                            heading0 + turning
-                        } else {
-                            heading
-                        },
-                        curvature_1_m: path_sign * kappa,
-                        speed_m_s: sign * profile.speed_at(s),
-                        t_s: profile.time_at(s),
-                    }
-                })
-                .collect();
-            let end = EndState {
-                dx_cells: dx,
-                dy_cells: dy,
-                ..end
-            };
-            let primitive = Primitive {
-                start,
-                end,
-                curvature_knots_1_m: trajectory
-                    .curvature_knots_1_m
-                    .iter()
-                    .map(|k| path_sign * k)
-                    .collect(),
-                length_m: trajectory.length_m,
-                duration_s: duration,
-                cost,
-                poses,
-                swath: Vec::new(),
-            };
-            best = Some((cost, primitive));
-        }
-        // No cell of a farther ring is nearer than `ring + 1` cells, so none can cost less
-        // than sailing that far at the faster end speed.
-        let farther_bound_s =
-            f64::from(ring + 1) * r_m / l0.speed_m_s.abs().max(l1.speed_m_s.abs());
-        match (&best, spec.generation.end_cell) {
-            (Some(_), EndCellRule::NearestRing) => break,
-            (Some((cost, _)), EndCellRule::Cheapest) if *cost <= farther_bound_s => break,
-            _ => {}
         }
     }
-    (best.map(|(_, p)| p), solves)
+    // Solve the most promising first; stop when no candidate left can beat the best.
+    let rule = spec.generation.end_cell;
+    match rule {
+        EndCellRule::Cheapest => candidates.sort_by(|a, b| {
+            a.lower_bound_m
+                .total_cmp(&b.lower_bound_m)
+                .then((a.ring, a.order).cmp(&(b.ring, b.order)))
+        }),
+        EndCellRule::NearestRing => candidates.sort_by(|a, b| {
+            a.ring
+                .cmp(&b.ring)
+                .then(a.lower_bound_m.total_cmp(&b.lower_bound_m))
+                .then(a.order.cmp(&b.order))
+        }),
+    }
+    let mut best: Option<(f64, (i32, usize), Primitive)> = None;
+    for &Candidate {
+        ring,
+        order,
+        dx,
+        dy,
+        lower_bound_m,
+        max_length,
+        goal,
+    } in &candidates
+    {
+        let (x, y) = (goal[0], goal[1]);
+        if let Some((best_cost, (best_ring, _), _)) = &best {
+            let beyond_ring = rule == EndCellRule::NearestRing && ring > *best_ring;
+            if beyond_ring || *best_cost < lower_bound_m / v_max {
+                break;
+            }
+        }
+        let problem = TrajectoryProblem {
+            start: [0.0, 0.0, travel0],
+            start_curvature_1_m: continuous.then_some(path_sign * kappa0),
+            end: goal,
+            end_curvature_1_m: continuous.then_some(path_sign * kappa1),
+            knots: spec.generation.knots,
+            max_curvature_1_m: max_curvature,
+            max_curvature_rate_1_m2: max_rate,
+            max_length_m: Some(max_length),
+        };
+        solves += 1;
+        let Ok(trajectory) = optimise::solve(&problem) else {
+            continue;
+        };
+        let Some(profile) =
+            SpeedProfile::new(l0.speed_m_s, l1.speed_m_s, accel, trajectory.length_m)
+        else {
+            continue;
+        };
+        let duration = profile.duration_s();
+        let curvature_cost =
+            integral_of_squared_curvature(&trajectory.curvature_knots_1_m, trajectory.length_m);
+        let cost = duration
+            + spec.cost.curvature_weight * curvature_cost
+            + if reverse {
+                spec.cost.reverse_weight * duration
+            } else {
+                0.0
+            };
+        // Ties go to the first cell in (ring, ring order).
+        if best
+            .as_ref()
+            .is_some_and(|(c, key, _)| (*c, *key) <= (cost, (ring, order)))
+        {
+            continue;
+        }
+        let spacing = r_m / 4.0;
+        let samples = trajectory.sample([0.0, 0.0, travel0], spacing);
+        let last = samples.len() - 1;
+        let sign = if l0.speed_m_s < 0.0 || l1.speed_m_s < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let poses = samples
+            .iter()
+            .enumerate()
+            .map(|(i, &[px, py, travel, kappa])| {
+                let s = trajectory.length_m * i as f64 / last as f64;
+                let heading = if reverse { travel - PI } else { travel };
+                Pose {
+                    x_m: if i == last { x } else { px },
+                    y_m: if i == last { y } else { py },
+                    heading_rad: if i == last {
+                        heading0 + turning
+                    } else {
+                        heading
+                    },
+                    curvature_1_m: path_sign * kappa,
+                    speed_m_s: sign * profile.speed_at(s),
+                    t_s: profile.time_at(s),
+                }
+            })
+            .collect();
+        let end = EndState {
+            dx_cells: dx,
+            dy_cells: dy,
+            ..end
+        };
+        let primitive = Primitive {
+            start,
+            end,
+            curvature_knots_1_m: trajectory
+                .curvature_knots_1_m
+                .iter()
+                .map(|k| path_sign * k)
+                .collect(),
+            length_m: trajectory.length_m,
+            duration_s: duration,
+            cost,
+            poses,
+            swath: Vec::new(),
+        };
+        best = Some((cost, (ring, order), primitive));
+    }
+    (best.map(|(_, _, p)| p), solves)
 }
 
 /// The shortest arc length in which the heading can turn by `turning_rad` with |κ| ≤
@@ -465,6 +498,18 @@ pub fn min_turning_length(
         }
     }
     lo
+}
+
+/// An end cell worth solving for, with its bounds.
+#[derive(Debug, Clone, Copy)]
+struct Candidate {
+    ring: i32,
+    order: usize,
+    dx: i32,
+    dy: i32,
+    lower_bound_m: f64,
+    max_length: f64,
+    goal: [f64; 3],
 }
 
 /// ∫κ² ds of a curvature linear between equally spaced knots.

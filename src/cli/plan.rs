@@ -1,0 +1,150 @@
+//! `usv plan`: plan on a map with a primitive set and write the path.
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Args;
+
+use usv_lattice::map::{OccupancyMap, Origin};
+use usv_lattice::search::SearchError;
+
+use super::primitives::check_writable;
+use super::{CliError, exit};
+use crate::output::{self, PlanReport};
+use crate::planning::{MapPlanner, MapPose, PlanOptions, PlanningError};
+use crate::primitive_files;
+
+#[derive(Args, Debug, Clone)]
+pub struct PlanArgs {
+    /// The map: a ROS map_server YAML, or a PNG/PGM with --resolution.
+    #[arg(long)]
+    pub map: PathBuf,
+    /// Cell size of a plain image map (metres); its origin is (0, 0).
+    #[arg(long)]
+    pub resolution: Option<f64>,
+    /// The primitive set (.usvp, or .mprim / Nav2 .json).
+    #[arg(long)]
+    pub primitives: PathBuf,
+    /// Start pose: X,Y,HEADING_DEG[,SPEED] (map frame, metres, degrees from east).
+    #[arg(long, allow_hyphen_values = true)]
+    pub start: String,
+    /// Goal pose: X,Y,HEADING_DEG[,SPEED].
+    #[arg(long, allow_hyphen_values = true)]
+    pub goal: String,
+    /// Heuristic inflation ε ≥ 1 (1: optimal on the lattice).
+    #[arg(long, default_value_t = 1.0)]
+    pub epsilon: f64,
+    /// Anytime search: improve from --epsilon towards 1 until the time limit.
+    #[arg(long)]
+    pub anytime: bool,
+    /// Time budget in seconds.
+    #[arg(long)]
+    pub time_limit: Option<f64>,
+    /// Expansion budget.
+    #[arg(long)]
+    pub max_expansions: Option<u64>,
+    /// Goal position tolerance (metres; default: half a lattice cell diagonal).
+    #[arg(long)]
+    pub goal_tolerance: Option<f64>,
+    /// Goal heading tolerance (degrees).
+    #[arg(long, default_value_t = 0.0)]
+    pub goal_heading_tolerance: f64,
+    /// Extra inflation of the obstacles (metres), on top of the footprint's margin.
+    #[arg(long, default_value_t = 0.0)]
+    pub safety_margin: f64,
+    #[arg(long)]
+    pub json: Option<PathBuf>,
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+    #[arg(long)]
+    pub svg: Option<PathBuf>,
+    #[arg(long)]
+    pub mcap: Option<PathBuf>,
+    /// Replace output files that exist.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// Parses `X,Y,HEADING_DEG[,SPEED]`.
+pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
+    let values: Vec<f64> = text
+        .split(',')
+        .map(|v| v.trim().parse::<f64>())
+        .collect::<Result<_, _>>()
+        .map_err(|e| CliError::bad_input(format!("--{what} {text:?}: {e} (expected X,Y,HEADING_DEG[,SPEED])")))?;
+    if !(3..=4).contains(&values.len()) || values.iter().any(|v| !v.is_finite()) {
+        return Err(CliError::bad_input(format!("--{what} {text:?}: expected 3 or 4 finite numbers X,Y,HEADING_DEG[,SPEED]")));
+    }
+    Ok(MapPose { x_m: values[0], y_m: values[1], heading_rad: values[2].to_radians(), speed_m_s: values.get(3).copied().unwrap_or(0.0) })
+}
+
+/// Loads a map: ROS YAML by extension, else an image that needs a resolution.
+pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<OccupancyMap, CliError> {
+    let is_yaml = matches!(path.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"));
+    let map = match (is_yaml, resolution) {
+        (true, _) => OccupancyMap::load_ros_yaml(path),
+        (false, Some(r)) => OccupancyMap::from_image(path, r, Origin::new(0.0, 0.0)),
+        (false, None) => {
+            return Err(CliError::bad_input(format!("{}: a plain image map needs --resolution", path.display())));
+        }
+    };
+    map.map_err(CliError::bad_input)
+}
+
+fn exit_code(error: &PlanningError) -> u8 {
+    match error {
+        PlanningError::Search(SearchError::NoPath { .. }) => exit::NO_PATH,
+        PlanningError::Search(SearchError::BudgetExhausted { .. } | SearchError::Cancelled { .. }) => {
+            exit::BUDGET_EXHAUSTED
+        }
+        _ => exit::BAD_INPUT,
+    }
+}
+
+pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
+    for path in [&args.json, &args.csv, &args.svg, &args.mcap].into_iter().flatten() {
+        check_writable(path, args.force)?;
+    }
+    let start = parse_pose(&args.start, "start")?;
+    let goal = parse_pose(&args.goal, "goal")?;
+    let map = load_map(&args.map, args.resolution)?;
+    let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
+    let footprint = set.spec.footprint.clone();
+    let lattice_m = set.spec.resolution_m;
+    let planner =
+        MapPlanner::new(map, set, args.safety_margin).map_err(|e| CliError { code: exit_code(&e), message: e.to_string() })?;
+
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    // A second Ctrl-C while the first is being handled ends the process as usual.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let options = PlanOptions {
+        epsilon: args.epsilon,
+        anytime: args.anytime,
+        time_limit_s: args.time_limit,
+        max_expansions: args.max_expansions,
+        goal_tolerance_m: args.goal_tolerance.unwrap_or(lattice_m * std::f64::consts::FRAC_1_SQRT_2),
+        goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
+        cancel: Some(cancel),
+    };
+    let result = planner.plan(&start, &goal, &options);
+    let report = PlanReport::new(&result, start, goal);
+    output::write_plan_outputs(
+        &report,
+        &planner,
+        &footprint,
+        output::PlanOutputs { json: args.json.as_deref(), csv: args.csv.as_deref(), svg: args.svg.as_deref(), mcap: args.mcap.as_deref() },
+    )
+    .map_err(CliError::failure)?;
+    match &result {
+        Ok(path) => {
+            println!(
+                "path found: {:.1} s, {:.1} m, cost {:.3}, {} expansions in {:.3} s (bound ε ≤ {:.3})",
+                path.duration_s, path.length_m, path.cost, path.expansions, path.planning_time_s, path.epsilon_bound
+            );
+            Ok(exit::OK)
+        }
+        Err(e) => Err(CliError { code: exit_code(e), message: e.to_string() }),
+    }
+}

@@ -1,0 +1,203 @@
+//! A plan's outputs: JSON (the report), CSV (the dense poses), SVG (map, path, footprints),
+//! MCAP (Foxglove).
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde::Serialize;
+
+use usv_lattice::lattice::spec::FootprintSpec;
+use usv_lattice::map::Occupancy;
+use usv_lattice::primitive::footprint::Footprint;
+
+use super::mcap::{GridLayer, write_plan_mcap};
+use crate::planning::{MapPlanner, MapPose, PathStep, PlannedPath, PlanningError};
+use crate::svg::{Axes, Style, Svg, TextStyle};
+
+/// What a plan run reports (the JSON output): the path if one was found, else the error.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanReport {
+    pub found: bool,
+    pub error: Option<String>,
+    pub start: MapPose,
+    pub goal: MapPose,
+    pub cost: Option<f64>,
+    pub duration_s: Option<f64>,
+    pub length_m: Option<f64>,
+    pub expansions: Option<u64>,
+    pub planning_time_s: Option<f64>,
+    pub epsilon_bound: Option<f64>,
+    pub start_snap_m: Option<[f64; 2]>,
+    pub goal_snap_m: Option<[f64; 2]>,
+    pub steps: Vec<PathStep>,
+    /// `[x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]` per sample.
+    pub poses: Vec<[f64; 6]>,
+}
+
+impl PlanReport {
+    /// The report of a planning result.
+    pub fn new(result: &Result<PlannedPath, PlanningError>, start: MapPose, goal: MapPose) -> Self {
+        match result {
+            Ok(p) => Self {
+                found: true,
+                error: None,
+                start,
+                goal,
+                cost: Some(p.cost),
+                duration_s: Some(p.duration_s),
+                length_m: Some(p.length_m),
+                expansions: Some(p.expansions),
+                planning_time_s: Some(p.planning_time_s),
+                epsilon_bound: Some(p.epsilon_bound),
+                start_snap_m: Some(p.start_snap_m),
+                goal_snap_m: Some(p.goal_snap_m),
+                steps: p.steps.clone(),
+                poses: p.poses.iter().map(|q| [q.x_m, q.y_m, q.heading_rad, q.curvature_1_m, q.speed_m_s, q.t_s]).collect(),
+            },
+            Err(e) => Self {
+                found: false,
+                error: Some(e.to_string()),
+                start,
+                goal,
+                cost: None,
+                duration_s: None,
+                length_m: None,
+                expansions: match e {
+                    PlanningError::Search(usv_lattice::search::SearchError::NoPath { expansions })
+                    | PlanningError::Search(usv_lattice::search::SearchError::BudgetExhausted { expansions, .. }) => {
+                        Some(*expansions)
+                    }
+                    _ => None,
+                },
+                planning_time_s: None,
+                epsilon_bound: None,
+                start_snap_m: None,
+                goal_snap_m: None,
+                steps: Vec::new(),
+                poses: Vec::new(),
+            },
+        }
+    }
+
+    /// The dense poses as CSV with a header line.
+    pub fn csv(&self) -> String {
+        let mut s = String::from("x_m,y_m,heading_rad,curvature_1_m,speed_m_s,t_s\n");
+        for p in &self.poses {
+            let _ = writeln!(s, "{},{},{},{},{},{}", p[0], p[1], p[2], p[3], p[4], p[5]);
+        }
+        s
+    }
+}
+
+/// Which files to write (each optional).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct PlanOutputs<'a> {
+    pub json: Option<&'a Path>,
+    pub csv: Option<&'a Path>,
+    pub svg: Option<&'a Path>,
+    pub mcap: Option<&'a Path>,
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
+    std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
+}
+
+/// Writes the requested outputs of a plan run.
+pub fn write_plan_outputs(
+    report: &PlanReport,
+    planner: &MapPlanner,
+    footprint: &FootprintSpec,
+    outputs: PlanOutputs<'_>,
+) -> Result<(), String> {
+    let footprint = Footprint::new(footprint).map_err(|e| e.to_string())?;
+    if let Some(path) = outputs.json {
+        let text = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
+        write(path, text.as_bytes())?;
+    }
+    if let Some(path) = outputs.csv {
+        write(path, report.csv().as_bytes())?;
+    }
+    if let Some(path) = outputs.svg {
+        write(path, plan_svg(report, planner, &footprint)?.as_bytes())?;
+    }
+    if let Some(path) = outputs.mcap {
+        let map = planner.map();
+        let cells: Vec<u8> = map
+            .cells()
+            .iter()
+            .map(|c| match c {
+                Occupancy::Free => 0,
+                Occupancy::Occupied => 100,
+                Occupancy::Unknown => 255,
+            })
+            .collect();
+        let origin = map.origin();
+        let grid = GridLayer {
+            width: map.width() as usize,
+            height: map.height() as usize,
+            resolution_m: map.resolution(),
+            origin: [origin.x_m, origin.y_m, origin.yaw_rad],
+            cells: &cells,
+        };
+        let poses: Vec<_> = report
+            .poses
+            .iter()
+            .map(|p| usv_lattice::primitive::Pose {
+                x_m: p[0],
+                y_m: p[1],
+                heading_rad: p[2],
+                curvature_1_m: p[3],
+                speed_m_s: p[4],
+                t_s: p[5],
+            })
+            .collect();
+        let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        write_plan_mcap(std::io::BufWriter::new(file), &grid, &poses, footprint.vertices(), 10.0)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    }
+    Ok(())
+}
+
+/// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
+pub fn plan_svg(report: &PlanReport, planner: &MapPlanner, footprint: &Footprint) -> Result<String, String> {
+    let map = planner.map();
+    let (w_m, h_m) = map.size_m();
+    let origin = map.origin();
+    let scale = (900.0 / w_m.max(h_m)).min(4.0);
+    let (w_px, h_px) = (w_m * scale, h_m * scale);
+    let margin = 60.0;
+    let mut svg = Svg::new(w_px + 2.0 * margin, h_px + 2.0 * margin);
+    let axes = Axes::new(
+        (margin, margin, w_px, h_px),
+        (origin.x_m, origin.x_m + w_m),
+        (origin.y_m, origin.y_m + h_m),
+    );
+    let png = map.to_png_bytes().map_err(|e| e.to_string())?;
+    svg.png_image(margin, margin, w_px, h_px, &png);
+    let outline = Style::stroke("#1f618d", 1.0);
+    let mut next_t = 0.0;
+    for p in &report.poses {
+        if p[5] + 1e-9 >= next_t {
+            let placed: Vec<(f64, f64)> = footprint.placed(p[0], p[1], p[2]).iter().map(|v| (v[0], v[1])).collect();
+            svg.polygon(&axes.map(&placed), &outline);
+            next_t = p[5] + 20.0;
+        }
+    }
+    let path: Vec<(f64, f64)> = report.poses.iter().map(|p| (p[0], p[1])).collect();
+    svg.polyline(&axes.map(&path), &Style::stroke("#c0392b", 2.0));
+    for (pose, colour, label) in [(report.start, "#229954", "start"), (report.goal, "#d68910", "goal")] {
+        let (x, y) = axes.to_px(pose.x_m, pose.y_m);
+        svg.circle(x, y, 5.0, &Style::filled(colour, "black", 1.0));
+        let (hx, hy) = axes.to_px(pose.x_m + 25.0 * pose.heading_rad.cos(), pose.y_m + 25.0 * pose.heading_rad.sin());
+        svg.line(x, y, hx, hy, &Style::stroke(colour, 2.0));
+        svg.text(x + 8.0, y - 8.0, label, &TextStyle::new(13.0));
+    }
+    axes.draw(&mut svg, "x east (m)", "y north (m)");
+    let title = match (report.found, report.duration_s, report.length_m, &report.error) {
+        (true, Some(t), Some(l), _) => format!("path: {t:.1} s, {l:.1} m, {} expansions", report.expansions.unwrap_or(0)),
+        (_, _, _, Some(e)) => format!("no path: {e}"),
+        _ => "no path".into(),
+    };
+    svg.text(margin, 30.0, &title, &TextStyle::new(15.0));
+    Ok(svg.finish())
+}

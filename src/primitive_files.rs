@@ -1,0 +1,81 @@
+//! Primitive files by extension: `.usvp` (ours), `.mprim` (SBPL), `.json` (Nav2 Smac lattice,
+//! read only). SBPL and Nav2 files carry no footprint or speed: a lattice spec may lend
+//! them its footprint, first speed and turn rate; without one the footprint is a 0.1 m
+//! square, so that the swaths are the cells the path itself crosses.
+
+use std::path::Path;
+
+use usv_lattice::format::{self, FormatError, ImportOptions};
+use usv_lattice::lattice::LatticeSpec;
+use usv_lattice::lattice::spec::FootprintSpec;
+use usv_lattice::primitive::PrimitiveSet;
+
+/// The kinds of primitive file, by extension.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PrimitiveFileKind {
+    Usvp,
+    Mprim,
+    Nav2Json,
+}
+
+impl PrimitiveFileKind {
+    /// The kind a path's extension names.
+    pub fn of(path: &Path) -> Result<Self, String> {
+        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+            Some("usvp") => Ok(Self::Usvp),
+            Some("mprim") => Ok(Self::Mprim),
+            Some("json") => Ok(Self::Nav2Json),
+            _ => Err(format!("{}: unknown primitive file type (expected .usvp, .mprim or Nav2 .json)", path.display())),
+        }
+    }
+}
+
+/// How a foreign file is given a footprint and speed (see the module doc).
+pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
+    match spec {
+        Some(spec) => {
+            let mut options = ImportOptions::new(spec.footprint.clone());
+            options.name = spec.name.clone();
+            if let Some(level) = spec.speeds.iter().find(|l| l.speed_m_s != 0.0) {
+                options.nominal_speed_m_s = level.speed_m_s.abs();
+            }
+            if let Some(rate) = spec.speeds.iter().find_map(|l| l.turn_rate_rad_s) {
+                options.turn_rate_rad_s = rate;
+            }
+            options
+        }
+        None => ImportOptions::new(FootprintSpec {
+            polygon_m: vec![[0.05, 0.05], [-0.05, 0.05], [-0.05, -0.05], [0.05, -0.05]],
+            margin_m: 0.0,
+        }),
+    }
+}
+
+/// Reads any primitive file into a set.
+pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet, String> {
+    let kind = PrimitiveFileKind::of(path)?;
+    let in_file = |e: FormatError| format!("{}: {e}", path.display());
+    match kind {
+        PrimitiveFileKind::Usvp => format::read_usvp_file(path).map_err(|e| e.to_string()),
+        PrimitiveFileKind::Mprim => {
+            let mprim = format::read_mprim_file(path).map_err(|e| e.to_string())?;
+            format::mprim_to_primitive_set(&mprim, &import_options(spec)).map_err(in_file)
+        }
+        PrimitiveFileKind::Nav2Json => {
+            let nav2 = format::read_nav2_json_file(path).map_err(|e| e.to_string())?;
+            format::nav2_to_primitive_set(&nav2, &import_options(spec)).map_err(in_file)
+        }
+    }
+}
+
+/// Writes a set as `.usvp` or `.mprim`, by extension.
+pub fn write_file(set: &PrimitiveSet, path: &Path) -> Result<(), String> {
+    match PrimitiveFileKind::of(path)? {
+        PrimitiveFileKind::Usvp => format::write_usvp_file(set, path).map_err(|e| e.to_string()),
+        PrimitiveFileKind::Mprim => {
+            let mprim = format::primitive_set_to_mprim(set).map_err(|e| format!("{}: {e}", path.display()))?;
+            format::write_mprim_file(&mprim, path).map_err(|e| e.to_string())
+        }
+        PrimitiveFileKind::Nav2Json => Err(format!("{}: Nav2 lattice files are read, not written", path.display())),
+    }
+}
