@@ -61,11 +61,21 @@ impl Summary {
             start_states: per_start.len(),
             per_start_state: per_start
                 .into_iter()
-                .map(|(s, n)| StartStateSummary { heading: s.heading, curvature: s.curvature, speed: s.speed, primitives: n })
+                .map(|(s, n)| StartStateSummary {
+                    heading: s.heading,
+                    curvature: s.curvature,
+                    speed: s.speed,
+                    primitives: n,
+                })
                 .collect(),
             length_m: range(prims.iter().map(|p| p.length_m), 0.0),
             duration_s: range(prims.iter().map(|p| p.duration_s), 0.0),
-            curvature_1_m: range(prims.iter().flat_map(|p| p.poses.iter().map(|q| q.curvature_1_m)), 0.0),
+            curvature_1_m: range(
+                prims
+                    .iter()
+                    .flat_map(|p| p.poses.iter().map(|q| q.curvature_1_m)),
+                0.0,
+            ),
             swath_cells: range(prims.iter().map(|p| p.swath.len()), 0),
         }
     }
@@ -74,15 +84,43 @@ impl Summary {
     pub fn table(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "primitive set  {}", self.name);
-        let _ = writeln!(s, "resolution     {} m, {} headings, speeds {:?} m/s", self.resolution_m, self.headings, self.speeds_m_s);
-        let _ = writeln!(s, "primitives     {} from {} start states", self.primitives, self.start_states);
-        let _ = writeln!(s, "length         {:.3} – {:.3} m", self.length_m[0], self.length_m[1]);
-        let _ = writeln!(s, "duration       {:.3} – {:.3} s", self.duration_s[0], self.duration_s[1]);
-        let _ = writeln!(s, "curvature      {:.4} – {:.4} 1/m", self.curvature_1_m[0], self.curvature_1_m[1]);
-        let _ = writeln!(s, "swath          {} – {} cells", self.swath_cells[0], self.swath_cells[1]);
+        let _ = writeln!(
+            s,
+            "resolution     {} m, {} headings, speeds {:?} m/s",
+            self.resolution_m, self.headings, self.speeds_m_s
+        );
+        let _ = writeln!(
+            s,
+            "primitives     {} from {} start states",
+            self.primitives, self.start_states
+        );
+        let _ = writeln!(
+            s,
+            "length         {:.3} – {:.3} m",
+            self.length_m[0], self.length_m[1]
+        );
+        let _ = writeln!(
+            s,
+            "duration       {:.3} – {:.3} s",
+            self.duration_s[0], self.duration_s[1]
+        );
+        let _ = writeln!(
+            s,
+            "curvature      {:.4} – {:.4} 1/m",
+            self.curvature_1_m[0], self.curvature_1_m[1]
+        );
+        let _ = writeln!(
+            s,
+            "swath          {} – {} cells",
+            self.swath_cells[0], self.swath_cells[1]
+        );
         let _ = writeln!(s, "\nheading curvature speed  primitives");
         for st in &self.per_start_state {
-            let _ = writeln!(s, "{:>7} {:>9} {:>5}  {:>10}", st.heading, st.curvature, st.speed, st.primitives);
+            let _ = writeln!(
+                s,
+                "{:>7} {:>9} {:>5}  {:>10}",
+                st.heading, st.curvature, st.speed, st.primitives
+            );
         }
         s
     }
@@ -92,7 +130,11 @@ impl Summary {
 /// speed level), each with its swath cells shaded, in metres about the start lattice point.
 pub fn draw_start_heading(set: &PrimitiveSet, heading: u16) -> Result<String, String> {
     use crate::svg::{Axes, Style, Svg, TextStyle};
-    let prims: Vec<_> = set.primitives.iter().filter(|p| p.start.heading == heading).collect();
+    let prims: Vec<_> = set
+        .primitives
+        .iter()
+        .filter(|p| p.start.heading == heading)
+        .collect();
     if prims.is_empty() {
         return Err(format!("no primitive starts at heading index {heading}"));
     }
@@ -113,7 +155,11 @@ pub fn draw_start_heading(set: &PrimitiveSet, heading: u16) -> Result<String, St
     let span = (hi.0 - lo.0).max(hi.1 - lo.1).max(1.0);
     let size = 720.0;
     let mut svg = Svg::new(size + 100.0, size + 100.0);
-    let axes = Axes::new((70.0, 30.0, size, size), (lo.0, lo.0 + span), (lo.1, lo.1 + span));
+    let axes = Axes::new(
+        (70.0, 30.0, size, size),
+        (lo.0, lo.0 + span),
+        (lo.1, lo.1 + span),
+    );
     let swath_style = Style::filled("rgba(30,120,220,0.08)", "none", 0.0);
     let half = cell / 2.0;
     for p in &prims {

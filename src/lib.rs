@@ -5,9 +5,9 @@
 
 pub mod cli;
 pub mod inspect;
-pub mod primitive_files;
 pub mod output;
 pub mod planning;
+pub mod primitive_files;
 pub mod svg;
 
 pub use usv_dynamics as dynamics;

@@ -5,9 +5,9 @@
 //! and its axes along the map's grid; this module converts poses both ways, so callers
 //! see map-frame metres and radians only.
 
+use std::sync::Arc;
 use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
-use std::sync::Arc;
 use std::time::Duration;
 
 use serde::Serialize;
@@ -16,8 +16,8 @@ use thiserror::Error;
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
-    CostModel, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery, Query, SearchConfig,
-    SearchError, SearchMode,
+    CostModel, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery, Query,
+    SearchConfig, SearchError, SearchMode,
 };
 
 /// Why planning could not start or did not find a path.
@@ -111,7 +111,11 @@ pub struct MapPlanner {
 impl MapPlanner {
     /// Prepares planning with `set` on `map`, inflated by `safety_margin_m` (on top of the
     /// footprint's own margin).
-    pub fn new(map: OccupancyMap, set: PrimitiveSet, safety_margin_m: f64) -> Result<Self, PlanningError> {
+    pub fn new(
+        map: OccupancyMap,
+        set: PrimitiveSet,
+        safety_margin_m: f64,
+    ) -> Result<Self, PlanningError> {
         let swath_m = set.spec.swath_cell_size_m();
         if (map.resolution() - swath_m).abs() > 1e-9 * swath_m {
             return Err(PlanningError::Setup(format!(
@@ -123,10 +127,22 @@ impl MapPlanner {
                 map.resolution()
             )));
         }
-        let costs = CostModel { curvature_weight: 0.0, ..CostModel::default() };
+        let costs = CostModel {
+            curvature_weight: 0.0,
+            ..CostModel::default()
+        };
         let lattice = Lattice::with_swath_resolution(&set, &costs, swath_m)?;
-        let map = if safety_margin_m > 0.0 { map.inflate(safety_margin_m) } else { map };
-        Ok(Self { set, lattice, obstacles: MapObstacles::new(map), cache: Mutex::new(HeuristicCache::new(8)) })
+        let map = if safety_margin_m > 0.0 {
+            map.inflate(safety_margin_m)
+        } else {
+            map
+        };
+        Ok(Self {
+            set,
+            lattice,
+            obstacles: MapObstacles::new(map),
+            cache: Mutex::new(HeuristicCache::new(8)),
+        })
     }
 
     /// The primitive set.
@@ -143,7 +159,12 @@ impl MapPlanner {
         let map = self.obstacles.map();
         let r = map.resolution();
         let (gx, gy) = map.point_to_grid(p.x_m, p.y_m);
-        PoseQuery::new((gx - 0.5) * r, (gy - 0.5) * r, p.heading_rad - map.origin().yaw_rad, p.speed_m_s)
+        PoseQuery::new(
+            (gx - 0.5) * r,
+            (gy - 0.5) * r,
+            p.heading_rad - map.origin().yaw_rad,
+            p.speed_m_s,
+        )
     }
 
     fn to_map(&self, x_m: f64, y_m: f64, heading_rad: f64) -> (f64, f64, f64) {
@@ -154,8 +175,16 @@ impl MapPlanner {
     }
 
     /// Plans from `start` to `goal` (map frame).
-    pub fn plan(&self, start: &MapPose, goal: &MapPose, options: &PlanOptions) -> Result<PlannedPath, PlanningError> {
-        let mut cache = self.cache.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
+    pub fn plan(
+        &self,
+        start: &MapPose,
+        goal: &MapPose,
+        options: &PlanOptions,
+    ) -> Result<PlannedPath, PlanningError> {
+        let mut cache = self
+            .cache
+            .lock()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
         self.plan_with_cache(start, goal, options, &mut cache)
     }
 
@@ -168,10 +197,16 @@ impl MapPlanner {
         cache: &mut HeuristicCache,
     ) -> Result<PlannedPath, PlanningError> {
         if !(options.epsilon.is_finite() && options.epsilon >= 1.0) {
-            return Err(PlanningError::Setup(format!("epsilon = {}: must be finite and ≥ 1", options.epsilon)));
+            return Err(PlanningError::Setup(format!(
+                "epsilon = {}: must be finite and ≥ 1",
+                options.epsilon
+            )));
         }
         let mode = match (options.anytime, options.epsilon) {
-            (true, e) if e > 1.0 => SearchMode::Anytime { initial_epsilon: e, decrement: ((e - 1.0) / 4.0).max(0.1) },
+            (true, e) if e > 1.0 => SearchMode::Anytime {
+                initial_epsilon: e,
+                decrement: ((e - 1.0) / 4.0).max(0.1),
+            },
             (_, e) if e > 1.0 => SearchMode::Weighted { epsilon: e },
             _ => SearchMode::AStar,
         };
@@ -201,7 +236,14 @@ impl MapPlanner {
             .iter()
             .map(|s| {
                 let (x, y, heading) = self.to_map(s.x_m, s.y_m, s.heading_rad);
-                Pose { x_m: x, y_m: y, heading_rad: heading, curvature_1_m: s.curvature_1_m, speed_m_s: s.speed_m_s, t_s: s.t_s }
+                Pose {
+                    x_m: x,
+                    y_m: y,
+                    heading_rad: heading,
+                    curvature_1_m: s.curvature_1_m,
+                    speed_m_s: s.speed_m_s,
+                    t_s: s.t_s,
+                }
             })
             .collect();
         let r = self.obstacles.map().resolution();
@@ -220,10 +262,19 @@ impl MapPlanner {
                     speed_m_s: 0.0,
                     t_s: 0.0,
                 });
-                let (x, y, heading) = self.to_map(f64::from(e.state.col) * r, f64::from(e.state.row) * r, first.heading_rad);
+                let (x, y, heading) = self.to_map(
+                    f64::from(e.state.col) * r,
+                    f64::from(e.state.row) * r,
+                    first.heading_rad,
+                );
                 let step = PathStep {
                     primitive: e.primitive,
-                    start: MapPose { x_m: x, y_m: y, heading_rad: heading, speed_m_s: first.speed_m_s },
+                    start: MapPose {
+                        x_m: x,
+                        y_m: y,
+                        heading_rad: heading,
+                        speed_m_s: first.speed_m_s,
+                    },
                     start_t_s: t,
                     duration_s: p.duration_s,
                     length_m: p.length_m,
@@ -235,7 +286,8 @@ impl MapPlanner {
             .collect();
         let first = poses.first().copied();
         let last = poses.last().copied();
-        let snap = |p: Option<Pose>, q: &MapPose| p.map_or([0.0, 0.0], |p| [p.x_m - q.x_m, p.y_m - q.y_m]);
+        let snap =
+            |p: Option<Pose>, q: &MapPose| p.map_or([0.0, 0.0], |p| [p.x_m - q.x_m, p.y_m - q.y_m]);
         PlannedPath {
             start_snap_m: snap(first, start),
             goal_snap_m: snap(last, goal),

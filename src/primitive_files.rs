@@ -21,11 +21,19 @@ pub enum PrimitiveFileKind {
 impl PrimitiveFileKind {
     /// The kind a path's extension names.
     pub fn of(path: &Path) -> Result<Self, String> {
-        match path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase).as_deref() {
+        match path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+            .as_deref()
+        {
             Some("usvp") => Ok(Self::Usvp),
             Some("mprim") => Ok(Self::Mprim),
             Some("json") => Ok(Self::Nav2Json),
-            _ => Err(format!("{}: unknown primitive file type (expected .usvp, .mprim or Nav2 .json)", path.display())),
+            _ => Err(format!(
+                "{}: unknown primitive file type (expected .usvp, .mprim or Nav2 .json)",
+                path.display()
+            )),
         }
     }
 }
@@ -73,9 +81,13 @@ pub fn write_file(set: &PrimitiveSet, path: &Path) -> Result<(), String> {
     match PrimitiveFileKind::of(path)? {
         PrimitiveFileKind::Usvp => format::write_usvp_file(set, path).map_err(|e| e.to_string()),
         PrimitiveFileKind::Mprim => {
-            let mprim = format::primitive_set_to_mprim(set).map_err(|e| format!("{}: {e}", path.display()))?;
+            let mprim = format::primitive_set_to_mprim(set)
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             format::write_mprim_file(&mprim, path).map_err(|e| e.to_string())
         }
-        PrimitiveFileKind::Nav2Json => Err(format!("{}: Nav2 lattice files are read, not written", path.display())),
+        PrimitiveFileKind::Nav2Json => Err(format!(
+            "{}: Nav2 lattice files are read, not written",
+            path.display()
+        )),
     }
 }

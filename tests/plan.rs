@@ -21,14 +21,22 @@ fn data(path: &str) -> PathBuf {
 }
 
 fn pose(x: f64, y: f64, heading_deg: f64) -> MapPose {
-    MapPose { x_m: x, y_m: y, heading_rad: heading_deg.to_radians(), speed_m_s: 0.0 }
+    MapPose {
+        x_m: x,
+        y_m: y,
+        heading_rad: heading_deg.to_radians(),
+        speed_m_s: 0.0,
+    }
 }
 
 /// Every cell the footprint touches at any placement, found by parry2d, is free: placements
 /// are the path's samples and 8 linear sub-steps between each pair.
 fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Footprint) {
     let r = map.resolution();
-    let half = Cuboid::new(Vector::new((r / 2.0 - 1e-4) as f32, (r / 2.0 - 1e-4) as f32));
+    let half = Cuboid::new(Vector::new(
+        (r / 2.0 - 1e-4) as f32,
+        (r / 2.0 - 1e-4) as f32,
+    ));
     let mut placements = Vec::new();
     for w in path.poses.windows(2) {
         for k in 0..8 {
@@ -49,8 +57,12 @@ fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Foo
             lo = [lo[0].min(v[0]), lo[1].min(v[1])];
             hi = [hi[0].max(v[0]), hi[1].max(v[1])];
         }
-        let (c0, r0) = map.cell_of_point(lo[0], lo[1]).expect("footprint inside the map");
-        let (c1, r1) = map.cell_of_point(hi[0], hi[1]).expect("footprint inside the map");
+        let (c0, r0) = map
+            .cell_of_point(lo[0], lo[1])
+            .expect("footprint inside the map");
+        let (c1, r1) = map
+            .cell_of_point(hi[0], hi[1])
+            .expect("footprint inside the map");
         for col in c0..=c1 {
             for row in r0..=r1 {
                 if !map.occupied(col, row) {
@@ -58,8 +70,12 @@ fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Foo
                 }
                 let (cx, cy) = map.cell_center(col, row);
                 let at = ParryPose::new(Vector::new((x - cx) as f32, (y - cy) as f32), h as f32);
-                let hit = intersection_test(&at, footprint.shape(), &ParryPose::IDENTITY, &half).unwrap();
-                assert!(!hit.intersecting, "footprint at ({x:.2}, {y:.2}, {h:.3}) touches occupied cell ({col}, {row})");
+                let hit =
+                    intersection_test(&at, footprint.shape(), &ParryPose::IDENTITY, &half).unwrap();
+                assert!(
+                    !hit.intersecting,
+                    "footprint at ({x:.2}, {y:.2}, {h:.3}) touches occupied cell ({col}, {row})"
+                );
             }
         }
     }
@@ -69,21 +85,45 @@ fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Foo
 fn assert_continuous(path: &PlannedPath, set: &PrimitiveSet) {
     let spec = &set.spec;
     let spacing = spec.resolution_m / 4.0;
-    let max_curvature = spec.speeds.iter().map(|s| s.max_curvature_1_m).fold(0.0, f64::max);
-    let max_rate = spec.speeds.iter().filter_map(|s| s.max_curvature_rate_1_m2).fold(0.0, f64::max);
+    let max_curvature = spec
+        .speeds
+        .iter()
+        .map(|s| s.max_curvature_1_m)
+        .fold(0.0, f64::max);
+    let max_rate = spec
+        .speeds
+        .iter()
+        .filter_map(|s| s.max_curvature_rate_1_m2)
+        .fold(0.0, f64::max);
     for w in path.poses.windows(2) {
         let ds = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
-        assert!(ds <= spacing + 1e-6, "position jumps by {ds} m at t = {}", w[0].t_s);
+        assert!(
+            ds <= spacing + 1e-6,
+            "position jumps by {ds} m at t = {}",
+            w[0].t_s
+        );
         let dh = (w[1].heading_rad - w[0].heading_rad).rem_euclid(std::f64::consts::TAU);
         let dh = dh.min(std::f64::consts::TAU - dh);
         // A turn on the spot turns with ds = 0: bound it by its own rate and time.
-        let on_the_spot = spec.speeds.iter().filter_map(|s| s.turn_rate_rad_s).fold(0.0, f64::max);
+        let on_the_spot = spec
+            .speeds
+            .iter()
+            .filter_map(|s| s.turn_rate_rad_s)
+            .fold(0.0, f64::max);
         let dt = w[1].t_s - w[0].t_s;
         assert!(dt >= -1e-9, "time goes back at t = {}", w[0].t_s);
-        assert!(dh <= max_curvature * ds * 1.01 + on_the_spot * dt * 1.01 + 1e-6, "heading jumps by {dh} rad at t = {}", w[0].t_s);
+        assert!(
+            dh <= max_curvature * ds * 1.01 + on_the_spot * dt * 1.01 + 1e-6,
+            "heading jumps by {dh} rad at t = {}",
+            w[0].t_s
+        );
         if spec.generation.continuous_curvature && max_rate > 0.0 {
             let dk = (w[1].curvature_1_m - w[0].curvature_1_m).abs();
-            assert!(dk <= max_rate * ds * 1.01 + 1e-6, "curvature jumps by {dk} 1/m at t = {}", w[0].t_s);
+            assert!(
+                dk <= max_rate * ds * 1.01 + 1e-6,
+                "curvature jumps by {dk} 1/m at t = {}",
+                w[0].t_s
+            );
         }
     }
 }
@@ -92,7 +132,10 @@ fn plan(map: &Path, set: PrimitiveSet, start: MapPose, goal: MapPose) -> (Planne
     let map = OccupancyMap::load_ros_yaml(map).unwrap();
     let tolerance = set.spec.resolution_m * std::f64::consts::FRAC_1_SQRT_2;
     let planner = MapPlanner::new(map, set, 0.0).unwrap();
-    let options = PlanOptions { goal_tolerance_m: tolerance, ..PlanOptions::default() };
+    let options = PlanOptions {
+        goal_tolerance_m: tolerance,
+        ..PlanOptions::default()
+    };
     let path = planner.plan(&start, &goal, &options).unwrap();
     (path, planner)
 }
@@ -101,28 +144,51 @@ fn plan(map: &Path, set: PrimitiveSet, start: MapPose, goal: MapPose) -> (Planne
 fn the_limfjord_crossing_is_collision_free_and_continuous() {
     let set = primitive_files::read_file(&data("primitives/gunnerus.usvp"), None).unwrap();
     let footprint = Footprint::new(&set.spec.footprint).unwrap();
-    let (path, planner) =
-        plan(&data("maps/limfjord_crossing.yaml"), set, pose(300.0, 140.0, 90.0), pose(520.0, 560.0, 90.0));
+    let (path, planner) = plan(
+        &data("maps/limfjord_crossing.yaml"),
+        set,
+        pose(300.0, 140.0, 90.0),
+        pose(520.0, 560.0, 90.0),
+    );
     assert_collision_free(&path, planner.map(), &footprint);
     assert_continuous(&path, planner.primitive_set());
     let (first, last) = (path.poses.first().unwrap(), path.poses.last().unwrap());
-    assert!((first.x_m - 300.0).hypot(first.y_m - 140.0) <= 5.0 * std::f64::consts::FRAC_1_SQRT_2 + 1e-9);
+    assert!(
+        (first.x_m - 300.0).hypot(first.y_m - 140.0)
+            <= 5.0 * std::f64::consts::FRAC_1_SQRT_2 + 1e-9
+    );
     assert!((last.x_m - 520.0).hypot(last.y_m - 560.0) <= 5.0 + 1e-9);
-    assert_eq!((first.speed_m_s, last.speed_m_s), (0.0, 0.0), "from rest to rest");
+    assert_eq!(
+        (first.speed_m_s, last.speed_m_s),
+        (0.0, 0.0),
+        "from rest to rest"
+    );
     // The crossing is ~474 m as the crow flies: the path is longer, but not absurdly.
-    assert!(path.length_m > 470.0 && path.length_m < 700.0, "{} m", path.length_m);
+    assert!(
+        path.length_m > 470.0 && path.length_m < 700.0,
+        "{} m",
+        path.length_m
+    );
     assert!((path.duration_s - last.t_s).abs() < 1e-9);
 }
 
 #[test]
 fn thesis_primitives_cross_the_thesis_scene_where_its_apf_got_stuck() {
     let spec = LatticeSpec::from_toml_file(&data("primitives/thesis.toml")).unwrap();
-    let set = primitive_files::read_file(&data("crates/usv-lattice/tests/data/thesis_test1.mprim"), Some(&spec)).unwrap();
+    let set = primitive_files::read_file(
+        &data("crates/usv-lattice/tests/data/thesis_test1.mprim"),
+        Some(&spec),
+    )
+    .unwrap();
     assert_eq!(set.primitives.len(), 72);
     let footprint = Footprint::new(&set.spec.footprint).unwrap();
     // The thesis' APF start (400, 350) and goal (300, 50) in image coordinates, y flipped.
-    let (path, planner) =
-        plan(&data("maps/thesis_scene.yaml"), set, pose(400.0, 150.0, 90.0), pose(300.0, 450.0, 90.0));
+    let (path, planner) = plan(
+        &data("maps/thesis_scene.yaml"),
+        set,
+        pose(400.0, 150.0, 90.0),
+        pose(300.0, 450.0, 90.0),
+    );
     assert_collision_free(&path, planner.map(), &footprint);
     let last = path.poses.last().unwrap();
     assert!((last.x_m - 300.0).hypot(last.y_m - 450.0) <= 1.0);
@@ -145,16 +211,34 @@ fn the_cli_writes_the_promised_json_and_maps_failures_to_exit_codes() {
             .unwrap()
     };
     let ok = run("400,150,90", "310,460,90");
-    assert_eq!(ok.status.code(), Some(0), "{}", String::from_utf8_lossy(&ok.stderr));
+    assert_eq!(
+        ok.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&ok.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
-    for key in ["found", "cost", "duration_s", "length_m", "expansions", "planning_time_s", "poses"] {
+    for key in [
+        "found",
+        "cost",
+        "duration_s",
+        "length_m",
+        "expansions",
+        "planning_time_s",
+        "poses",
+    ] {
         assert!(report.get(key).is_some(), "JSON lacks `{key}`");
     }
     assert_eq!(report["found"], true);
     assert_eq!(report["poses"][0].as_array().unwrap().len(), 6);
     // A goal off the map is bad input (4); the JSON still says what happened.
     let off = run("400,150,90", "900,900,0");
-    assert_eq!(off.status.code(), Some(4), "{}", String::from_utf8_lossy(&off.stderr));
+    assert_eq!(
+        off.status.code(),
+        Some(4),
+        "{}",
+        String::from_utf8_lossy(&off.stderr)
+    );
     let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
     assert_eq!(report["found"], false);
     // An unparsable pose is bad input too, and names the argument.
@@ -179,10 +263,28 @@ fn the_cli_writes_the_promised_json_and_maps_failures_to_exit_codes() {
 fn the_bare_command_plans_the_crossing_into_out() {
     let dir = std::env::temp_dir().join(format!("usv-bare-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_usv")).current_dir(&dir).output().unwrap();
-    assert_eq!(out.status.code(), Some(0), "{}", String::from_utf8_lossy(&out.stderr));
-    for file in ["plan.json", "plan.csv", "plan.svg", "plan.mcap", "analysis.json", "analysis.svg"] {
-        assert!(dir.join("out").join(file).metadata().unwrap().len() > 0, "{file}");
+    let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    for file in [
+        "plan.json",
+        "plan.csv",
+        "plan.svg",
+        "plan.mcap",
+        "analysis.json",
+        "analysis.svg",
+    ] {
+        assert!(
+            dir.join("out").join(file).metadata().unwrap().len() > 0,
+            "{file}"
+        );
     }
     let report: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("out/plan.json")).unwrap()).unwrap();

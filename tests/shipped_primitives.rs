@@ -12,17 +12,26 @@ fn regenerate(name: &str) -> (Vec<u8>, Vec<u8>) {
     let generated = generate(&spec, &|_, _| {}).unwrap();
     let mut bytes = Vec::new();
     write_usvp(&generated.set, &mut bytes).unwrap();
-    (bytes, std::fs::read(dir.join(format!("{name}.usvp"))).unwrap())
+    (
+        bytes,
+        std::fs::read(dir.join(format!("{name}.usvp"))).unwrap(),
+    )
 }
 
 #[test]
 fn thesis_set_regenerates_byte_identically() {
     let (ours, shipped) = regenerate("thesis");
-    assert!(ours == shipped, "primitives/thesis.usvp is stale: run `usv primitives generate primitives/thesis.toml -o primitives/thesis.usvp --force`");
+    assert!(
+        ours == shipped,
+        "primitives/thesis.usvp is stale: run `usv primitives generate primitives/thesis.toml -o primitives/thesis.usvp --force`"
+    );
 }
 
 #[test]
 fn gunnerus_set_regenerates_byte_identically() {
     let (ours, shipped) = regenerate("gunnerus");
-    assert!(ours == shipped, "primitives/gunnerus.usvp is stale: run `usv primitives generate primitives/gunnerus.toml -o primitives/gunnerus.usvp --force`");
+    assert!(
+        ours == shipped,
+        "primitives/gunnerus.usvp is stale: run `usv primitives generate primitives/gunnerus.toml -o primitives/gunnerus.usvp --force`"
+    );
 }

@@ -33,15 +33,25 @@ pub struct CliError {
 
 impl CliError {
     pub fn bad_input(message: impl std::fmt::Display) -> Self {
-        Self { code: exit::BAD_INPUT, message: message.to_string() }
+        Self {
+            code: exit::BAD_INPUT,
+            message: message.to_string(),
+        }
     }
     pub fn failure(message: impl std::fmt::Display) -> Self {
-        Self { code: exit::FAILURE, message: message.to_string() }
+        Self {
+            code: exit::FAILURE,
+            message: message.to_string(),
+        }
     }
 }
 
 #[derive(Parser, Debug)]
-#[command(name = "usv", version, about = "Planning engine for autonomous surface vessels")]
+#[command(
+    name = "usv",
+    version,
+    about = "Planning engine for autonomous surface vessels"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -100,8 +110,18 @@ fn default_run() -> Result<u8, CliError> {
         let values = scenario[key]
             .as_array()
             .filter(|v| v.len() >= 3)
-            .ok_or_else(|| CliError::bad_input(format!("{}: `{key}` must be [x, y, heading_deg]", scenario_path.display())))?;
-        Ok(values.iter().take(3).map(|v| v.to_string()).collect::<Vec<_>>().join(","))
+            .ok_or_else(|| {
+                CliError::bad_input(format!(
+                    "{}: `{key}` must be [x, y, heading_deg]",
+                    scenario_path.display()
+                ))
+            })?;
+        Ok(values
+            .iter()
+            .take(3)
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(","))
     };
     println!("Planning the bundled Limfjord crossing with the shipped R/V Gunnerus primitives:");
     let plan_args = plan::PlanArgs {
@@ -131,6 +151,10 @@ fn default_run() -> Result<u8, CliError> {
         svg: Some(dir.join("analysis.svg")),
     };
     analyse::run(&args)?;
-    println!("\nWrote {}/plan.{{json,csv,svg,mcap}} and {}/analysis.{{json,svg}}", dir.display(), dir.display());
+    println!(
+        "\nWrote {}/plan.{{json,csv,svg,mcap}} and {}/analysis.{{json,svg}}",
+        dir.display(),
+        dir.display()
+    );
     Ok(code)
 }

@@ -72,21 +72,38 @@ pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
         .split(',')
         .map(|v| v.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|e| CliError::bad_input(format!("--{what} {text:?}: {e} (expected X,Y,HEADING_DEG[,SPEED])")))?;
+        .map_err(|e| {
+            CliError::bad_input(format!(
+                "--{what} {text:?}: {e} (expected X,Y,HEADING_DEG[,SPEED])"
+            ))
+        })?;
     if !(3..=4).contains(&values.len()) || values.iter().any(|v| !v.is_finite()) {
-        return Err(CliError::bad_input(format!("--{what} {text:?}: expected 3 or 4 finite numbers X,Y,HEADING_DEG[,SPEED]")));
+        return Err(CliError::bad_input(format!(
+            "--{what} {text:?}: expected 3 or 4 finite numbers X,Y,HEADING_DEG[,SPEED]"
+        )));
     }
-    Ok(MapPose { x_m: values[0], y_m: values[1], heading_rad: values[2].to_radians(), speed_m_s: values.get(3).copied().unwrap_or(0.0) })
+    Ok(MapPose {
+        x_m: values[0],
+        y_m: values[1],
+        heading_rad: values[2].to_radians(),
+        speed_m_s: values.get(3).copied().unwrap_or(0.0),
+    })
 }
 
 /// Loads a map: ROS YAML by extension, else an image that needs a resolution.
 pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<OccupancyMap, CliError> {
-    let is_yaml = matches!(path.extension().and_then(|e| e.to_str()), Some("yaml" | "yml"));
+    let is_yaml = matches!(
+        path.extension().and_then(|e| e.to_str()),
+        Some("yaml" | "yml")
+    );
     let map = match (is_yaml, resolution) {
         (true, _) => OccupancyMap::load_ros_yaml(path),
         (false, Some(r)) => OccupancyMap::from_image(path, r, Origin::new(0.0, 0.0)),
         (false, None) => {
-            return Err(CliError::bad_input(format!("{}: a plain image map needs --resolution", path.display())));
+            return Err(CliError::bad_input(format!(
+                "{}: a plain image map needs --resolution",
+                path.display()
+            )));
         }
     };
     map.map_err(CliError::bad_input)
@@ -95,15 +112,18 @@ pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<OccupancyMap, Cl
 fn exit_code(error: &PlanningError) -> u8 {
     match error {
         PlanningError::Search(SearchError::NoPath { .. }) => exit::NO_PATH,
-        PlanningError::Search(SearchError::BudgetExhausted { .. } | SearchError::Cancelled { .. }) => {
-            exit::BUDGET_EXHAUSTED
-        }
+        PlanningError::Search(
+            SearchError::BudgetExhausted { .. } | SearchError::Cancelled { .. },
+        ) => exit::BUDGET_EXHAUSTED,
         _ => exit::BAD_INPUT,
     }
 }
 
 pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
-    for path in [&args.json, &args.csv, &args.svg, &args.mcap].into_iter().flatten() {
+    for path in [&args.json, &args.csv, &args.svg, &args.mcap]
+        .into_iter()
+        .flatten()
+    {
         check_writable(path, args.force)?;
     }
     let start = parse_pose(&args.start, "start")?;
@@ -112,8 +132,10 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
     let footprint = set.spec.footprint.clone();
     let lattice_m = set.spec.resolution_m;
-    let planner =
-        MapPlanner::new(map, set, args.safety_margin).map_err(|e| CliError { code: exit_code(&e), message: e.to_string() })?;
+    let planner = MapPlanner::new(map, set, args.safety_margin).map_err(|e| CliError {
+        code: exit_code(&e),
+        message: e.to_string(),
+    })?;
 
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
@@ -124,7 +146,9 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         anytime: args.anytime,
         time_limit_s: args.time_limit,
         max_expansions: args.max_expansions,
-        goal_tolerance_m: args.goal_tolerance.unwrap_or(lattice_m * std::f64::consts::FRAC_1_SQRT_2),
+        goal_tolerance_m: args
+            .goal_tolerance
+            .unwrap_or(lattice_m * std::f64::consts::FRAC_1_SQRT_2),
         goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
         cancel: Some(cancel),
     };
@@ -134,17 +158,30 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         &report,
         &planner,
         &footprint,
-        output::PlanOutputs { json: args.json.as_deref(), csv: args.csv.as_deref(), svg: args.svg.as_deref(), mcap: args.mcap.as_deref() },
+        output::PlanOutputs {
+            json: args.json.as_deref(),
+            csv: args.csv.as_deref(),
+            svg: args.svg.as_deref(),
+            mcap: args.mcap.as_deref(),
+        },
     )
     .map_err(CliError::failure)?;
     match &result {
         Ok(path) => {
             println!(
                 "path found: {:.1} s, {:.1} m, cost {:.3}, {} expansions in {:.3} s (bound ε ≤ {:.3})",
-                path.duration_s, path.length_m, path.cost, path.expansions, path.planning_time_s, path.epsilon_bound
+                path.duration_s,
+                path.length_m,
+                path.cost,
+                path.expansions,
+                path.planning_time_s,
+                path.epsilon_bound
             );
             Ok(exit::OK)
         }
-        Err(e) => Err(CliError { code: exit_code(e), message: e.to_string() }),
+        Err(e) => Err(CliError {
+            code: exit_code(e),
+            message: e.to_string(),
+        }),
     }
 }

@@ -6,8 +6,8 @@ use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use usv_lattice::lattice::LatticeSpec;
-use usv_lattice::primitive::generate::generate;
 use usv_lattice::primitive::PrimitiveSet;
+use usv_lattice::primitive::generate::generate;
 
 use super::CliError;
 use crate::inspect::{self, Summary};
@@ -77,7 +77,10 @@ pub fn run(command: &PrimitivesCommand) -> Result<u8, CliError> {
 /// Refuses to overwrite a file the user did not ask to replace.
 pub fn check_writable(path: &Path, force: bool) -> Result<(), CliError> {
     if path.exists() && !force {
-        return Err(CliError::bad_input(format!("{} exists; pass --force to replace it", path.display())));
+        return Err(CliError::bad_input(format!(
+            "{} exists; pass --force to replace it",
+            path.display()
+        )));
     }
     Ok(())
 }
@@ -85,7 +88,11 @@ pub fn check_writable(path: &Path, force: bool) -> Result<(), CliError> {
 fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
     check_writable(&args.output, args.force)?;
     let spec = LatticeSpec::from_toml_file(&args.spec).map_err(CliError::bad_input)?;
-    let bar = if args.quiet { ProgressBar::hidden() } else { ProgressBar::new(0) };
+    let bar = if args.quiet {
+        ProgressBar::hidden()
+    } else {
+        ProgressBar::new(0)
+    };
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} connections ({elapsed})")
             .expect("a valid template")
@@ -118,7 +125,10 @@ fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
 }
 
 fn load(path: &Path, spec: Option<&Path>) -> Result<PrimitiveSet, CliError> {
-    let spec = spec.map(LatticeSpec::from_toml_file).transpose().map_err(CliError::bad_input)?;
+    let spec = spec
+        .map(LatticeSpec::from_toml_file)
+        .transpose()
+        .map_err(CliError::bad_input)?;
     primitive_files::read_file(path, spec.as_ref()).map_err(CliError::bad_input)
 }
 
@@ -126,13 +136,18 @@ fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
     let set = load(&args.file, None)?;
     let summary = Summary::of(&set);
     if args.json {
-        println!("{}", serde_json::to_string_pretty(&summary).map_err(CliError::failure)?);
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&summary).map_err(CliError::failure)?
+        );
     } else {
         print!("{}", summary.table());
     }
     if let Some(svg) = &args.svg {
-        let drawing = inspect::draw_start_heading(&set, args.heading).map_err(CliError::bad_input)?;
-        std::fs::write(svg, drawing).map_err(|e| CliError::failure(format!("cannot write {}: {e}", svg.display())))?;
+        let drawing =
+            inspect::draw_start_heading(&set, args.heading).map_err(CliError::bad_input)?;
+        std::fs::write(svg, drawing)
+            .map_err(|e| CliError::failure(format!("cannot write {}: {e}", svg.display())))?;
     }
     Ok(super::exit::OK)
 }
@@ -141,6 +156,11 @@ fn run_convert(args: &ConvertArgs) -> Result<u8, CliError> {
     check_writable(&args.output, args.force)?;
     let set = load(&args.input, args.spec.as_deref())?;
     primitive_files::write_file(&set, &args.output).map_err(CliError::failure)?;
-    println!("{} primitives: {} → {}", set.primitives.len(), args.input.display(), args.output.display());
+    println!(
+        "{} primitives: {} → {}",
+        set.primitives.len(),
+        args.input.display(),
+        args.output.display()
+    );
     Ok(super::exit::OK)
 }

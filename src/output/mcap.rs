@@ -53,16 +53,30 @@ pub fn write_plan_mcap<W: Write + Seek>(
     let mut writer = mcap::Writer::with_options(out, mcap::WriteOptions::new().library("usv"))?;
     let no_meta = BTreeMap::new();
     let grid_schema = writer.add_schema("foxglove.Grid", "jsonschema", GRID_SCHEMA.as_bytes())?;
-    let poses_schema = writer.add_schema("foxglove.PosesInFrame", "jsonschema", POSES_SCHEMA.as_bytes())?;
-    let scene_schema = writer.add_schema("foxglove.SceneUpdate", "jsonschema", SCENE_SCHEMA.as_bytes())?;
+    let poses_schema = writer.add_schema(
+        "foxglove.PosesInFrame",
+        "jsonschema",
+        POSES_SCHEMA.as_bytes(),
+    )?;
+    let scene_schema = writer.add_schema(
+        "foxglove.SceneUpdate",
+        "jsonschema",
+        SCENE_SCHEMA.as_bytes(),
+    )?;
     let grid_channel = writer.add_channel(grid_schema, "/map", "json", &no_meta)?;
     let path_channel = writer.add_channel(poses_schema, "/plan/path", "json", &no_meta)?;
-    let footprint_channel = writer.add_channel(scene_schema, "/plan/footprints", "json", &no_meta)?;
+    let footprint_channel =
+        writer.add_channel(scene_schema, "/plan/footprints", "json", &no_meta)?;
     let mut sequence = 0u32;
     let mut write = |writer: &mut mcap::Writer<W>, channel_id: u16, t_s: f64, message: Value| {
         let ns = (t_s.max(0.0) * 1e9).round() as u64;
         sequence += 1;
-        let header = mcap::records::MessageHeader { channel_id, sequence, log_time: ns, publish_time: ns };
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
         writer.write_to_known_channel(&header, message.to_string().as_bytes())
     };
 
@@ -78,8 +92,16 @@ pub fn write_plan_mcap<W: Write + Seek>(
     });
     write(&mut writer, grid_channel, 0.0, grid_message)?;
 
-    let path_poses: Vec<Value> = poses.iter().map(|p| pose(p.x_m, p.y_m, p.heading_rad)).collect();
-    write(&mut writer, path_channel, 0.0, json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}))?;
+    let path_poses: Vec<Value> = poses
+        .iter()
+        .map(|p| pose(p.x_m, p.y_m, p.heading_rad))
+        .collect();
+    write(
+        &mut writer,
+        path_channel,
+        0.0,
+        json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
+    )?;
 
     let mut next_s = 0.0;
     for (i, p) in poses.iter().enumerate() {
@@ -99,7 +121,12 @@ pub fn write_plan_mcap<W: Write + Seek>(
             "lines": [{"type": 1, "pose": pose(0.0, 0.0, 0.0), "thickness": 2.0, "scale_invariant": true,
                        "points": points, "color": {"r": 0.1, "g": 0.4, "b": 0.9, "a": 1.0}, "colors": [], "indices": []}],
         });
-        write(&mut writer, footprint_channel, p.t_s, json!({"deletions": [], "entities": [entity]}))?;
+        write(
+            &mut writer,
+            footprint_channel,
+            p.t_s,
+            json!({"deletions": [], "entities": [entity]}),
+        )?;
     }
     writer.finish()?;
     Ok(())
@@ -113,9 +140,22 @@ mod tests {
     #[test]
     fn log_reads_back_with_every_channel_and_message() {
         let cells = vec![0u8, 100, 0, 255, 0, 0];
-        let grid = GridLayer { width: 3, height: 2, resolution_m: 2.0, origin: [-1.0, -2.0, 0.0], cells: &cells };
+        let grid = GridLayer {
+            width: 3,
+            height: 2,
+            resolution_m: 2.0,
+            origin: [-1.0, -2.0, 0.0],
+            cells: &cells,
+        };
         let poses: Vec<Pose> = (0..11)
-            .map(|i| Pose { x_m: f64::from(i), y_m: 0.0, heading_rad: 0.0, curvature_1_m: 0.0, speed_m_s: 1.0, t_s: f64::from(i) })
+            .map(|i| Pose {
+                x_m: f64::from(i),
+                y_m: 0.0,
+                heading_rad: 0.0,
+                curvature_1_m: 0.0,
+                speed_m_s: 1.0,
+                t_s: f64::from(i),
+            })
             .collect();
         let square = [[1.0, 1.0], [-1.0, 1.0], [-1.0, -1.0], [1.0, -1.0]];
         let mut bytes = Cursor::new(Vec::new());
@@ -127,9 +167,14 @@ mod tests {
             *topics.entry(message.channel.topic.clone()).or_default() += 1;
             let value: Value = serde_json::from_slice(&message.data).unwrap();
             if message.channel.topic == "/map" {
-                let data = base64::engine::general_purpose::STANDARD.decode(value["data"].as_str().unwrap()).unwrap();
+                let data = base64::engine::general_purpose::STANDARD
+                    .decode(value["data"].as_str().unwrap())
+                    .unwrap();
                 assert_eq!(data, cells);
-                assert_eq!(message.channel.schema.as_ref().unwrap().name, "foxglove.Grid");
+                assert_eq!(
+                    message.channel.schema.as_ref().unwrap().name,
+                    "foxglove.Grid"
+                );
             }
         }
         // Footprints at t = 0, 5, 10.

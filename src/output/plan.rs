@@ -52,7 +52,20 @@ impl PlanReport {
                 start_snap_m: Some(p.start_snap_m),
                 goal_snap_m: Some(p.goal_snap_m),
                 steps: p.steps.clone(),
-                poses: p.poses.iter().map(|q| [q.x_m, q.y_m, q.heading_rad, q.curvature_1_m, q.speed_m_s, q.t_s]).collect(),
+                poses: p
+                    .poses
+                    .iter()
+                    .map(|q| {
+                        [
+                            q.x_m,
+                            q.y_m,
+                            q.heading_rad,
+                            q.curvature_1_m,
+                            q.speed_m_s,
+                            q.t_s,
+                        ]
+                    })
+                    .collect(),
             },
             Err(e) => Self {
                 found: false,
@@ -63,10 +76,13 @@ impl PlanReport {
                 duration_s: None,
                 length_m: None,
                 expansions: match e {
-                    PlanningError::Search(usv_lattice::search::SearchError::NoPath { expansions })
-                    | PlanningError::Search(usv_lattice::search::SearchError::BudgetExhausted { expansions, .. }) => {
-                        Some(*expansions)
-                    }
+                    PlanningError::Search(usv_lattice::search::SearchError::NoPath {
+                        expansions,
+                    })
+                    | PlanningError::Search(usv_lattice::search::SearchError::BudgetExhausted {
+                        expansions,
+                        ..
+                    }) => Some(*expansions),
                     _ => None,
                 },
                 planning_time_s: None,
@@ -151,15 +167,26 @@ pub fn write_plan_outputs(
                 t_s: p[5],
             })
             .collect();
-        let file = std::fs::File::create(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
-        write_plan_mcap(std::io::BufWriter::new(file), &grid, &poses, footprint.vertices(), 10.0)
+        let file = std::fs::File::create(path)
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        write_plan_mcap(
+            std::io::BufWriter::new(file),
+            &grid,
+            &poses,
+            footprint.vertices(),
+            10.0,
+        )
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     Ok(())
 }
 
 /// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
-pub fn plan_svg(report: &PlanReport, planner: &MapPlanner, footprint: &Footprint) -> Result<String, String> {
+pub fn plan_svg(
+    report: &PlanReport,
+    planner: &MapPlanner,
+    footprint: &Footprint,
+) -> Result<String, String> {
     let map = planner.map();
     let (w_m, h_m) = map.size_m();
     let origin = map.origin();
@@ -178,23 +205,41 @@ pub fn plan_svg(report: &PlanReport, planner: &MapPlanner, footprint: &Footprint
     let mut next_t = 0.0;
     for p in &report.poses {
         if p[5] + 1e-9 >= next_t {
-            let placed: Vec<(f64, f64)> = footprint.placed(p[0], p[1], p[2]).iter().map(|v| (v[0], v[1])).collect();
+            let placed: Vec<(f64, f64)> = footprint
+                .placed(p[0], p[1], p[2])
+                .iter()
+                .map(|v| (v[0], v[1]))
+                .collect();
             svg.polygon(&axes.map(&placed), &outline);
             next_t = p[5] + 20.0;
         }
     }
     let path: Vec<(f64, f64)> = report.poses.iter().map(|p| (p[0], p[1])).collect();
     svg.polyline(&axes.map(&path), &Style::stroke("#c0392b", 2.0));
-    for (pose, colour, label) in [(report.start, "#229954", "start"), (report.goal, "#d68910", "goal")] {
+    for (pose, colour, label) in [
+        (report.start, "#229954", "start"),
+        (report.goal, "#d68910", "goal"),
+    ] {
         let (x, y) = axes.to_px(pose.x_m, pose.y_m);
         svg.circle(x, y, 5.0, &Style::filled(colour, "black", 1.0));
-        let (hx, hy) = axes.to_px(pose.x_m + 25.0 * pose.heading_rad.cos(), pose.y_m + 25.0 * pose.heading_rad.sin());
+        let (hx, hy) = axes.to_px(
+            pose.x_m + 25.0 * pose.heading_rad.cos(),
+            pose.y_m + 25.0 * pose.heading_rad.sin(),
+        );
         svg.line(x, y, hx, hy, &Style::stroke(colour, 2.0));
         svg.text(x + 8.0, y - 8.0, label, &TextStyle::new(13.0));
     }
     axes.draw(&mut svg, "x east (m)", "y north (m)");
-    let title = match (report.found, report.duration_s, report.length_m, &report.error) {
-        (true, Some(t), Some(l), _) => format!("path: {t:.1} s, {l:.1} m, {} expansions", report.expansions.unwrap_or(0)),
+    let title = match (
+        report.found,
+        report.duration_s,
+        report.length_m,
+        &report.error,
+    ) {
+        (true, Some(t), Some(l), _) => format!(
+            "path: {t:.1} s, {l:.1} m, {} expansions",
+            report.expansions.unwrap_or(0)
+        ),
         (_, _, _, Some(e)) => format!("no path: {e}"),
         _ => "no path".into(),
     };

@@ -16,7 +16,10 @@ fn main() {
         // Port thruster ahead, starboard thruster astern: a turn to starboard in NED.
         let mut command = Command::uniform(f, 0.0);
         command.thrusters[1].thrust_n = -f;
-        let options = SimOptions { dt_s: 0.05, record_every: 20 };
+        let options = SimOptions {
+            dt_s: 0.05,
+            record_every: 20,
+        };
         let trajectory = simulate(
             &model,
             State::at_rest(model.equilibrium()),

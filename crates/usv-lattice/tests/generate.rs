@@ -14,7 +14,10 @@ fn thesis_spec() -> LatticeSpec {
 }
 
 fn generate_with_threads(spec: &LatticeSpec, threads: usize) -> PrimitiveSet {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
     pool.install(|| generate(spec, &|_, _| {}).unwrap().set)
 }
 
@@ -48,7 +51,11 @@ const THESIS_U_TURN_FROM_DIAGONAL_M: f64 = 18.7678;
 fn thesis_control_set_matches_the_thesis_end_cells() {
     let spec = thesis_spec();
     let generated = generate(&spec, &|_, _| {}).unwrap();
-    assert!(generated.unreachable.is_empty(), "unreachable: {:?}", generated.unreachable);
+    assert!(
+        generated.unreachable.is_empty(),
+        "unreachable: {:?}",
+        generated.unreachable
+    );
     let set = generated.set;
     assert_eq!(set.primitives.len(), 72);
     for heading in 0..2u16 {
@@ -58,8 +65,11 @@ fn thesis_control_set_matches_the_thesis_end_cells() {
             .filter(|p| p.start.heading == heading)
             .map(|p| [p.end.dx_cells, p.end.dy_cells, i32::from(p.end.heading)])
             .collect();
-        let theirs: BTreeSet<[i32; 3]> =
-            THESIS_END_CELLS.iter().filter(|(h, _)| *h == heading).map(|(_, c)| *c).collect();
+        let theirs: BTreeSet<[i32; 3]> = THESIS_END_CELLS
+            .iter()
+            .filter(|(h, _)| *h == heading)
+            .map(|(_, c)| *c)
+            .collect();
         let differ: Vec<_> = ours.symmetric_difference(&theirs).collect();
         if heading == 0 {
             assert!(differ.is_empty(), "start heading 0 differs in {differ:?}");
@@ -72,8 +82,16 @@ fn thesis_control_set_matches_the_thesis_end_cells() {
             differ.into_iter().copied().collect::<BTreeSet<_>>(),
             BTreeSet::from([[-8, 6, 5], [6, -8, 5], [-8, 7, 5], [7, -8, 5]])
         );
-        for p in set.primitives.iter().filter(|p| p.start.heading == 1 && p.end.heading == 5) {
-            assert!(p.length_m < THESIS_U_TURN_FROM_DIAGONAL_M - 1.0, "{} m", p.length_m);
+        for p in set
+            .primitives
+            .iter()
+            .filter(|p| p.start.heading == 1 && p.end.heading == 5)
+        {
+            assert!(
+                p.length_m < THESIS_U_TURN_FROM_DIAGONAL_M - 1.0,
+                "{} m",
+                p.length_m
+            );
         }
     }
 }
@@ -89,8 +107,14 @@ fn primitives_land_on_the_lattice_within_their_bounds() {
         let first = p.poses.first().unwrap();
         let last = p.poses.last().unwrap();
         assert_eq!((first.x_m, first.y_m), (0.0, 0.0));
-        assert_eq!(first.heading_rad, headings.angle_rad(usize::from(p.start.heading)));
-        assert_eq!((last.x_m, last.y_m), (f64::from(p.end.dx_cells) * r, f64::from(p.end.dy_cells) * r));
+        assert_eq!(
+            first.heading_rad,
+            headings.angle_rad(usize::from(p.start.heading))
+        );
+        assert_eq!(
+            (last.x_m, last.y_m),
+            (f64::from(p.end.dx_cells) * r, f64::from(p.end.dy_cells) * r)
+        );
         // Headings are continuous along a primitive: the last one is the end state's angle
         // up to whole turns.
         let end_rad = headings.angle_rad(usize::from(p.end.heading));
@@ -100,14 +124,22 @@ fn primitives_land_on_the_lattice_within_their_bounds() {
         assert!((p.duration_s - p.length_m / 1.5).abs() < 1e-9);
         let euclid = f64::from(p.end.dx_cells).hypot(f64::from(p.end.dy_cells)) * r;
         assert!(p.length_m <= 2.0 * euclid + 1e-9 && p.length_m >= euclid - 1e-9);
-        assert!(p.curvature_knots_1_m.iter().all(|k| k.abs() <= kappa_max + 1e-9));
+        assert!(
+            p.curvature_knots_1_m
+                .iter()
+                .all(|k| k.abs() <= kappa_max + 1e-9)
+        );
         for w in p.poses.windows(2) {
             let step = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
             assert!(step <= r / 4.0 + 1e-9, "pose spacing {step}");
             // The heading follows the path: it changes by at most κ_max × step.
             assert!((w[1].heading_rad - w[0].heading_rad).abs() <= kappa_max * step * 1.01 + 1e-9);
         }
-        assert!(!p.swath.is_empty() && p.swath.contains(&[0, 0]) && p.swath.contains(&[p.end.dx_cells, p.end.dy_cells]));
+        assert!(
+            !p.swath.is_empty()
+                && p.swath.contains(&[0, 0])
+                && p.swath.contains(&[p.end.dx_cells, p.end.dy_cells])
+        );
     }
 }
 
@@ -116,12 +148,20 @@ fn images_under_rotation_match_their_canonical_primitive() {
     let spec = thesis_spec();
     let set = generate(&spec, &|_, _| {}).unwrap().set;
     // Heading 2 (north) is heading 0 (east) turned by 90°: (x, y) → (−y, x).
-    let east: Vec<_> = set.primitives.iter().filter(|p| p.start.heading == 0).collect();
+    let east: Vec<_> = set
+        .primitives
+        .iter()
+        .filter(|p| p.start.heading == 0)
+        .collect();
     for p in east {
         let image = set
             .primitives
             .iter()
-            .find(|q| q.start.heading == 2 && q.end.heading == (p.end.heading + 2) % 8 && [q.end.dx_cells, q.end.dy_cells] == [-p.end.dy_cells, p.end.dx_cells])
+            .find(|q| {
+                q.start.heading == 2
+                    && q.end.heading == (p.end.heading + 2) % 8
+                    && [q.end.dx_cells, q.end.dy_cells] == [-p.end.dy_cells, p.end.dx_cells]
+            })
             .unwrap_or_else(|| panic!("no image of {:?}", p.end));
         assert_eq!(image.length_m, p.length_m);
         assert_eq!(image.poses.len(), p.poses.len());
@@ -131,5 +171,8 @@ fn images_under_rotation_match_their_canonical_primitive() {
 #[test]
 fn output_does_not_depend_on_the_thread_count() {
     let spec = thesis_spec();
-    assert_eq!(generate_with_threads(&spec, 1), generate_with_threads(&spec, 2));
+    assert_eq!(
+        generate_with_threads(&spec, 1),
+        generate_with_threads(&spec, 2)
+    );
 }

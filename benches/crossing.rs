@@ -1,0 +1,86 @@
+//! Planning on the bundled maps with the shipped primitive sets, as the CLI plans: cold
+//! (a new planner: distance field, lattice index, goal heuristic) and replanning to a cached
+//! goal. `cargo bench --bench crossing`.
+
+use std::hint::black_box;
+use std::path::PathBuf;
+
+use criterion::{Criterion, criterion_group, criterion_main};
+
+use usv::planning::{MapPlanner, MapPose, PlanOptions};
+use usv::primitive_files;
+use usv_lattice::map::OccupancyMap;
+
+fn data(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+fn scenario(name: &str) -> (MapPose, MapPose) {
+    let text =
+        std::fs::read_to_string(data(&format!("maps/{name}.scenario.json"))).expect("scenario");
+    let v: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let pose = |key: &str| {
+        let a: Vec<f64> = v[key]
+            .as_array()
+            .expect("pose")
+            .iter()
+            .map(|x| x.as_f64().expect("number"))
+            .collect();
+        MapPose {
+            x_m: a[0],
+            y_m: a[1],
+            heading_rad: a[2].to_radians(),
+            speed_m_s: 0.0,
+        }
+    };
+    (pose("start"), pose("goal"))
+}
+
+fn bench_maps(c: &mut Criterion) {
+    let set =
+        primitive_files::read_file(&data("primitives/gunnerus.usvp"), None).expect("shipped set");
+    let options = PlanOptions {
+        goal_tolerance_m: 5.0 * std::f64::consts::FRAC_1_SQRT_2,
+        ..PlanOptions::default()
+    };
+    let mut group = c.benchmark_group("gunnerus");
+    group.sample_size(10);
+    for name in [
+        "limfjord_crossing",
+        "harbour",
+        "canal",
+        "cluttered",
+        "thesis_scene",
+    ] {
+        let map =
+            OccupancyMap::load_ros_yaml(data(&format!("maps/{name}.yaml"))).expect("bundled map");
+        let (start, goal) = scenario(name);
+        let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).expect("planner");
+        match planner.plan(&start, &goal, &options) {
+            Ok(path) => println!(
+                "{name}: {:.1} s, {:.1} m, {} expansions, {:.1} ms search",
+                path.duration_s,
+                path.length_m,
+                path.expansions,
+                path.planning_time_s * 1e3
+            ),
+            Err(e) => {
+                println!("{name}: {e}");
+                continue;
+            }
+        }
+        group.bench_function(format!("{name}/cold"), |b| {
+            b.iter(|| {
+                let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).expect("planner");
+                black_box(planner.plan(&start, &goal, &options).expect("path"))
+            })
+        });
+        group.bench_function(format!("{name}/replan"), |b| {
+            b.iter(|| black_box(planner.plan(&start, &goal, &options).expect("path")))
+        });
+    }
+    group.finish();
+}
+
+criterion_group!(benches, bench_maps);
+criterion_main!(benches);
