@@ -534,12 +534,17 @@ impl<'a, O: Obstacles> Planner<'a, O> {
 
     fn goal_seeds(&self, goal: &Goal) -> Vec<[i32; 2]> {
         let mut seeds = vec![goal.cell];
+        let m = self.lattice.cells_per_lattice_cell();
         if goal.tol_cells > 0.0 {
             let t = goal.tol_cells.ceil() as i32 + 1;
             let (pc, pr) = (goal.point[0].round() as i32, goal.point[1].round() as i32);
             for row in pr - t..=pr + t {
                 for col in pc - t..=pc + t {
+                    // Only lattice points hold states: other cells would seed the 2D
+                    // heuristic on cells no state ever stands on (m² more work).
                     if (col, row) != (goal.cell[0], goal.cell[1])
+                        && col.rem_euclid(m) == 0
+                        && row.rem_euclid(m) == 0
                         && goal.cell_in(col, row)
                         && self.obstacles.in_map(col, row)
                     {
@@ -949,7 +954,7 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 {
                     continue;
                 }
-                if clearance <= e.reach && !obstacles.cells_free(col, row, lattice.swath(e)) {
+                if clearance <= e.reach && !lattice.swath_free(obstacles, col, row, e) {
                     continue;
                 }
                 let (nc, nr) = (col + e.dx, row + e.dy);

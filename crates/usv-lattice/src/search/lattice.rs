@@ -181,6 +181,68 @@ pub struct Edge {
     /// Bounding box `[min dx, min dy, max dx, max dy]` of the swath and the end cell.
     pub bbox: [i32; 4],
     swath: (u32, u32),
+    /// The swath's probe groups (see [`SwathGroup`]).
+    groups: (u32, u32),
+}
+
+/// A block of a swath's cells and the cell nearest the block's middle (its probe): if the
+/// distance field at the probe exceeds `radius_cells`, no cell of the block is occupied and
+/// the block is not walked. Blocks of 8 × 8 cells turn an open-water check of a ferry's
+/// thousand-cell swath into a few dozen look-ups.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SwathGroup {
+    pub probe: [i16; 2],
+    pub radius_cells: f64,
+    cells: (u32, u32),
+}
+
+/// Side of a swath group's block, in cells.
+const GROUP_BLOCK: i32 = 8;
+
+/// Splits a sorted swath into blocks; returns the groups (cell ranges into `out`).
+fn group_swath(swath: &[[i16; 2]], out: &mut Vec<[i16; 2]>) -> Vec<SwathGroup> {
+    let block = |c: &[i16; 2]| {
+        (
+            i32::from(c[0]).div_euclid(GROUP_BLOCK),
+            i32::from(c[1]).div_euclid(GROUP_BLOCK),
+        )
+    };
+    let mut by_block: Vec<[i16; 2]> = swath.to_vec();
+    by_block.sort_by_key(|c| (block(c), *c));
+    let mut groups = Vec::new();
+    let mut start = 0;
+    while start < by_block.len() {
+        let b = block(&by_block[start]);
+        let end = start
+            + by_block[start..]
+                .iter()
+                .take_while(|c| block(c) == b)
+                .count();
+        let cells = &by_block[start..end];
+        let middle = [
+            f64::from(b.0 * GROUP_BLOCK) + f64::from(GROUP_BLOCK - 1) / 2.0,
+            f64::from(b.1 * GROUP_BLOCK) + f64::from(GROUP_BLOCK - 1) / 2.0,
+        ];
+        let d2 = |c: &[i16; 2], p: [f64; 2]| {
+            (f64::from(c[0]) - p[0]).powi(2) + (f64::from(c[1]) - p[1]).powi(2)
+        };
+        let probe = *cells
+            .iter()
+            .min_by(|a, b| d2(a, middle).total_cmp(&d2(b, middle)).then(a.cmp(b)))
+            .expect("a block holds a cell");
+        let p = [f64::from(probe[0]), f64::from(probe[1])];
+        let radius = cells.iter().map(|c| d2(c, p)).fold(0.0, f64::max).sqrt();
+        let offset = out.len() as u32;
+        out.extend_from_slice(cells);
+        groups.push(SwathGroup {
+            probe,
+            // Padded like `reach` against the f32 distance field's rounding.
+            radius_cells: radius * (1.0 + 1e-6) + 1e-6,
+            cells: (offset, cells.len() as u32),
+        });
+        start = end;
+    }
+    groups
 }
 
 /// Which relaxation of the lattice the obstacle-aware 2D heuristic runs on.
@@ -237,6 +299,9 @@ pub struct Lattice {
     into: Vec<u32>,
     into_start: Vec<u32>,
     cells: Vec<[i16; 2]>,
+    /// Swath cells ordered by group, and the groups of every edge.
+    group_cells: Vec<[i16; 2]>,
+    groups: Vec<SwathGroup>,
     footprint: Vec<Vec<[i16; 2]>>,
     relaxed: Vec<Relaxed>,
     relaxation: Relaxation,
@@ -297,29 +362,46 @@ fn swath_chain_length(swath: &[[i16; 2]], end: [i32; 2]) -> Option<f64> {
         swath.binary_search(&[x, y]).ok()
     };
     let (start, goal) = (pos([0, 0])?, pos(end)?);
+    // Dijkstra over the swath's cells with a heap (swaths hold thousands of cells).
     let mut dist = vec![f64::INFINITY; swath.len()];
-    let mut done = vec![false; swath.len()];
+    let mut heap = std::collections::BinaryHeap::new();
     dist[start] = 0.0;
-    loop {
-        let mut best = None;
-        for i in 0..swath.len() {
-            if !done[i] && dist[i].is_finite() && best.is_none_or(|b: usize| dist[i] < dist[b]) {
-                best = Some(i);
-            }
+    heap.push((std::cmp::Reverse(OrderedDistance(0.0)), start));
+    while let Some((std::cmp::Reverse(OrderedDistance(d)), u)) = heap.pop() {
+        if d > dist[u] {
+            continue;
         }
-        let u = best?;
         if u == goal {
-            return Some(dist[u]);
+            return Some(d);
         }
-        done[u] = true;
         let [x, y] = swath[u];
         for (dx, dy, w) in super::heuristic::GRID_STEPS {
             if let Some(v) = pos([i32::from(x) + dx, i32::from(y) + dy])
-                && dist[u] + w < dist[v]
+                && d + w < dist[v]
             {
-                dist[v] = dist[u] + w;
+                dist[v] = d + w;
+                heap.push((std::cmp::Reverse(OrderedDistance(d + w)), v));
             }
         }
+    }
+    None
+}
+
+/// A finite distance ordered by `total_cmp`, for the heap above.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct OrderedDistance(f64);
+
+impl Eq for OrderedDistance {}
+
+impl PartialOrd for OrderedDistance {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for OrderedDistance {
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        self.0.total_cmp(&other.0)
     }
 }
 
@@ -508,16 +590,22 @@ impl Lattice {
                 reach: reach_of(&swath),
                 bbox: bbox_of(&swath, [edx, edy]),
                 swath: (0, 0),
+                groups: (0, 0),
             };
             by_start[local_lookup[lookup_index(p.start)] as usize].push((edge, swath));
         }
         let mut edges = Vec::new();
         let mut edge_start = vec![0u32];
         let mut cells: Vec<[i16; 2]> = Vec::new();
+        let mut group_cells: Vec<[i16; 2]> = Vec::new();
+        let mut groups: Vec<SwathGroup> = Vec::new();
         let mut edge_swaths: Vec<Vec<[i16; 2]>> = Vec::new();
         for list in by_start {
             for (mut e, swath) in list {
                 e.swath = (cells.len() as u32, swath.len() as u32);
+                let mine = group_swath(&swath, &mut group_cells);
+                e.groups = (groups.len() as u32, mine.len() as u32);
+                groups.extend(mine);
                 cells.extend_from_slice(&swath);
                 edges.push(e);
                 edge_swaths.push(swath);
@@ -605,21 +693,8 @@ impl Lattice {
             .iter()
             .map(|r| r.cost / f64::from(r.dx * r.dx + r.dy * r.dy).sqrt())
             .fold(f64::INFINITY, f64::min);
-        // Grid16 scale: min over moving edges of cost / shortest 16-chain through the swath.
-        let mut grid_scale = Some(f64::INFINITY);
-        for (e, sw) in edges.iter().zip(&edge_swaths) {
-            if e.dx == 0 && e.dy == 0 {
-                continue;
-            }
-            match swath_chain_length(sw, [e.dx, e.dy]) {
-                Some(len) => grid_scale = grid_scale.map(|k| k.min(e.cost / len)),
-                None => {
-                    grid_scale = None;
-                    break;
-                }
-            }
-        }
-        let grid_scale = grid_scale.filter(|k| k.is_finite());
+        // The Grid16 scale is computed when that relaxation is chosen (it walks every swath).
+        let grid_scale = None;
         let rate_per_cell = if rate_per_cell.is_finite() {
             rate_per_cell
         } else {
@@ -662,6 +737,8 @@ impl Lattice {
             into,
             into_start,
             cells,
+            group_cells,
+            groups,
             footprint,
             relaxed,
             relaxation: Relaxation::Displacements,
@@ -783,6 +860,27 @@ impl Lattice {
     }
     /// The swath cells of an edge, relative to its start cell.
     #[inline]
+    /// True if no cell of `e`'s swath, placed at `(col, row)`, is occupied. Blocks whose
+    /// probe clearance proves them free are not walked. The swath must lie inside the map.
+    pub fn swath_free<O: super::Obstacles>(
+        &self,
+        obstacles: &O,
+        col: i32,
+        row: i32,
+        e: &Edge,
+    ) -> bool {
+        let groups = &self.groups[e.groups.0 as usize..(e.groups.0 + e.groups.1) as usize];
+        groups.iter().all(|g| {
+            let [px, py] = g.probe;
+            obstacles.clearance_cells(col + i32::from(px), row + i32::from(py)) > g.radius_cells
+                || obstacles.cells_free(
+                    col,
+                    row,
+                    &self.group_cells[g.cells.0 as usize..(g.cells.0 + g.cells.1) as usize],
+                )
+        })
+    }
+
     pub fn swath(&self, e: &Edge) -> &[[i16; 2]] {
         &self.cells[e.swath.0 as usize..(e.swath.0 + e.swath.1) as usize]
     }
@@ -804,6 +902,9 @@ impl Lattice {
     /// hold an 8-connected chain from its start cell to its end cell.
     pub fn with_relaxation(mut self, r: Relaxation) -> Result<Self, SearchError> {
         if r == Relaxation::Grid16 && self.grid_scale.is_none() {
+            self.grid_scale = self.compute_grid_scale();
+        }
+        if r == Relaxation::Grid16 && self.grid_scale.is_none() {
             return Err(SearchError::InvalidInput {
                 field: "relaxation",
                 value: "Grid16".into(),
@@ -813,7 +914,20 @@ impl Lattice {
         self.relaxation = r;
         Ok(self)
     }
-    /// The step cost `k` of the `Grid16` relaxation (per orthogonal step), if available.
+    /// Grid16 scale: min over moving edges of cost / shortest 16-chain through the swath.
+    fn compute_grid_scale(&self) -> Option<f64> {
+        let mut scale = f64::INFINITY;
+        for e in &self.edges {
+            if e.dx == 0 && e.dy == 0 {
+                continue;
+            }
+            scale = scale.min(e.cost / swath_chain_length(self.swath(e), [e.dx, e.dy])?);
+        }
+        scale.is_finite().then_some(scale)
+    }
+
+    /// The step cost `k` of the `Grid16` relaxation (per orthogonal step), once that
+    /// relaxation is chosen ([`Self::with_relaxation`]).
     pub fn grid_scale(&self) -> Option<f64> {
         self.grid_scale
     }
@@ -904,6 +1018,7 @@ mod tests {
                 }
             }
         }
+        let lat = lat.with_relaxation(Relaxation::Grid16).unwrap();
         assert!(lat.grid_scale().is_some());
         assert!(lat.rate_per_cell() > 0.99 && lat.rate_per_cell() <= 1.0 + 1e-12);
     }

@@ -58,7 +58,9 @@ pub use engine::{
     SnapOffset,
 };
 pub use heuristic::{FreeSpaceTable, HeuristicCache, TableError};
-pub use lattice::{CostModel, Edge, Lattice, LatticeState, Relaxation, SbplCost, StateKey};
+pub use lattice::{
+    CostModel, Edge, Lattice, LatticeState, Relaxation, SbplCost, StateKey, SwathGroup,
+};
 pub use map_obstacles::MapObstacles;
 pub use obstacles::{GridObstacles, Obstacles};
 
