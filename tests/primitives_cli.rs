@@ -1,0 +1,138 @@
+//! `usv primitives generate|inspect|convert` end to end.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn data(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
+}
+
+fn usv(args: &[&std::ffi::OsStr]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_usv"))
+        .args(args)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn convert_inspect_and_generate_round_trip_the_thesis_set() {
+    let dir = std::env::temp_dir().join(format!("usv-primitives-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mprim = data("crates/usv-lattice/tests/data/thesis_test1.mprim");
+    let spec = data("primitives/thesis.toml");
+    let usvp = dir.join("thesis_from_sbpl.usvp");
+    let back = dir.join("back.mprim");
+
+    // SBPL → .usvp with the thesis spec's footprint, and back to SBPL.
+    let out = usv(&[
+        "primitives".as_ref(),
+        "convert".as_ref(),
+        mprim.as_os_str(),
+        usvp.as_os_str(),
+        "--spec".as_ref(),
+        spec.as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let out = usv(&[
+        "primitives".as_ref(),
+        "convert".as_ref(),
+        usvp.as_os_str(),
+        back.as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&back).unwrap();
+    assert!(text.contains("numberofangles: 8") && text.contains("totalnumberofprimitives: 72"));
+
+    // Converting again without --force refuses to overwrite.
+    let out = usv(&[
+        "primitives".as_ref(),
+        "convert".as_ref(),
+        usvp.as_os_str(),
+        back.as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(4));
+
+    // Inspect: 72 primitives, 9 from each of 8 start states; a drawing of one heading.
+    let svg = dir.join("heading0.svg");
+    let out = usv(&[
+        "primitives".as_ref(),
+        "inspect".as_ref(),
+        usvp.as_os_str(),
+        "--json".as_ref(),
+        "--svg".as_ref(),
+        svg.as_os_str(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(summary["primitives"], 72);
+    assert_eq!(summary["start_states"], 8);
+    assert!(
+        summary["per_start_state"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .all(|s| s["primitives"] == 9)
+    );
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert_eq!(
+        drawing.matches("<polyline").count(),
+        9,
+        "one path per primitive"
+    );
+
+    // Generate from the spec: the same 72 end states as the shipped file.
+    let generated = dir.join("generated.usvp");
+    let out = usv(&[
+        "primitives".as_ref(),
+        "generate".as_ref(),
+        spec.as_os_str(),
+        "-o".as_ref(),
+        generated.as_os_str(),
+        "--quiet".as_ref(),
+    ]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(
+        std::fs::read(&generated).unwrap(),
+        std::fs::read(data("primitives/thesis.usvp")).unwrap()
+    );
+
+    // A bad spec is bad input, and the message names the field.
+    let bad = dir.join("bad.toml");
+    std::fs::write(
+        &bad,
+        std::fs::read_to_string(&spec)
+            .unwrap()
+            .replace("resolution_m = 1.0", "resolution_m = -1.0"),
+    )
+    .unwrap();
+    let out = usv(&[
+        "primitives".as_ref(),
+        "generate".as_ref(),
+        bad.as_os_str(),
+        "-o".as_ref(),
+        dir.join("x.usvp").as_os_str(),
+    ]);
+    assert_eq!(out.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("resolution_m"));
+    std::fs::remove_dir_all(&dir).unwrap();
+}
