@@ -240,9 +240,7 @@ impl MapPlanner {
                     x_m: x,
                     y_m: y,
                     heading_rad: heading,
-                    curvature_1_m: s.curvature_1_m,
-                    speed_m_s: s.speed_m_s,
-                    t_s: s.t_s,
+                    ..*s
                 }
             })
             .collect();

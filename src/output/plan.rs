@@ -52,20 +52,7 @@ impl PlanReport {
                 start_snap_m: Some(p.start_snap_m),
                 goal_snap_m: Some(p.goal_snap_m),
                 steps: p.steps.clone(),
-                poses: p
-                    .poses
-                    .iter()
-                    .map(|q| {
-                        [
-                            q.x_m,
-                            q.y_m,
-                            q.heading_rad,
-                            q.curvature_1_m,
-                            q.speed_m_s,
-                            q.t_s,
-                        ]
-                    })
-                    .collect(),
+                poses: p.poses.iter().map(|q| q.to_array()).collect(),
             },
             Err(e) => Self {
                 found: false,
@@ -158,14 +145,7 @@ pub fn write_plan_outputs(
         let poses: Vec<_> = report
             .poses
             .iter()
-            .map(|p| usv_lattice::primitive::Pose {
-                x_m: p[0],
-                y_m: p[1],
-                heading_rad: p[2],
-                curvature_1_m: p[3],
-                speed_m_s: p[4],
-                t_s: p[5],
-            })
+            .map(|&p| usv_lattice::primitive::Pose::from_array(p))
             .collect();
         let file = std::fs::File::create(path)
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;

@@ -146,14 +146,7 @@ fn to_bytes(set: &PrimitiveSet, heuristic: Option<&[u8]>) -> Result<Vec<u8>, For
         }
         put_u32(&mut prim, p.poses.len() as u32);
         for q in &p.poses {
-            for v in [
-                q.x_m,
-                q.y_m,
-                q.heading_rad,
-                q.curvature_1_m,
-                q.speed_m_s,
-                q.t_s,
-            ] {
+            for v in q.to_array() {
                 put_f64(&mut prim, v);
             }
         }

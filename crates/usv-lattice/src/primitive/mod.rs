@@ -46,6 +46,33 @@ pub struct Pose {
     pub t_s: f64,
 }
 
+impl Pose {
+    /// `[x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]`, the order every file and
+    /// face of the project uses.
+    pub fn to_array(&self) -> [f64; 6] {
+        [
+            self.x_m,
+            self.y_m,
+            self.heading_rad,
+            self.curvature_1_m,
+            self.speed_m_s,
+            self.t_s,
+        ]
+    }
+
+    /// The inverse of [`Pose::to_array`].
+    pub fn from_array([x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]: [f64; 6]) -> Self {
+        Self {
+            x_m,
+            y_m,
+            heading_rad,
+            curvature_1_m,
+            speed_m_s,
+            t_s,
+        }
+    }
+}
+
 /// A motion primitive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Primitive {

@@ -132,15 +132,7 @@ pub struct PlanEdge {
 }
 
 /// A dense sample along a plan (metres, lattice frame; radians; seconds from the start).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct PathSample {
-    pub x_m: f64,
-    pub y_m: f64,
-    pub heading_rad: f64,
-    pub curvature_1_m: f64,
-    pub speed_m_s: f64,
-    pub t_s: f64,
-}
+pub type PathSample = crate::primitive::Pose;
 
 /// A solution and what it took.
 #[derive(Debug, Clone, PartialEq)]
