@@ -40,6 +40,35 @@ pub struct MapPose {
     pub speed_m_s: f64,
 }
 
+/// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
+/// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
+/// set's first moving speed level, and each primitive's multiplier is read back from its
+/// cost (imported SBPL primitives cost multiplier × duration).
+pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
+    let nominal = set
+        .spec
+        .speeds
+        .iter()
+        .map(|s| s.speed_m_s.abs())
+        .find(|&v| v > 0.0)
+        .unwrap_or(1.0);
+    let mut costs = CostModel::sbpl(nominal, time_to_turn_45_deg_s);
+    if let Some(sbpl) = costs.sbpl.as_mut() {
+        sbpl.multipliers = set
+            .primitives
+            .iter()
+            .map(|p| {
+                if p.duration_s > 0.0 {
+                    (p.cost / p.duration_s).round().max(1.0) as u32
+                } else {
+                    1
+                }
+            })
+            .collect();
+    }
+    costs
+}
+
 /// How to search.
 #[derive(Debug, Clone)]
 pub struct PlanOptions {
@@ -92,6 +121,9 @@ pub struct PlannedPath {
     pub length_m: f64,
     pub expansions: u64,
     pub planning_time_s: f64,
+    /// States the search stored, and the memory its structures held.
+    pub states_stored: usize,
+    pub search_memory_bytes: usize,
     /// `cost ≤ epsilon_bound × optimal`.
     pub epsilon_bound: f64,
     /// Snapped start − requested start (map frame): metres, radians.
@@ -116,6 +148,16 @@ impl MapPlanner {
         set: PrimitiveSet,
         safety_margin_m: f64,
     ) -> Result<Self, PlanningError> {
+        Self::with_costs(map, set, safety_margin_m, &CostModel::default())
+    }
+
+    /// As [`Self::new`], pricing the edges with `costs` (e.g. SBPL's cost rule).
+    pub fn with_costs(
+        map: OccupancyMap,
+        set: PrimitiveSet,
+        safety_margin_m: f64,
+        costs: &CostModel,
+    ) -> Result<Self, PlanningError> {
         let swath_m = set.spec.swath_cell_size_m();
         if (map.resolution() - swath_m).abs() > 1e-9 * swath_m {
             return Err(PlanningError::Setup(format!(
@@ -127,11 +169,7 @@ impl MapPlanner {
                 map.resolution()
             )));
         }
-        let costs = CostModel {
-            curvature_weight: 0.0,
-            ..CostModel::default()
-        };
-        let lattice = Lattice::with_swath_resolution(&set, &costs, swath_m)?;
+        let lattice = Lattice::with_swath_resolution(&set, costs, swath_m)?;
         let map = if safety_margin_m > 0.0 {
             map.inflate(safety_margin_m)
         } else {
@@ -296,6 +334,8 @@ impl MapPlanner {
             length_m: length,
             expansions: plan.expansions,
             planning_time_s: plan.planning_time_s,
+            states_stored: plan.states_stored,
+            search_memory_bytes: plan.memory_bytes,
             epsilon_bound: plan.epsilon_bound,
         }
     }

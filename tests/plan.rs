@@ -317,9 +317,53 @@ fn the_dense_check_catches_a_path_onto_the_bank() {
         length_m: 100.0,
         expansions: 0,
         planning_time_s: 0.0,
+        states_stored: 0,
+        search_memory_bytes: 0,
         epsilon_bound: 1.0,
         start_snap_m: [0.0; 2],
         goal_snap_m: [0.0; 2],
     };
     assert_collision_free(&path, &map, &footprint);
+}
+
+#[test]
+fn sbpl_cost_mode_prices_the_path_as_sbpl_would() {
+    let set = primitive_files::read_file(
+        &data("crates/usv-lattice/tests/data/thesis_test1.mprim"),
+        None,
+    )
+    .unwrap();
+    let costs = usv::planning::sbpl_costs(&set, 2.0);
+    let map = OccupancyMap::load_ros_yaml(data("maps/thesis_scene.yaml")).unwrap();
+    let planner = MapPlanner::with_costs(map, set, 0.0, &costs).unwrap();
+    let options = PlanOptions {
+        goal_tolerance_m: 0.8,
+        ..PlanOptions::default()
+    };
+    let path = planner
+        .plan(
+            &pose(400.0, 150.0, 90.0),
+            &pose(300.0, 450.0, 90.0),
+            &options,
+        )
+        .unwrap();
+    // SBPL's rule per primitive: ceil(1000 · max(length / 1 m/s, |Δθ| · 2 s / (π/4))) · 1.
+    let expected: f64 = path
+        .steps
+        .iter()
+        .map(|s| {
+            let p = &planner.primitive_set().primitives[s.primitive as usize];
+            let turn = (p.poses.last().unwrap().heading_rad - p.poses[0].heading_rad).abs();
+            let turn = turn
+                .rem_euclid(std::f64::consts::TAU)
+                .min(std::f64::consts::TAU - turn.rem_euclid(std::f64::consts::TAU));
+            let linear: f64 = p
+                .poses
+                .windows(2)
+                .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
+                .sum();
+            (1000.0 * linear.max(turn * 2.0 / std::f64::consts::FRAC_PI_4)).ceil()
+        })
+        .sum();
+    assert_eq!(path.cost, expected);
 }

@@ -136,6 +136,7 @@ fn default_run() -> Result<u8, CliError> {
         max_expansions: None,
         goal_tolerance: None,
         goal_heading_tolerance: 0.0,
+        sbpl_cost: None,
         safety_margin: 0.0,
         json: Some(dir.join("plan.json")),
         csv: Some(dir.join("plan.csv")),

@@ -12,8 +12,9 @@ use usv_lattice::search::SearchError;
 use super::primitives::check_writable;
 use super::{CliError, exit};
 use crate::output::{self, PlanReport};
-use crate::planning::{MapPlanner, MapPose, PlanOptions, PlanningError};
+use crate::planning::{MapPlanner, MapPose, PlanOptions, PlanningError, sbpl_costs};
 use crate::primitive_files;
+use usv_lattice::search::CostModel;
 
 #[derive(Args, Debug, Clone)]
 pub struct PlanArgs {
@@ -50,6 +51,10 @@ pub struct PlanArgs {
     /// Goal heading tolerance (degrees).
     #[arg(long, default_value_t = 0.0)]
     pub goal_heading_tolerance: f64,
+    /// Price edges with SBPL's cost rule, turning 45° on the spot in this many seconds
+    /// (SBPL's timetoturn45degsinplace), as SBPL would plan with an .mprim set.
+    #[arg(long)]
+    pub sbpl_cost: Option<f64>,
     /// Extra inflation of the obstacles (metres), on top of the footprint's margin.
     #[arg(long, default_value_t = 0.0)]
     pub safety_margin: f64,
@@ -132,10 +137,20 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
     let footprint = set.spec.footprint.clone();
     let lattice_m = set.spec.resolution_m;
-    let planner = MapPlanner::new(map, set, args.safety_margin).map_err(|e| CliError {
-        code: exit_code(&e),
-        message: e.to_string(),
-    })?;
+    let costs = match args.sbpl_cost {
+        Some(t45) if t45.is_finite() && t45 >= 0.0 => sbpl_costs(&set, t45),
+        Some(t45) => {
+            return Err(CliError::bad_input(format!(
+                "--sbpl-cost {t45}: must be finite and ≥ 0"
+            )));
+        }
+        None => CostModel::default(),
+    };
+    let planner =
+        MapPlanner::with_costs(map, set, args.safety_margin, &costs).map_err(|e| CliError {
+            code: exit_code(&e),
+            message: e.to_string(),
+        })?;
 
     let cancel = Arc::new(AtomicBool::new(false));
     let flag = cancel.clone();
