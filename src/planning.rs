@@ -14,6 +14,8 @@ use serde::Serialize;
 use thiserror::Error;
 
 use usv_lattice::map::OccupancyMap;
+use usv_lattice::primitive::footprint::Footprint;
+use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
     CostModel, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery, Query,
@@ -169,7 +171,22 @@ impl MapPlanner {
                 map.resolution()
             )));
         }
-        let lattice = Lattice::with_swath_resolution(&set, costs, swath_m)?;
+        // Start and goal are checked against the footprint itself at each heading (the
+        // search's default, the cells every move from a state touches, is larger).
+        let footprint =
+            Footprint::new(&set.spec.footprint).map_err(|e| PlanningError::Setup(e.to_string()))?;
+        let headings = set
+            .spec
+            .heading_set()
+            .map_err(|e| PlanningError::Setup(e.to_string()))?;
+        let per_heading: Vec<Vec<[i32; 2]>> = (0..headings.len())
+            .map(|h| {
+                let at = Pose::from_array([0.0, 0.0, headings.angle_rad(h), 0.0, 0.0, 0.0]);
+                swath(&[at], &footprint, swath_m)
+            })
+            .collect();
+        let lattice =
+            Lattice::with_swath_resolution(&set, costs, swath_m)?.with_footprints(&per_heading)?;
         let map = if safety_margin_m > 0.0 {
             map.inflate(safety_margin_m)
         } else {
