@@ -373,14 +373,32 @@ fn a_start_on_the_bank_is_a_collision_not_a_missing_path() {
     let set = primitive_files::read_file(&data("primitives/gunnerus.usvp"), None).unwrap();
     let map = OccupancyMap::load_ros_yaml(data("maps/limfjord_crossing.yaml")).unwrap();
     let planner = MapPlanner::new(map, set, 0.0).unwrap();
-    let on_land = planner.plan(&pose(300.0, 20.0, 90.0), &pose(520.0, 560.0, 90.0), &PlanOptions::default());
+    let on_land = planner.plan(
+        &pose(300.0, 20.0, 90.0),
+        &pose(520.0, 560.0, 90.0),
+        &PlanOptions::default(),
+    );
     assert!(
-        matches!(on_land, Err(usv::planning::PlanningError::Search(usv_lattice::search::SearchError::StartInCollision { .. }))),
+        matches!(
+            on_land,
+            Err(usv::planning::PlanningError::Search(
+                usv_lattice::search::SearchError::StartInCollision { .. }
+            ))
+        ),
         "{on_land:?}"
     );
-    let goal_on_land = planner.plan(&pose(300.0, 140.0, 90.0), &pose(520.0, 680.0, 90.0), &PlanOptions::default());
+    let goal_on_land = planner.plan(
+        &pose(300.0, 140.0, 90.0),
+        &pose(520.0, 680.0, 90.0),
+        &PlanOptions::default(),
+    );
     assert!(
-        matches!(goal_on_land, Err(usv::planning::PlanningError::Search(usv_lattice::search::SearchError::GoalInCollision { .. }))),
+        matches!(
+            goal_on_land,
+            Err(usv::planning::PlanningError::Search(
+                usv_lattice::search::SearchError::GoalInCollision { .. }
+            ))
+        ),
         "{goal_on_land:?}"
     );
 }

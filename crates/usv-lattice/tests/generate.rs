@@ -176,3 +176,53 @@ fn output_does_not_depend_on_the_thread_count() {
         generate_with_threads(&spec, 2)
     );
 }
+
+#[test]
+fn reverse_primitives_sail_backwards_and_obey_the_kinematic_model() {
+    let spec = LatticeSpec::from_toml_str(
+        r#"
+name = "reverse"
+resolution_m = 1.0
+headings = "uniform8"
+heading_changes = [-1, 0, 1]
+[[speeds]]
+speed_m_s = -1.0
+max_curvature_1_m = 0.2
+[footprint]
+polygon_m = [[1.0, 0.0], [-1.0, 0.5], [-1.0, -0.5]]
+"#,
+    )
+    .unwrap();
+    let generated = generate(&spec, &|_, _| {}).unwrap();
+    assert!(
+        generated.unreachable.is_empty(),
+        "{:?}",
+        generated.unreachable
+    );
+    let set = generated.set;
+    assert_eq!(set.primitives.len(), 8 * 3);
+    let headings = spec.heading_set().unwrap();
+    for p in &set.primitives {
+        let h0 = headings.angle_rad(usize::from(p.start.heading));
+        let last = p.poses.last().unwrap();
+        // The end cell lies behind the start heading.
+        let ahead = f64::from(p.end.dx_cells) * h0.cos() + f64::from(p.end.dy_cells) * h0.sin();
+        assert!(ahead < 0.0, "{:?} ends ahead of its heading", p.end);
+        for w in p.poses.windows(2) {
+            let (dx, dy) = (w[1].x_m - w[0].x_m, w[1].y_m - w[0].y_m);
+            // Sailing backwards: the motion is against the heading.
+            assert!(dx * w[0].heading_rad.cos() + dy * w[0].heading_rad.sin() <= 1e-9);
+            assert!(w[0].speed_m_s == -1.0);
+            // ψ' = v κ step by step (the trapezoid misses the kinks at the knots, so loosely).
+            let dt = w[1].t_s - w[0].t_s;
+            let predicted = -1.0 * 0.5 * (w[0].curvature_1_m + w[1].curvature_1_m) * dt;
+            assert!((w[1].heading_rad - w[0].heading_rad - predicted).abs() <= 0.1 * dt + 1e-9);
+        }
+        // ... and exactly over the whole primitive: Δψ = v/|v| · ∫κ ds from the knots.
+        let k = &p.curvature_knots_1_m;
+        let h = p.length_m / (k.len() - 1) as f64;
+        let turning: f64 = k.windows(2).map(|w| h * (w[0] + w[1]) / 2.0).sum();
+        assert!((last.heading_rad - p.poses[0].heading_rad - (-turning)).abs() < 1e-6);
+        assert!((last.t_s - p.length_m).abs() < 1e-9);
+    }
+}
