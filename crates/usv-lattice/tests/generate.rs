@@ -215,7 +215,8 @@ polygon_m = [[1.0, 0.0], [-1.0, 0.5], [-1.0, -0.5]]
             assert!(w[0].speed_m_s == -1.0);
             // ψ' = v κ step by step (the trapezoid misses the kinks at the knots, so loosely).
             let dt = w[1].t_s - w[0].t_s;
-            let predicted = -1.0 * 0.5 * (w[0].curvature_1_m + w[1].curvature_1_m) * dt;
+            let speed_m_s = -1.0;
+            let predicted = speed_m_s * 0.5 * (w[0].curvature_1_m + w[1].curvature_1_m) * dt;
             assert!((w[1].heading_rad - w[0].heading_rad - predicted).abs() <= 0.1 * dt + 1e-9);
         }
         // ... and exactly over the whole primitive: Δψ = v/|v| · ∫κ ds from the knots.
