@@ -58,11 +58,13 @@ fn bench_maps(c: &mut Criterion) {
         let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).expect("planner");
         match planner.plan(&start, &goal, &options) {
             Ok(path) => println!(
-                "{name}: {:.1} s, {:.1} m, {} expansions, {:.1} ms search",
+                "{name}: {:.1} s, {:.1} m, {} expansions, {:.1} ms search, {} states in {:.1} MiB",
                 path.duration_s,
                 path.length_m,
                 path.expansions,
-                path.planning_time_s * 1e3
+                path.planning_time_s * 1e3,
+                path.states_stored,
+                path.search_memory_bytes as f64 / 1048576.0
             ),
             Err(e) => {
                 println!("{name}: {e}");
