@@ -156,6 +156,17 @@ fn diag(d: [f64; 6]) -> [[f64; 6]; 6] {
 /// (73 756.8 + 1 630.5)/2 = 37 693.7 N.
 const GUNNERUS_MAX_THRUST_N: f64 = 37_693.7;
 
+/// Quadratic damping diag(d_i) of the lengthened hull, [MCSim6] Du11, dvv (sway), Dr66 (VERES
+/// has no quadratic terms), used by both presets.
+const MCSIM6_QUADRATIC_DAMPING: [f64; 6] = [
+    1_604.736_067,
+    18_889.081_114,
+    0.0,
+    0.0,
+    0.0,
+    292_341_867.060_526,
+];
+
 fn gunnerus_thrusters(x_m: f64) -> Vec<ThrusterParams> {
     [("port", -2.7), ("starboard", 2.7)]
         .into_iter()
@@ -249,15 +260,7 @@ impl Vessel {
                     764_672_800.0,   // pitch: [MCSim6] Dl55 ([VERES] gives none)
                     10_258_708.0,    // yaw: [VERES] Bv66
                 ]),
-                // [MCSim6] Du11, dvv (sway), Dr66; [VERES] has no quadratic terms
-                quadratic_damping: [
-                    1_604.736_067,
-                    18_889.081_114,
-                    0.0,
-                    0.0,
-                    0.0,
-                    292_341_867.060_526,
-                ],
+                quadratic_damping: MCSIM6_QUADRATIC_DAMPING,
             },
             hydrostatics: Hydrostatics {
                 water_density_kg_m3: 1025.0, // [VERES] rho
@@ -330,15 +333,7 @@ impl Vessel {
                     [0.0, 0.0, -144_433.25, 0.0, 764_672_800.0, 0.0],
                     [0.0, 2_296_763.5, 0.0, 1_671_448.5, 0.0, 1_400_905.5],
                 ],
-                // [MCSim6] Du11, dvv, Dr66
-                quadratic_damping: [
-                    1_604.736_067,
-                    18_889.081_114,
-                    0.0,
-                    0.0,
-                    0.0,
-                    292_341_867.060_526,
-                ],
+                quadratic_damping: MCSIM6_QUADRATIC_DAMPING,
             },
             hydrostatics: Hydrostatics {
                 water_density_kg_m3: 1025.0,
