@@ -1,6 +1,12 @@
 //! Planning on the bundled maps with the shipped primitive sets, as the CLI plans: cold
 //! (a new planner: distance field, lattice index, goal heuristic) and replanning to a cached
 //! goal. `cargo bench --bench crossing`.
+//!
+//! Before the criterion runs, each map prints its plan and the peak heap (counted by this
+//! binary's global allocator; the map and primitive set it is given are not counted) of a
+//! cold plan and of a replan, with the replan's peak per
+//! stored state: the replan's heap is the search's alone (the planner and its goal heuristic
+//! already exist).
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -10,6 +16,14 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use usv::planning::{MapPlanner, MapPose, PlanOptions};
 use usv::primitive_files;
 use usv_lattice::map::OccupancyMap;
+
+#[path = "support/peak_alloc.rs"]
+mod peak_alloc;
+
+use peak_alloc::{PeakAlloc, mib};
+
+#[global_allocator]
+static ALLOC: PeakAlloc = PeakAlloc::new();
 
 fn data(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
@@ -55,16 +69,26 @@ fn bench_maps(c: &mut Criterion) {
         let map =
             OccupancyMap::load_ros_yaml(data(&format!("maps/{name}.yaml"))).expect("bundled map");
         let (start, goal) = scenario(name);
-        let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).expect("planner");
-        match planner.plan(&start, &goal, &options) {
+        let inputs = (map.clone(), set.clone());
+        let (planner, cold_peak) = ALLOC.measure(|| {
+            let planner = MapPlanner::new(inputs.0, inputs.1, 0.0).expect("planner");
+            let _ = planner.plan(&start, &goal, &options);
+            planner
+        });
+        let (result, replan_peak) = ALLOC.measure(|| planner.plan(&start, &goal, &options));
+        match result {
             Ok(path) => println!(
-                "{name}: {:.1} s, {:.1} m, {} expansions, {:.1} ms search, {} states in {:.1} MiB",
+                "{name}: {:.1} s, {:.1} m, {} expansions, {:.1} ms search, {} states; search \
+                 structures {}; peak heap: cold plan {}, replan {} ({:.0} B per stored state)",
                 path.duration_s,
                 path.length_m,
                 path.expansions,
                 path.planning_time_s * 1e3,
                 path.states_stored,
-                path.search_memory_bytes as f64 / 1048576.0
+                mib(path.search_memory_bytes),
+                mib(cold_peak),
+                mib(replan_peak),
+                replan_peak as f64 / path.states_stored.max(1) as f64
             ),
             Err(e) => {
                 println!("{name}: {e}");

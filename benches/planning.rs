@@ -2,7 +2,9 @@
 //! memory per state, on a synthetic 500×500 open map with rectangular obstacles.
 //!
 //! The figures that criterion does not measure (expansions/s, ns per swath check, bytes per
-//! state) are printed before the criterion runs. Bundled maps are to be added once the map
+//! state, peak heap per plan) are printed before the criterion runs. The peak heap is counted
+//! by this binary's global allocator over a warm plan (the search's own structures and its
+//! result), and divided by the states the search stored. Bundled maps are to be added once the map
 //! module lands.
 
 use std::hint::black_box;
@@ -15,6 +17,14 @@ use usv_lattice::search::{
     CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, Lattice, Obstacles,
     Planner, PoseQuery, Query, Relaxation, SearchConfig, SearchMode,
 };
+
+#[path = "support/peak_alloc.rs"]
+mod peak_alloc;
+
+use peak_alloc::{PeakAlloc, mib};
+
+#[global_allocator]
+static ALLOC: PeakAlloc = PeakAlloc::new();
 
 const SIZE: i32 = 500;
 
@@ -148,16 +158,19 @@ fn report(map: &GridObstacles, cases: &[Case]) {
                 // Warm: the 2D heuristic is settled; best of 3.
                 let mut best = f64::INFINITY;
                 let mut last = None;
+                let mut peak = 0;
                 for _ in 0..3 {
                     let t = Instant::now();
-                    let p = planner.plan(&c.query, &cfg, &mut cache);
+                    let (p, bytes) = ALLOC.measure(|| planner.plan(&c.query, &cfg, &mut cache));
                     best = best.min(t.elapsed().as_secs_f64());
                     last = Some(p);
+                    peak = bytes;
                 }
                 match (cold, last.unwrap()) {
                     (Ok(_), Ok(p)) => println!(
                         "  {:13} {label:9} table={table:5}: cost {:9.2} bound {:.2} | cold {:7.2} ms | \
-                         warm {:7.2} ms | {:7} exp {:8} gen | {:5.2} M exp/s warm | {:4.1} B/state",
+                         warm {:7.2} ms | {:7} exp {:8} gen | {:5.2} M exp/s warm | {:4.1} B/state | \
+                         peak heap {} ({:4.1} B/state)",
                         format!("{relaxation:?}"),
                         p.cost,
                         p.epsilon_bound,
@@ -166,7 +179,9 @@ fn report(map: &GridObstacles, cases: &[Case]) {
                         p.expansions,
                         p.generated,
                         p.expansions as f64 / best / 1e6,
-                        p.bytes_per_state()
+                        p.bytes_per_state(),
+                        mib(peak),
+                        peak as f64 / p.states_stored.max(1) as f64
                     ),
                     (a, b) => println!("  {label} table={table}: {a:?} / {b:?}"),
                 }

@@ -99,6 +99,7 @@ fn realistic_set() -> PrimitiveSet {
     PrimitiveSet {
         spec: thesis.spec,
         primitives,
+        free_space: None,
     }
 }
 

@@ -10,7 +10,7 @@ use std::sync::Mutex;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use usv_lattice::map::OccupancyMap;
@@ -18,8 +18,8 @@ use usv_lattice::primitive::footprint::Footprint;
 use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
-    CostModel, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery, Query,
-    SearchConfig, SearchError, SearchMode,
+    CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery,
+    Query, SearchConfig, SearchError, SearchMode,
 };
 
 /// Why planning could not start or did not find a path.
@@ -34,7 +34,7 @@ pub enum PlanningError {
 }
 
 /// A pose in the map frame (x east, y north, metres; heading counter-clockwise from east).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MapPose {
     pub x_m: f64,
     pub y_m: f64,
@@ -71,6 +71,12 @@ pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
     costs
 }
 
+/// The goal position tolerance both faces default to: half a lattice cell diagonal, so
+/// that any goal point has a lattice point within reach.
+pub fn default_goal_tolerance_m(set: &PrimitiveSet) -> f64 {
+    set.spec.resolution_m * std::f64::consts::FRAC_1_SQRT_2
+}
+
 /// How to search.
 #[derive(Debug, Clone)]
 pub struct PlanOptions {
@@ -103,7 +109,7 @@ impl Default for PlanOptions {
 }
 
 /// One primitive of a path: where it starts (map frame) and which primitive it is.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PathStep {
     pub primitive: u32,
     pub start: MapPose,
@@ -140,6 +146,8 @@ pub struct MapPlanner {
     lattice: Lattice,
     obstacles: MapObstacles,
     cache: Mutex<HeuristicCache>,
+    /// The set's free-space table, if it belongs to this lattice and cost model.
+    free_space: Option<Arc<FreeSpaceTable>>,
 }
 
 impl MapPlanner {
@@ -192,12 +200,22 @@ impl MapPlanner {
         } else {
             map
         };
+        // The set's free-space table only where it was computed for exactly these edges and
+        // costs (not under SBPL's cost rule or penalties): never a wrong heuristic.
+        let free_space = set.free_space.clone().filter(|t| t.check(&lattice).is_ok());
         Ok(Self {
             set,
             lattice,
             obstacles: MapObstacles::new(map),
             cache: Mutex::new(HeuristicCache::new(8)),
+            free_space,
         })
+    }
+
+    /// The free-space heuristic table the planner uses: the set's, if it belongs to the
+    /// planner's lattice and cost model (see [`FreeSpaceTable::check`]).
+    pub fn free_space_table(&self) -> Option<&FreeSpaceTable> {
+        self.free_space.as_deref()
     }
 
     /// The primitive set.
@@ -229,18 +247,25 @@ impl MapPlanner {
         (x, y, heading_rad + map.origin().yaw_rad)
     }
 
-    /// Plans from `start` to `goal` (map frame).
+    /// Plans from `start` to `goal` (map frame). Callable from several threads at once:
+    /// the first uses the planner's goal cache, the others plan beside it.
     pub fn plan(
         &self,
         start: &MapPose,
         goal: &MapPose,
         options: &PlanOptions,
     ) -> Result<PlannedPath, PlanningError> {
-        let mut cache = self
-            .cache
-            .lock()
-            .unwrap_or_else(|poisoned| poisoned.into_inner());
-        self.plan_with_cache(start, goal, options, &mut cache)
+        // Another thread planning on this planner holds the shared cache: plan beside it
+        // with a cache of its own rather than wait for it.
+        match self.cache.try_lock() {
+            Ok(mut cache) => self.plan_with_cache(start, goal, options, &mut cache),
+            Err(std::sync::TryLockError::Poisoned(poisoned)) => {
+                self.plan_with_cache(start, goal, options, &mut poisoned.into_inner())
+            }
+            Err(std::sync::TryLockError::WouldBlock) => {
+                self.plan_with_cache(start, goal, options, &mut HeuristicCache::new(1))
+            }
+        }
     }
 
     /// As [`Self::plan`], with a caller's heuristic cache (for planning in parallel).
@@ -280,7 +305,10 @@ impl MapPlanner {
                 heading_tolerance_rad: options.goal_heading_tolerance_rad,
             },
         };
-        let planner = usv_lattice::search::Planner::new(&self.lattice, &self.obstacles)?;
+        let mut planner = usv_lattice::search::Planner::new(&self.lattice, &self.obstacles)?;
+        if let Some(table) = &self.free_space {
+            planner = planner.with_table(table)?;
+        }
         let plan = planner.plan(&query, &config, cache)?;
         Ok(self.path_of(&plan, start, goal))
     }

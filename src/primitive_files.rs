@@ -59,9 +59,17 @@ pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
     }
 }
 
-/// Reads any primitive file into a set.
+/// Reads any primitive file into a set, by extension.
 pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet, String> {
-    let kind = PrimitiveFileKind::of(path)?;
+    read_file_as(path, PrimitiveFileKind::of(path)?, spec)
+}
+
+/// Reads a primitive file of the given kind, whatever its extension.
+pub fn read_file_as(
+    path: &Path,
+    kind: PrimitiveFileKind,
+    spec: Option<&LatticeSpec>,
+) -> Result<PrimitiveSet, String> {
     let in_file = |e: FormatError| format!("{}: {e}", path.display());
     match kind {
         PrimitiveFileKind::Usvp => format::read_usvp_file(path).map_err(|e| e.to_string()),
@@ -78,7 +86,16 @@ pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet
 
 /// Writes a set as `.usvp` or `.mprim`, by extension.
 pub fn write_file(set: &PrimitiveSet, path: &Path) -> Result<(), String> {
-    match PrimitiveFileKind::of(path)? {
+    write_file_as(set, path, PrimitiveFileKind::of(path)?)
+}
+
+/// Writes a set as the given kind, whatever the path's extension.
+pub fn write_file_as(
+    set: &PrimitiveSet,
+    path: &Path,
+    kind: PrimitiveFileKind,
+) -> Result<(), String> {
+    match kind {
         PrimitiveFileKind::Usvp => format::write_usvp_file(set, path).map_err(|e| e.to_string()),
         PrimitiveFileKind::Mprim => {
             let mprim = format::primitive_set_to_mprim(set)

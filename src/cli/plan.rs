@@ -12,7 +12,9 @@ use usv_lattice::search::SearchError;
 use super::primitives::check_writable;
 use super::{CliError, exit};
 use crate::output::{self, PlanReport};
-use crate::planning::{MapPlanner, MapPose, PlanOptions, PlanningError, sbpl_costs};
+use crate::planning::{
+    MapPlanner, MapPose, PlanOptions, PlanningError, default_goal_tolerance_m, sbpl_costs,
+};
 use crate::primitive_files;
 use usv_lattice::search::CostModel;
 
@@ -136,7 +138,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let map = load_map(&args.map, args.resolution)?;
     let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
     let footprint = set.spec.footprint.clone();
-    let lattice_m = set.spec.resolution_m;
+    let default_tolerance_m = default_goal_tolerance_m(&set);
     let costs = match args.sbpl_cost {
         Some(t45) if t45.is_finite() && t45 >= 0.0 => sbpl_costs(&set, t45),
         Some(t45) => {
@@ -161,9 +163,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         anytime: args.anytime,
         time_limit_s: args.time_limit,
         max_expansions: args.max_expansions,
-        goal_tolerance_m: args
-            .goal_tolerance
-            .unwrap_or(lattice_m * std::f64::consts::FRAC_1_SQRT_2),
+        goal_tolerance_m: args.goal_tolerance.unwrap_or(default_tolerance_m),
         goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
         cancel: Some(cancel),
     };
@@ -171,7 +171,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let report = PlanReport::new(&result, start, goal);
     output::write_plan_outputs(
         &report,
-        &planner,
+        planner.map(),
         &footprint,
         output::PlanOutputs {
             json: args.json.as_deref(),

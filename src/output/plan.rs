@@ -4,18 +4,18 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use usv_lattice::lattice::spec::FootprintSpec;
-use usv_lattice::map::Occupancy;
+use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::footprint::Footprint;
 
 use super::mcap::{GridLayer, write_plan_mcap};
-use crate::planning::{MapPlanner, MapPose, PathStep, PlannedPath, PlanningError};
+use crate::planning::{MapPose, PathStep, PlannedPath, PlanningError};
 use crate::svg::{Axes, Style, Svg, TextStyle};
 
 /// What a plan run reports (the JSON output): the path if one was found, else the error.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanReport {
     pub found: bool,
     pub error: Option<String>,
@@ -111,10 +111,10 @@ fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
     std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
 }
 
-/// Writes the requested outputs of a plan run.
+/// Writes the requested outputs of a plan run on `map` (the inflated map planned on).
 pub fn write_plan_outputs(
     report: &PlanReport,
-    planner: &MapPlanner,
+    map: &OccupancyMap,
     footprint: &FootprintSpec,
     outputs: PlanOutputs<'_>,
 ) -> Result<(), String> {
@@ -127,10 +127,9 @@ pub fn write_plan_outputs(
         write(path, report.csv().as_bytes())?;
     }
     if let Some(path) = outputs.svg {
-        write(path, plan_svg(report, planner, &footprint)?.as_bytes())?;
+        write(path, plan_svg(report, map, &footprint)?.as_bytes())?;
     }
     if let Some(path) = outputs.mcap {
-        let map = planner.map();
         let cells: Vec<u8> = map
             .cells()
             .iter()
@@ -170,10 +169,9 @@ pub fn write_plan_outputs(
 /// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
 pub fn plan_svg(
     report: &PlanReport,
-    planner: &MapPlanner,
+    map: &OccupancyMap,
     footprint: &Footprint,
 ) -> Result<String, String> {
-    let map = planner.map();
     let (w_m, h_m) = map.size_m();
     let origin = map.origin();
     let scale = (900.0 / w_m.max(h_m)).min(4.0);

@@ -794,8 +794,9 @@ fn free_space_table_equals_dijkstra_on_an_empty_map() {
                         let t = truth[idx];
                         assert!(v <= t + TOL, "{preset}: table {v} > true {t}");
                         if t < cap {
+                            // Values are stored in 16-bit steps of cap / 65535, rounded down.
                             assert!(
-                                (v - t).abs() <= 1e-5 * t.max(1.0),
+                                (v - t).abs() <= cap / 65535.0 + 1e-9 * t.max(1.0),
                                 "{preset} ({dx},{dy},{h})→{goal_h}: table {v} vs Dijkstra {t}"
                             );
                             exact_entries += 1;

@@ -326,5 +326,5 @@ pub(crate) fn build_set(
         .map_err(|e: toml::de::Error| bad(format!("derived spec: {e}")))?;
     spec.validate()
         .map_err(|source| FormatError::Spec { format, source })?;
-    Ok(PrimitiveSet { spec, primitives })
+    Ok(PrimitiveSet::new(spec, primitives))
 }

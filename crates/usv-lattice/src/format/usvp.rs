@@ -4,8 +4,8 @@
 //! header CRC), then sections, each a 20-byte header (tag, flags, length, CRC-32 of the
 //! payload) and its payload: `SPEC` (the lattice spec as TOML text), `FOOT` (the grown
 //! footprint), `PRIM` (the primitives, with poses and run-length swaths), and optionally
-//! `HEUR` (opaque bytes reserved for a free-space heuristic table). Readers skip unknown
-//! optional sections and reject unknown required ones.
+//! `HEUR` (the set's free-space heuristic table, [`crate::search::FreeSpaceTable`], or
+//! opaque bytes). Readers skip unknown optional sections and reject unknown required ones.
 //!
 //! The reader checks every count against the bytes that remain before allocating, every
 //! index against the spec's sets, every float for finiteness and every checksum; it never
@@ -13,11 +13,13 @@
 
 use std::io::Write;
 use std::path::Path;
+use std::sync::Arc;
 
 use super::FormatError;
 use crate::lattice::LatticeSpec;
 use crate::primitive::footprint::Footprint;
 use crate::primitive::{EndState, Pose, Primitive, PrimitiveSet, StartState};
+use crate::search::{FreeSpaceTable, TableError};
 
 /// The file magic.
 pub const MAGIC: [u8; 4] = *b"USVP";
@@ -56,16 +58,20 @@ pub struct UsvpContents {
     pub footprint_m: Vec<[f64; 2]>,
     /// Its reach (largest distance of the outline from the reference point).
     pub reach_m: f64,
-    /// The optional heuristic table, as opaque bytes.
+    /// The `HEUR` section's bytes, if any. When they hold a free-space table (magic
+    /// `USVHTAB\0`, a known version) it is also parsed into `set.free_space`; other bytes
+    /// (another table version, a foreign tool's data) are only kept here.
     pub heuristic: Option<Vec<u8>>,
 }
 
-/// Writes `set` as `.usvp` (deterministic: the same set gives the same bytes).
+/// Writes `set` as `.usvp` (deterministic: the same set gives the same bytes), with its
+/// free-space table (`set.free_space`) as the `HEUR` section.
 pub fn write_usvp(set: &PrimitiveSet, w: &mut impl Write) -> Result<(), FormatError> {
     write_usvp_with_heuristic(set, None, w)
 }
 
-/// Writes `set` with an optional heuristic section (opaque bytes).
+/// Writes `set` with the given `HEUR` section bytes in place of its free-space table
+/// (`None`: the set's table, if it has one).
 pub fn write_usvp_with_heuristic(
     set: &PrimitiveSet,
     heuristic: Option<&[u8]>,
@@ -164,7 +170,11 @@ fn to_bytes(set: &PrimitiveSet, heuristic: Option<&[u8]>) -> Result<Vec<u8>, For
         (TAG_FOOT, FLAG_REQUIRED, &foot),
         (TAG_PRIM, FLAG_REQUIRED, &prim),
     ];
-    if let Some(h) = heuristic {
+    let table = match (heuristic, &set.free_space) {
+        (None, Some(t)) => Some(t.to_bytes()),
+        _ => None,
+    };
+    if let Some(h) = heuristic.or(table.as_deref()) {
         sections.push((TAG_HEUR, 0, h));
     }
     let total: usize = HEADER_LEN
@@ -699,10 +709,32 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
     c.primitive = None;
     c.finish()?;
 
+    let mut free_space = None;
+    if let Some((b, base)) = heur
+        && b.starts_with(b"USVHTAB\0")
+    {
+        match FreeSpaceTable::parse(b) {
+            Ok(t) => free_space = Some(Arc::new(t)),
+            // A table version this reader does not know: kept as bytes only.
+            Err(TableError::Version(_)) => {}
+            Err(e) => {
+                return Err(FormatError::Usvp {
+                    section: "HEUR".into(),
+                    offset: base as u64,
+                    primitive: None,
+                    message: e.to_string(),
+                });
+            }
+        }
+    }
     let heuristic = heur.map(|(b, _)| b.to_vec());
     Ok(UsvpContents {
         version,
-        set: PrimitiveSet { spec, primitives },
+        set: PrimitiveSet {
+            spec,
+            primitives,
+            free_space,
+        },
         footprint_m,
         reach_m,
         heuristic,

@@ -19,6 +19,9 @@
 //! length_factor = 2.0              # primitive length ≤ factor × Euclidean distance
 //! max_ring = 12                    # largest L∞ ring searched for an end cell
 //!
+//! [heuristic]
+//! free_space_radius_cells = 24     # free-space cost-to-go table window (lattice cells; 0: none)
+//!
 //! [footprint]                      # body frame: x forward, y to port (left), metres
 //! polygon_m = [[0.5, 0.0], [0.2, 0.3], [-0.5, 0.3], [-0.5, -0.3], [0.2, -0.3]]
 //! margin_m = 0.0
@@ -175,6 +178,36 @@ pub struct CostSpec {
     pub reverse_weight: f64,
 }
 
+/// The heuristic tables generated with the set and stored in its `.usvp` (`HEUR`).
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct HeuristicSpec {
+    /// Window radius, in lattice cells, of the free-space cost-to-go table
+    /// ([`crate::search::FreeSpaceTable`]) that generation computes and stores with the set:
+    /// offsets up to this many lattice cells in x and in y from the goal are looked up.
+    /// 0: no table. Absent: [`HeuristicSpec::DEFAULT_FREE_SPACE_RADIUS_CELLS`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub free_space_radius_cells: Option<u32>,
+}
+
+impl HeuristicSpec {
+    /// The free-space table's radius when the spec does not name one (chosen on the bundled
+    /// maps with the shipped sets, see the README).
+    pub const DEFAULT_FREE_SPACE_RADIUS_CELLS: u32 = 24;
+    /// Largest radius a spec may ask for (the table grows with its square).
+    pub const MAX_FREE_SPACE_RADIUS_CELLS: u32 = 64;
+
+    /// The radius generation uses (0: no table).
+    pub fn free_space_radius(&self) -> u32 {
+        self.free_space_radius_cells
+            .unwrap_or(Self::DEFAULT_FREE_SPACE_RADIUS_CELLS)
+    }
+
+    fn is_default(&self) -> bool {
+        *self == Self::default()
+    }
+}
+
 /// The vessel outline in the body frame (x forward, y to port), about the reference point
 /// that the lattice state places; `margin_m` is added all round.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -203,6 +236,9 @@ pub struct LatticeSpec {
     pub generation: GenerationSpec,
     #[serde(default)]
     pub cost: CostSpec,
+    /// Heuristic tables to store with the set (TOML section `[heuristic]`).
+    #[serde(default, skip_serializing_if = "HeuristicSpec::is_default")]
+    pub heuristic: HeuristicSpec,
     pub footprint: FootprintSpec,
 }
 
@@ -284,6 +320,13 @@ impl LatticeSpec {
             }
         };
         finite_pos("resolution_m", self.resolution_m)?;
+        if self.heuristic.free_space_radius() > HeuristicSpec::MAX_FREE_SPACE_RADIUS_CELLS {
+            return Err(invalid(
+                "heuristic.free_space_radius_cells",
+                self.heuristic.free_space_radius(),
+                "must be at most 64",
+            ));
+        }
         let headings = self.heading_set()?;
         if self.heading_changes.is_empty() {
             return Err(invalid(

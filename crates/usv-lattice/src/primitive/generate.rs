@@ -13,6 +13,7 @@
 //! symmetries ([`GridSymmetry`]), which map lattice cells to lattice cells exactly.
 
 use std::f64::consts::{PI, TAU};
+use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rayon::prelude::*;
@@ -27,6 +28,7 @@ use super::{EndState, Pose, Primitive, PrimitiveSet, StartState};
 use crate::lattice::heading::angle_difference;
 use crate::lattice::spec::{EndCellRule, SpecError};
 use crate::lattice::{HeadingSet, LatticeSpec};
+use crate::search::{CostModel, FreeSpaceTable, Lattice};
 
 /// Generation failed before any primitive was solved.
 #[derive(Debug, Error)]
@@ -35,6 +37,23 @@ pub enum GenerateError {
     Spec(#[from] SpecError),
     #[error("footprint: {0}")]
     Footprint(String),
+    /// The generated set could not be indexed for its free-space heuristic table.
+    #[error("free-space heuristic table: {0}")]
+    Heuristic(String),
+}
+
+/// The free-space table the spec asks for (`[heuristic] free_space_radius_cells`), computed on
+/// the set's lattice as planners build it: default cost model, swaths at the spec's swath
+/// resolution.
+fn free_space_table(set: &PrimitiveSet) -> Result<Option<FreeSpaceTable>, GenerateError> {
+    let radius = set.spec.heuristic.free_space_radius();
+    if radius == 0 || set.primitives.is_empty() {
+        return Ok(None);
+    }
+    let lattice =
+        Lattice::with_swath_resolution(set, &CostModel::default(), set.spec.swath_cell_size_m())
+            .map_err(|e| GenerateError::Heuristic(e.to_string()))?;
+    Ok(Some(FreeSpaceTable::compute(&lattice, radius)))
 }
 
 /// What generation made, and which requested connections no end cell could serve.
@@ -144,11 +163,10 @@ pub fn generate(
         })
         .collect();
     primitives.sort_by_key(|p| (p.start, p.end));
+    let mut set = PrimitiveSet::new(spec.clone(), primitives);
+    set.free_space = free_space_table(&set)?.map(Arc::new);
     Ok(Generated {
-        set: PrimitiveSet {
-            spec: spec.clone(),
-            primitives,
-        },
+        set,
         unreachable,
         solves,
     })

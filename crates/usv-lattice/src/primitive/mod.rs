@@ -12,9 +12,12 @@ pub mod speed_profile;
 pub mod swath;
 pub mod symmetry;
 
+use std::sync::Arc;
+
 use serde::{Deserialize, Serialize};
 
 use crate::lattice::LatticeSpec;
+use crate::search::FreeSpaceTable;
 
 /// Where a primitive starts: indices into the lattice's heading set, into the curvature
 /// levels of its speed level, and into the speed levels.
@@ -97,9 +100,28 @@ pub struct Primitive {
     pub swath: Vec<[i32; 2]>,
 }
 
-/// A lattice spec and its primitives, ordered by start state, then end state.
+/// A lattice spec and its primitives, ordered by start state, then end state, and the
+/// free-space heuristic table computed for them (if any).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrimitiveSet {
     pub spec: LatticeSpec,
     pub primitives: Vec<Primitive>,
+    /// The free-space cost-to-go table of the set's lattice under the default cost model
+    /// (edges priced by `Primitive::cost`, swaths at the spec's swath resolution), as
+    /// [`generate`](generate::generate) computes it and the `.usvp` `HEUR` section stores
+    /// it. Planners use it only where [`FreeSpaceTable::check`] accepts it for their lattice
+    /// (so never under another cost model or after the primitives change); shared, since
+    /// it can hold megabytes.
+    pub free_space: Option<Arc<FreeSpaceTable>>,
+}
+
+impl PrimitiveSet {
+    /// A set without a heuristic table.
+    pub fn new(spec: LatticeSpec, primitives: Vec<Primitive>) -> Self {
+        Self {
+            spec,
+            primitives,
+            free_space: None,
+        }
+    }
 }

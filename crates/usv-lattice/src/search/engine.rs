@@ -1,18 +1,16 @@
 //! The search: queries, configuration, the A* / weighted A* / ARA* engine, and plans.
 
-use dary_heap::QuaternaryHeap as BinaryHeap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering as AtomicOrdering};
 use std::time::{Duration, Instant};
-
-use hashbrown::HashTable;
-use hashbrown::hash_table::Entry;
 
 use crate::lattice::heading::angle_difference;
 use crate::primitive::{PrimitiveSet, StartState};
 
 use super::heuristic::{FreeSpaceTable, GoalKey, Grid2d, HeuristicCache};
+use super::index::{ChunkVec, Found, StateIndex};
 use super::lattice::{Lattice, LatticeState, StateKey};
+use super::open::OpenList;
 use super::{Obstacles, SearchError};
 
 /// A continuous pose in the lattice frame: metres, with cell `(i, j)` centred on
@@ -232,12 +230,13 @@ impl Node {
     }
 }
 
-/// Open-list entry (16 bytes), ordered by f, then g descending, then creation order (node
-/// index): deterministic, as node indices follow the (deterministic) order states are made
-/// in. `f` is the exact f64 (as bits: non-negative, so ordered like the value); `g` is f32
-/// bits, used for tie-breaking and to recognise stale entries (an entry whose g no longer
-/// matches its node's). Two g values equal in f32 could let a stale entry pass; it then
-/// expands the node with its current g, which is still correct, and is rare.
+/// Open-list entry, as the 128-bit key of [`OpenList`] (smallest first): ordered by f, then
+/// g descending, then creation order (node index): deterministic, as node indices follow the
+/// (deterministic) order states are made in. `f` is the exact f64 (as bits: non-negative, so
+/// ordered like the value); `g` is f32 bits, used for tie-breaking and to recognise stale
+/// entries (an entry whose g no longer matches its node's). Two g values equal in f32 could
+/// let a stale entry pass; it then expands the node with its current g, which is still
+/// correct, and is rare.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct OpenEntry {
     f: u64,
@@ -250,26 +249,19 @@ fn g32(g: f64) -> u32 {
     (g as f32).to_bits()
 }
 
-impl Ord for OpenEntry {
-    #[inline]
-    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
-        // BinaryHeap pops the greatest: smallest f, then largest g, then smallest index.
-        o.f.cmp(&self.f)
-            .then(self.g.cmp(&o.g))
-            .then(o.idx.cmp(&self.idx))
+impl OpenEntry {
+    #[inline(always)]
+    fn key(self) -> u128 {
+        u128::from(self.f) << 64 | u128::from(!self.g) << 32 | u128::from(self.idx)
     }
-}
-impl PartialOrd for OpenEntry {
-    #[inline]
-    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(o))
+    #[inline(always)]
+    fn from_key(k: u128) -> Self {
+        Self {
+            f: (k >> 64) as u64,
+            g: !((k >> 32) as u32),
+            idx: k as u32,
+        }
     }
-}
-
-#[inline]
-fn mix(k: u64) -> u64 {
-    let x = (k ^ (k >> 31)).wrapping_mul(0x9e37_79b9_7f4a_7c15);
-    x ^ (x >> 29)
 }
 
 /// The goal region, as the search tests it.
@@ -280,7 +272,8 @@ struct Goal {
     tol_cells: f64,
     is_goal_local: Vec<bool>,
     locals: Vec<u16>,
-    use_table: bool,
+    /// The goal cells the free-space table is looked up from (empty: no table).
+    table_seeds: Vec<[i32; 2]>,
 }
 
 impl Goal {
@@ -315,9 +308,9 @@ struct Search<'s, 'a, O: Obstacles> {
     planner: &'s Planner<'a, O>,
     grid: &'s mut Grid2d,
     goal: Goal,
-    nodes: Vec<Node>,
-    index: HashTable<u32>,
-    open: BinaryHeap<OpenEntry>,
+    nodes: ChunkVec<Node>,
+    index: StateIndex,
+    open: OpenList,
     incons: Vec<u32>,
     eps: f64,
     iter: u8,
@@ -498,7 +491,7 @@ impl<'a, O: Obstacles> Planner<'a, O> {
             tol_cells: q.position_tolerance_m / r,
             is_goal_local,
             locals,
-            use_table: false,
+            table_seeds: Vec::new(),
         };
         if goal.tol_cells > 0.0 {
             if self.obstacles.occupied(cell[0], cell[1]) {
@@ -548,6 +541,21 @@ impl<'a, O: Obstacles> Planner<'a, O> {
         seeds
     }
 
+    /// The goal cells to look the free-space table up from: every goal seed, so that the
+    /// minimum over them bounds the cost to reach any (a goal tolerance of half a cell
+    /// diagonal gives up to four). Too many would make each lookup dear: then none.
+    fn table_seeds(&self, goal: &Goal, use_table: bool) -> Vec<[i32; 2]> {
+        const MAX_TABLE_SEEDS: usize = 16;
+        if !use_table || self.table.is_none() {
+            return Vec::new();
+        }
+        let seeds = self.goal_seeds(goal);
+        if seeds.len() > MAX_TABLE_SEEDS {
+            return Vec::new();
+        }
+        seeds
+    }
+
     fn goal_key(&self, goal: &Goal) -> GoalKey {
         GoalKey {
             cell: goal.cell,
@@ -569,7 +577,7 @@ impl<'a, O: Obstacles> Planner<'a, O> {
         cache: &mut HeuristicCache,
     ) -> Result<f64, SearchError> {
         let (mut g, _) = self.build_goal(goal)?;
-        g.use_table = use_table && self.table.is_some() && self.goal_seeds(&g).len() == 1;
+        g.table_seeds = self.table_seeds(&g, use_table);
         let Some(key) = self.lattice.pack(state) else {
             return Ok(f64::INFINITY);
         };
@@ -643,7 +651,7 @@ impl<'a, O: Obstacles> Planner<'a, O> {
         }
         // Goal.
         let (mut goal, goal_snap) = self.build_goal(&query.goal)?;
-        goal.use_table = cfg.use_table && self.table.is_some() && self.goal_seeds(&goal).len() == 1;
+        goal.table_seeds = self.table_seeds(&goal, cfg.use_table);
         let start = l.unpack(StateKey::pack(sc, sr, start_local));
         let r = l.resolution_m();
         let start_sample = PathSample {
@@ -680,9 +688,14 @@ impl<'a, O: Obstacles> Planner<'a, O> {
             planner: self,
             grid,
             goal,
-            nodes: Vec::new(),
-            index: HashTable::new(),
-            open: BinaryHeap::new(),
+            nodes: ChunkVec::new(),
+            index: StateIndex::new(
+                self.obstacles.width(),
+                self.obstacles.height(),
+                l.cells_per_lattice_cell(),
+                l.local_count(),
+            ),
+            open: OpenList::default(),
             incons: Vec::new(),
             eps: eps0,
             iter: 1,
@@ -713,15 +726,18 @@ impl<'a, O: Obstacles> Planner<'a, O> {
             parent: NO_PARENT,
             edge_stamp: EDGE_MASK,
         });
-        s.index.insert_unique(mix(key0), 0, |_| mix(key0));
+        s.index.find_or_insert(key0, 0, 0.0, |_| key0, |_| 0.0);
         if s.goal.contains(sc, sr, start_local) {
             return Ok(make_plan(Vec::new(), start, 0.0, &s, 1.0));
         }
-        s.open.push(OpenEntry {
-            f: (eps0 * h0).to_bits(),
-            g: g32(0.0),
-            idx: 0,
-        });
+        s.open.push(
+            OpenEntry {
+                f: (eps0 * h0).to_bits(),
+                g: g32(0.0),
+                idx: 0,
+            }
+            .key(),
+        );
 
         loop {
             let stop = s.improve();
@@ -814,16 +830,20 @@ fn h_value<O: Obstacles>(
         d_cell
     };
     let mut h = h2.max(p.lattice.rate_per_cell() * d_region.max(0.0));
-    if goal.use_table
+    if !goal.table_seeds.is_empty()
         && let Some(t) = p.table
     {
+        // The cheapest way into any goal state at any goal cell; a cell outside the
+        // table's window bounds nothing.
         let mut best = f64::INFINITY;
-        for &g in &goal.locals {
-            match t.lookup(dxc, dyc, local, g) {
-                Some(v) => best = best.min(v),
-                None => {
-                    best = 0.0;
-                    break;
+        'seeds: for seed in &goal.table_seeds {
+            for &g in &goal.locals {
+                match t.lookup(col - seed[0], row - seed[1], local, g) {
+                    Some(v) => best = best.min(v),
+                    None => {
+                        best = 0.0;
+                        break 'seeds;
+                    }
                 }
             }
         }
@@ -870,9 +890,9 @@ impl<O: Obstacles> Search<'_, '_, O> {
     }
 
     fn memory_bytes(&self) -> usize {
-        self.nodes.capacity() * size_of::<Node>()
-            + self.index.capacity() * (size_of::<u32>() + 1) * 8 / 7
-            + self.open.capacity() * size_of::<OpenEntry>()
+        self.nodes.capacity_bytes()
+            + self.index.memory_bytes()
+            + self.open.capacity_bytes()
             + self.incons.capacity() * size_of::<u32>()
     }
 
@@ -909,7 +929,7 @@ impl<O: Obstacles> Search<'_, '_, O> {
             {
                 return Stop::Budget;
             }
-            let Some(&top) = self.open.peek() else {
+            let Some(top) = self.open.peek().map(OpenEntry::from_key) else {
                 return Stop::Exhausted;
             };
             let f_top = f64::from_bits(top.f);
@@ -919,6 +939,13 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 return Stop::Done;
             }
             self.open.pop();
+            if let Some(next) = self.open.peek() {
+                // Most likely the next node to expand.
+                let i = OpenEntry::from_key(next).idx as usize;
+                if let Some(n) = self.nodes.get(i) {
+                    super::index::prefetch(n);
+                }
+            }
             let idx = top.idx;
             let node = self.nodes[idx as usize];
             if g32(node.g) != top.g || node.stamp() == self.iter {
@@ -938,7 +965,8 @@ impl<O: Obstacles> Search<'_, '_, O> {
             let clearance = obstacles.clearance_cells(col, row);
             let clearance = if clearance.is_nan() { 0.0 } else { clearance };
             let edge_base = lattice.edge_offset(local);
-            for (j, e) in lattice.edges_from(local).iter().enumerate() {
+            let edges = lattice.edges_from(local);
+            for (j, e) in edges.iter().enumerate() {
                 if col + e.bbox[0] < 0
                     || row + e.bbox[1] < 0
                     || col + e.bbox[2] >= w
@@ -967,20 +995,19 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 let nkey = StateKey::pack(nc, nr, e.end_local).0;
                 let edge_idx = (edge_base + j) as u32;
                 self.generated += 1;
-                let hash = mix(nkey);
                 let nodes = &self.nodes;
-                let entry = self.index.entry(
-                    hash,
-                    |&i| nodes[i as usize].key == nkey,
-                    |&i| mix(nodes[i as usize].key),
+                let new_idx = nodes.len() as u32;
+                let found = self.index.find_or_insert(
+                    nkey,
+                    new_idx,
+                    ng,
+                    |i| nodes[i as usize].key,
+                    |i| nodes[i as usize].g,
                 );
-                let ni = match entry {
-                    Entry::Occupied(o) => {
-                        let ni = *o.get();
+                let ni = match found {
+                    Found::NotBetter => continue,
+                    Found::Better(ni) => {
                         let n = &mut self.nodes[ni as usize];
-                        if ng >= n.g {
-                            continue;
-                        }
                         n.g = ng;
                         n.parent = idx;
                         n.edge_stamp = (n.edge_stamp & !EDGE_MASK) | edge_idx;
@@ -995,16 +1022,14 @@ impl<O: Obstacles> Search<'_, '_, O> {
                         }
                         ni
                     }
-                    Entry::Vacant(v) => {
-                        let ni = self.nodes.len() as u32;
-                        v.insert(ni);
+                    Found::Inserted => {
                         self.nodes.push(Node {
                             key: nkey,
                             g: ng,
                             parent: idx,
                             edge_stamp: edge_idx,
                         });
-                        ni
+                        new_idx
                     }
                 };
                 let hv = self.h(nc, nr, e.end_local);
@@ -1013,11 +1038,14 @@ impl<O: Obstacles> Search<'_, '_, O> {
                     // never open it.
                     continue;
                 }
-                self.open.push(OpenEntry {
-                    f: (ng + self.eps * hv).to_bits(),
-                    g: g32(ng),
-                    idx: ni,
-                });
+                self.open.push(
+                    OpenEntry {
+                        f: (ng + self.eps * hv).to_bits(),
+                        g: g32(ng),
+                        idx: ni,
+                    }
+                    .key(),
+                );
                 self.note_goal(nc, nr, e.end_local, ng, ni);
             }
         }
@@ -1037,7 +1065,7 @@ impl<O: Obstacles> Search<'_, '_, O> {
             return 1.0;
         }
         let mut lb = f64::INFINITY;
-        let entries: Vec<OpenEntry> = self.open.iter().copied().collect();
+        let entries: Vec<OpenEntry> = self.open.iter().map(OpenEntry::from_key).collect();
         for e in entries {
             let n = self.nodes[e.idx as usize];
             if g32(n.g) != e.g || n.stamp() == self.iter {
@@ -1067,7 +1095,7 @@ impl<O: Obstacles> Search<'_, '_, O> {
     /// Moves INCONS into OPEN, re-keys OPEN with the new ε and starts a new iteration.
     fn next_iteration(&mut self) {
         let mut ids: Vec<u32> = Vec::with_capacity(self.open.len() + self.incons.len());
-        for e in self.open.drain() {
+        for e in self.open.take_all().into_iter().map(OpenEntry::from_key) {
             let n = &self.nodes[e.idx as usize];
             if g32(n.g) == e.g && n.stamp() != self.iter {
                 ids.push(e.idx);
@@ -1083,14 +1111,17 @@ impl<O: Obstacles> Search<'_, '_, O> {
             let k = StateKey(n.key);
             let hv = self.h(k.col(), k.row(), k.local());
             if hv.is_finite() {
-                entries.push(OpenEntry {
-                    f: (n.g + self.eps * hv).to_bits(),
-                    g: g32(n.g),
-                    idx: i,
-                });
+                entries.push(
+                    OpenEntry {
+                        f: (n.g + self.eps * hv).to_bits(),
+                        g: g32(n.g),
+                        idx: i,
+                    }
+                    .key(),
+                );
             }
         }
-        self.open = BinaryHeap::from(entries);
+        self.open = OpenList::from_keys(entries);
     }
 
     /// The path to a node by parent pointers, and its cost recomputed edge by edge. (In
@@ -1169,7 +1200,7 @@ mod tests {
             g: g32(g),
             idx,
         };
-        let mut heap = BinaryHeap::new();
+        let mut heap = OpenList::default();
         for x in [
             e(2.0, 1.0, 0),
             e(1.0, 0.5, 5),
@@ -1177,11 +1208,12 @@ mod tests {
             e(1.0, 0.7, 3),
             e(3.0, 0.0, 1),
         ] {
-            heap.push(x);
+            heap.push(x.key());
+            assert_eq!(OpenEntry::from_key(x.key()), x);
         }
-        let order: Vec<u32> = std::iter::from_fn(|| heap.pop().map(|x| x.idx)).collect();
+        let order: Vec<u32> =
+            std::iter::from_fn(|| heap.pop().map(|x| OpenEntry::from_key(x).idx)).collect();
         assert_eq!(order, vec![3, 9, 5, 0, 1]);
-        assert_eq!(size_of::<OpenEntry>(), 16);
         assert_eq!(size_of::<Node>(), 24);
     }
 }

@@ -12,6 +12,9 @@ use thiserror::Error;
 
 use super::Obstacles;
 use super::lattice::Lattice;
+use crate::lattice::heading::angle_difference;
+use crate::primitive::StartState;
+use crate::primitive::symmetry::GridSymmetry;
 
 /// The 16 steps of the grid relaxation: 8 neighbours and 8 knight moves, with lengths.
 pub(crate) const GRID_STEPS: [(i32, i32, f64); 16] = {
@@ -399,7 +402,7 @@ impl HeuristicCache {
     }
 }
 
-/// A free-space table could not be read.
+/// A free-space table could not be read, or does not belong to a lattice.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum TableError {
     #[error("not a free-space heuristic table (bad magic)")]
@@ -419,7 +422,11 @@ pub enum TableError {
 }
 
 const MAGIC: &[u8; 8] = b"USVHTAB\0";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
+/// Bytes before the symmetry permutations (see [`FreeSpaceTable::to_bytes`]).
+const HEADER: usize = 48;
+/// Largest window radius (lattice cells) a table may have.
+const MAX_RADIUS: u32 = 1 << 12;
 
 fn fnv(bytes: &[u8]) -> u64 {
     let mut h = 0xcbf2_9ce4_8422_2325u64;
@@ -430,46 +437,278 @@ fn fnv(bytes: &[u8]) -> u64 {
     h
 }
 
-/// The free-space lattice cost-to-go: for every goal local state `g`, start local state `l`
-/// and offset `(dx, dy)` (start cell − goal cell) with `|dx|, |dy| ≤ radius`, a lower bound on
-/// the cost of the cheapest obstacle-free lattice path (exact where it is below the cap).
+/// The grid symmetries by index (the order of [`GridSymmetry::all`]; 0 is the identity).
+const SYMMETRIES: [GridSymmetry; 8] = {
+    let mut out = [GridSymmetry::IDENTITY; 8];
+    let mut i = 0;
+    while i < 8 {
+        out[i] = GridSymmetry {
+            mirror: i >= 4,
+            quarter_turns: (i % 4) as u8,
+        };
+        i += 1;
+    }
+    out
+};
+
+/// Edge costs that differ by at most this relative amount count as equal when the
+/// symmetries of a lattice are sought (an optimiser may solve mirror images of a primitive to
+/// costs a few ulps apart).
+const SYMMETRY_COST_TOLERANCE: f64 = 1e-9;
+
+/// The grid symmetries of a lattice's free-space graph: for each of the 8 grid symmetries,
+/// `Some` local-state permutation if the symmetry is an automorphism (`None` otherwise), and
+/// for each edge the least cost over its orbit under the automorphisms found.
 ///
-/// Computed by a backward Dijkstra from each goal state over the lattice without obstacles,
-/// inside a window of radius `2·radius`; paths that leave that window cost at least
-/// `rate · (3·radius + 2)` (each edge costs at least `rate` per cell of displacement), so
-/// each value is `min(window cost, that cap)`, rounded down to `f32`: admissible.
-#[derive(Debug, Clone, PartialEq)]
-pub struct FreeSpaceTable {
-    radius: i32,
-    n_local: usize,
-    fingerprint: u64,
-    values: Vec<f32>,
+/// Symmetry `s` is an automorphism when it maps local `l` to `perm[l]` and, for every edge
+/// `l → l'` over `(dx, dy)` at cost `c`, there is an edge `perm[l] → perm[l']` over
+/// `s(dx, dy)` at cost `c` (to [`SYMMETRY_COST_TOLERANCE`]), and the other way round. With
+/// each edge priced at its orbit's least cost the lattice is exactly invariant, so its
+/// free-space costs-to-go are (`cost(l, d → g) = cost(perm[l], s(d) → perm[g])`), and they
+/// are lower bounds of the lattice's own. The identity is always an automorphism.
+pub(crate) struct LatticeSymmetries {
+    pub perms: [Option<Vec<u16>>; 8],
+    pub edge_costs: Vec<f64>,
 }
 
-fn f32_down(v: f64) -> f32 {
-    let f = v as f32;
-    if f64::from(f) > v { f.next_down() } else { f }
+impl LatticeSymmetries {
+    pub(crate) fn of(lattice: &Lattice) -> Self {
+        let n = lattice.local_count();
+        let headings = lattice.headings();
+        let curvatures = lattice.curvatures();
+        let edges = lattice.edges();
+        // Edge indices leaving `l`, ordered by their image key under (`s`, `perm`), then cost.
+        let ordered = |l: u16, perm: &[u16], s: GridSymmetry| {
+            let first = lattice.edge_offset(l);
+            let mut v: Vec<((i32, i32, u16), u64, usize)> = (first
+                ..first + lattice.edges_from(l).len())
+                .map(|k| {
+                    let e = &edges[k];
+                    let [dx, dy] = s.apply_cell([e.dx, e.dy]);
+                    (
+                        (dx, dy, perm[usize::from(e.end_local)]),
+                        e.cost.to_bits(),
+                        k,
+                    )
+                })
+                .collect();
+            v.sort_unstable();
+            v
+        };
+        let close =
+            |a: f64, b: f64| (a - b).abs() <= SYMMETRY_COST_TOLERANCE * a.abs().max(b.abs());
+        let identity: Vec<u16> = (0..n as u16).collect();
+        let mut edge_costs: Vec<f64> = edges.iter().map(|e| e.cost).collect();
+        let mut pairs: Vec<(usize, usize)> = Vec::new();
+        let perms = SYMMETRIES.map(|s| {
+            if s == GridSymmetry::IDENTITY {
+                return Some(identity.clone());
+            }
+            // The image of each heading: the heading along the image of its direction
+            // vector, at the image of its angle.
+            let heading_map = (0..headings.len())
+                .map(|h| {
+                    let d = s.apply_cell(headings.direction(h));
+                    let angle = s.apply_heading(headings.angle_rad(h));
+                    headings
+                        .directions()
+                        .iter()
+                        .position(|&e| e[0] * d[1] == e[1] * d[0] && e[0] * d[0] + e[1] * d[1] > 0)
+                        .filter(|&k| angle_difference(headings.angle_rad(k), angle).abs() < 1e-9)
+                })
+                .collect::<Option<Vec<usize>>>()?;
+            let mut perm = Vec::with_capacity(n);
+            for l in 0..n as u16 {
+                let st = lattice.local_state(l);
+                let levels = curvatures.get(usize::from(st.speed))?;
+                let k = s.apply_curvature(*levels.get(usize::from(st.curvature))?);
+                let c = levels.iter().position(|&x| x == k)?;
+                let image = StartState {
+                    heading: u16::try_from(heading_map[usize::from(st.heading)]).ok()?,
+                    curvature: u8::try_from(c).ok()?,
+                    speed: st.speed,
+                };
+                perm.push(lattice.local_index(image)?);
+            }
+            let mut seen = vec![false; n];
+            for &p in &perm {
+                if std::mem::replace(&mut seen[usize::from(p)], true) {
+                    return None;
+                }
+            }
+            let mut mine = Vec::new();
+            for l in 0..n as u16 {
+                let a = ordered(l, &perm, s);
+                let b = ordered(perm[usize::from(l)], &identity, GridSymmetry::IDENTITY);
+                if a.len() != b.len() {
+                    return None;
+                }
+                for (x, y) in a.iter().zip(&b) {
+                    if x.0 != y.0 || !close(edges[x.2].cost, edges[y.2].cost) {
+                        return None;
+                    }
+                    mine.push((x.2, y.2));
+                }
+            }
+            pairs.extend(mine);
+            Some(perm)
+        });
+        // Over the group, every edge receives the cost of every edge of its orbit.
+        for (from, to) in pairs {
+            edge_costs[to] = edge_costs[to].min(edges[from].cost);
+        }
+        Self { perms, edge_costs }
+    }
+}
+
+/// The free-space lattice cost-to-go: for every goal local state `g`, start local state `l`
+/// and offset `(dx, dy)` (start cell − goal cell) of at most `radius` lattice cells in x and
+/// in y, a lower bound on the cost of the cheapest obstacle-free lattice path (exact where
+/// it is below the cap).
+///
+/// Computed by a backward Dijkstra from each goal state over the lattice without obstacles,
+/// inside a window of radius `2·radius` lattice cells; paths that leave that window cost at
+/// least `rate · m · (3·radius + 2)` (each edge costs at least `rate` per map cell of
+/// displacement, `m` map cells per lattice cell), so each value is `min(window cost, that
+/// cap)`, rounded down to a multiple of `cap / 65535` and stored in 16 bits: admissible
+/// (for the shipped sets the step is about a millisecond of a cost in seconds).
+///
+/// **Symmetry reduction.** Only lattice points are stored (offsets are multiples of `m`),
+/// and only one goal state per orbit of the grid symmetries under which the lattice is
+/// invariant: a query `(dx, dy, from, goal)` is mapped through the symmetry that takes
+/// `goal` to its orbit's stored representative (the smallest local index of the orbit).
+/// Edges whose mirror or rotated images cost a few ulps more or less (an optimiser's
+/// rounding; at most 1e-9 relative) still count as symmetric: the Dijkstra then prices each
+/// edge at the least cost of its orbit, a lower bound, so the table stays admissible and
+/// exactly invariant. With 16 non-uniform
+/// headings the D4 group leaves 3 heading orbits of 16, with 8 uniform headings 2 of 8.
+#[derive(Clone, PartialEq)]
+pub struct FreeSpaceTable {
+    /// Window radius in lattice cells.
+    radius: i32,
+    /// Map cells per lattice cell.
+    cells: i32,
+    n_local: usize,
+    fingerprint: u64,
+    /// Bit `s`: symmetry `s` of [`SYMMETRIES`] is used (bit 0, the identity, always).
+    mask: u8,
+    /// `perms[s · n_local + l]`: the image of local `l` under symmetry `s` (identity for an
+    /// unused `s`).
+    perms: Vec<u16>,
+    /// Per goal local: its stored representative's slot, and the symmetry taking it there.
+    goal_slot: Vec<u16>,
+    goal_sym: Vec<u8>,
+    /// Number of stored goal states.
+    slots: usize,
+    /// `values[((slot · n_local + from) · side + dy + radius) · side + dx + radius]`, in
+    /// units of `scale`.
+    values: Vec<u16>,
+    /// Cost of one unit of `values`.
+    scale: f64,
+}
+
+impl std::fmt::Debug for FreeSpaceTable {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FreeSpaceTable")
+            .field("radius", &self.radius)
+            .field("cells_per_lattice_cell", &self.cells)
+            .field("local_states", &self.n_local)
+            .field("stored_goal_states", &self.slots)
+            .field("symmetries", &self.mask.count_ones())
+            .field("fingerprint", &format_args!("{:#x}", self.fingerprint))
+            .field("size_bytes", &self.size_bytes())
+            .finish()
+    }
+}
+
+/// `v` (0 ≤ v ≤ 65535·scale) in units of `scale`, rounded down: `units · scale ≤ v`.
+fn units_down(v: f64, scale: f64) -> u16 {
+    if scale.is_nan() || scale <= 0.0 {
+        return 0;
+    }
+    let mut u = (v / scale).floor().clamp(0.0, 65535.0);
+    while u > 0.0 && u * scale > v {
+        u -= 1.0;
+    }
+    u as u16
 }
 
 impl FreeSpaceTable {
-    /// Computes the table for `lattice` within `radius_cells` (in parallel over goal states).
+    /// Computes the table for `lattice` within `radius_cells` lattice cells (map cells when
+    /// the lattice has one map cell per lattice cell), storing one goal state per orbit of
+    /// the lattice's symmetries (in parallel over those goal states; the result does not
+    /// depend on the thread count).
     pub fn compute(lattice: &Lattice, radius_cells: u32) -> Self {
-        let radius = radius_cells.min(1 << 12) as i32;
+        let syms = LatticeSymmetries::of(lattice);
+        Self::compute_with(lattice, radius_cells, syms.perms, &syms.edge_costs)
+    }
+
+    /// As [`Self::compute`], without the symmetry reduction (one Dijkstra per goal state):
+    /// the reference the reduced table is tested against.
+    pub fn compute_unreduced(lattice: &Lattice, radius_cells: u32) -> Self {
+        let mut syms: [Option<Vec<u16>>; 8] = Default::default();
+        syms[0] = Some((0..lattice.local_count() as u16).collect());
+        let costs: Vec<f64> = lattice.edges().iter().map(|e| e.cost).collect();
+        Self::compute_with(lattice, radius_cells, syms, &costs)
+    }
+
+    fn compute_with(
+        lattice: &Lattice,
+        radius_cells: u32,
+        syms: [Option<Vec<u16>>; 8],
+        edge_costs: &[f64],
+    ) -> Self {
+        let radius = radius_cells.min(MAX_RADIUS) as i32;
+        let m = lattice.cells_per_lattice_cell();
+        let n_local = lattice.local_count();
+        let mut mask = 0u8;
+        let mut perms = Vec::with_capacity(8 * n_local);
+        for (s, p) in syms.iter().enumerate() {
+            match p {
+                Some(p) => {
+                    mask |= 1 << s;
+                    perms.extend_from_slice(p);
+                }
+                None => perms.extend(0..n_local as u16),
+            }
+        }
+        // Each goal's representative: the smallest local of its orbit.
+        let (mut goal_slot, mut goal_sym) = (vec![0u16; n_local], vec![0u8; n_local]);
+        let mut canonical: Vec<u16> = Vec::new();
+        for g in 0..n_local {
+            let (c, s) = (0..8)
+                .filter(|&s| mask & (1 << s) != 0)
+                .map(|s| (perms[s * n_local + g], s))
+                .min()
+                .expect("the identity is always used");
+            if usize::from(c) == g {
+                goal_slot[g] = canonical.len() as u16;
+                canonical.push(c);
+            } else {
+                goal_slot[g] = goal_slot[usize::from(c)];
+            }
+            goal_sym[g] = s as u8;
+        }
         let rc = 2 * radius;
         let side_c = (2 * rc + 1) as usize;
-        let n_local = lattice.local_count();
         let side = (2 * radius + 1) as usize;
-        let cap = lattice.rate_per_cell() * f64::from(3 * radius + 2);
-        let per_goal: Vec<Vec<f32>> = (0..n_local)
-            .into_par_iter()
-            .map(|goal| {
+        let cap = lattice.rate_per_cell() * f64::from(m) * f64::from(3 * radius + 2);
+        let scale = if cap.is_finite() && cap > 0.0 {
+            cap / 65535.0
+        } else {
+            0.0
+        };
+        let per_goal: Vec<Vec<u16>> = canonical
+            .par_iter()
+            .map(|&goal| {
                 let idx = |x: i32, y: i32, l: usize| {
                     (((y + rc) as usize) * side_c + (x + rc) as usize) * n_local + l
                 };
                 let mut dist = vec![f64::INFINITY; side_c * side_c * n_local];
                 let mut heap = BinaryHeap::new();
-                dist[idx(0, 0, goal)] = 0.0;
-                heap.push(Reverse((0.0f64.to_bits(), idx(0, 0, goal) as u32)));
+                let g = usize::from(goal);
+                dist[idx(0, 0, g)] = 0.0;
+                heap.push(Reverse((0.0f64.to_bits(), idx(0, 0, g) as u32)));
                 let edges = lattice.edges();
                 while let Some(Reverse((d_bits, t))) = heap.pop() {
                     let d = f64::from_bits(d_bits);
@@ -482,12 +721,13 @@ impl FreeSpaceTable {
                     let (x, y) = ((cell % side_c) as i32 - rc, (cell / side_c) as i32 - rc);
                     for &k in lattice.edges_into(l as u16) {
                         let e = &edges[k as usize];
-                        let (sx, sy) = (x - e.dx, y - e.dy);
+                        // Edge offsets are whole lattice cells (m map cells each).
+                        let (sx, sy) = (x - e.dx / m, y - e.dy / m);
                         if sx.abs() > rc || sy.abs() > rc {
                             continue;
                         }
                         let s = idx(sx, sy, usize::from(e.start_local));
-                        let nd = d + e.cost;
+                        let nd = d + edge_costs[k as usize];
                         if nd < dist[s] {
                             dist[s] = nd;
                             heap.push(Reverse((nd.to_bits(), s as u32)));
@@ -498,7 +738,7 @@ impl FreeSpaceTable {
                 for l in 0..n_local {
                     for dy in -radius..=radius {
                         for dx in -radius..=radius {
-                            out.push(f32_down(dist[idx(dx, dy, l)].min(cap)));
+                            out.push(units_down(dist[idx(dx, dy, l)].min(cap), scale));
                         }
                     }
                 }
@@ -507,15 +747,27 @@ impl FreeSpaceTable {
             .collect();
         Self {
             radius,
+            cells: m,
             n_local,
             fingerprint: lattice.fingerprint(),
+            mask,
+            perms,
+            goal_slot,
+            goal_sym,
+            slots: canonical.len(),
             values: per_goal.concat(),
+            scale,
         }
     }
 
-    /// Window radius in cells.
+    /// Window radius in lattice cells.
     pub fn radius(&self) -> i32 {
         self.radius
+    }
+
+    /// Map cells per lattice cell of the lattice it was computed for.
+    pub fn cells_per_lattice_cell(&self) -> i32 {
+        self.cells
     }
 
     /// The fingerprint of the lattice (and cost model) it was computed for.
@@ -523,37 +775,113 @@ impl FreeSpaceTable {
         self.fingerprint
     }
 
+    /// Number of local (heading, curvature, speed) states of its lattice.
+    pub fn local_count(&self) -> usize {
+        self.n_local
+    }
+
+    /// Number of goal states stored (one per symmetry orbit).
+    pub fn stored_goal_states(&self) -> usize {
+        self.slots
+    }
+
+    /// Number of grid symmetries used for the reduction (1 to 8, the identity included).
+    pub fn symmetry_count(&self) -> u32 {
+        self.mask.count_ones()
+    }
+
     /// Lower bound on the free-space cost from local state `from` at offset `(dx, dy)` (start
-    /// cell − goal cell) to local state `goal`; `None` outside the window.
+    /// cell − goal cell, in map cells) to local state `goal`; `None` outside the window (or
+    /// off the lattice points, or for an unknown local state).
     #[inline]
     pub fn lookup(&self, dx: i32, dy: i32, from: u16, goal: u16) -> Option<f64> {
+        let (dx, dy) = if self.cells == 1 {
+            (dx, dy)
+        } else if dx % self.cells == 0 && dy % self.cells == 0 {
+            (dx / self.cells, dy / self.cells)
+        } else {
+            return None;
+        };
         let r = self.radius;
         if dx.abs() > r || dy.abs() > r {
             return None;
         }
+        let g = usize::from(goal);
+        let s = usize::from(*self.goal_sym.get(g)?);
+        let slot = usize::from(self.goal_slot[g]);
+        let from = usize::from(*self.perms.get(s * self.n_local + usize::from(from))?);
+        let [dx, dy] = SYMMETRIES[s].apply_cell([dx, dy]);
         let side = (2 * r + 1) as usize;
-        let i = ((usize::from(goal) * self.n_local + usize::from(from)) * side + (dy + r) as usize)
-            * side
-            + (dx + r) as usize;
-        self.values.get(i).map(|&v| f64::from(v))
+        let i =
+            ((slot * self.n_local + from) * side + (dy + r) as usize) * side + (dx + r) as usize;
+        self.values.get(i).map(|&v| f64::from(v) * self.scale)
     }
 
-    /// Bytes per entry × entries: the memory the table holds.
+    /// Bytes per entry (2) × entries: the memory the table's values hold.
     pub fn size_bytes(&self) -> usize {
-        self.values.len() * 4
+        self.values.len() * 2
     }
 
-    /// Serialises: magic `USVHTAB\0`, then little-endian u32 version, u32 radius,
-    /// u32 local-state count, u64 lattice fingerprint, the f32 values
-    /// (goal-major, then start local, row dy, column dx), and a u64 FNV-1a checksum of all
-    /// the bytes before it.
+    /// Checks that the table belongs to `lattice`: the same fingerprint (local states, edges
+    /// and their costs), local state count and lattice spacing, and every symmetry it was
+    /// reduced by is one of the lattice's (recomputed from its edges).
+    pub fn check(&self, lattice: &Lattice) -> Result<(), TableError> {
+        if self.fingerprint != lattice.fingerprint()
+            || self.n_local != lattice.local_count()
+            || self.cells != lattice.cells_per_lattice_cell()
+        {
+            return Err(TableError::FingerprintMismatch {
+                table: self.fingerprint,
+                lattice: lattice.fingerprint(),
+            });
+        }
+        let syms = LatticeSymmetries::of(lattice);
+        for (s, sym) in syms.perms.iter().enumerate() {
+            if self.mask & (1 << s) == 0 {
+                continue;
+            }
+            let mine = &self.perms[s * self.n_local..(s + 1) * self.n_local];
+            if sym.as_deref() != Some(mine) {
+                return Err(TableError::Invalid("symmetry"));
+            }
+        }
+        Ok(())
+    }
+
+    /// Serialises (little-endian): magic `USVHTAB\0`; u32 version (2), u32 radius (lattice
+    /// cells), u32 map cells per lattice cell, u32 local-state count `n`, u32 stored goal
+    /// states `k`, u64 lattice fingerprint, f64 scale (cost of one value unit), u8 symmetry
+    /// mask (bit `s`: symmetry `s` used; bit 0, the identity, always set), 3 bytes 0; for each
+    /// used symmetry in bit order, `n` u16 (the image of each local state); for each local
+    /// state, u16 slot and u8 symmetry (taking it to its slot's stored state), u8 0; the
+    /// `k · n · (2·radius + 1)²` u16 values (slot-major, then start local, row dy, column dx);
+    /// a u64 FNV-1a checksum of all the bytes before it. The layout is specified in
+    /// `docs/usvp-format.md` (`HEUR`).
     pub fn to_bytes(&self) -> Vec<u8> {
-        let mut b = Vec::with_capacity(28 + self.values.len() * 4 + 8);
+        let used = self.mask.count_ones() as usize;
+        let mut b = Vec::with_capacity(
+            HEADER + used * self.n_local * 2 + self.n_local * 4 + self.size_bytes() + 8,
+        );
         b.extend_from_slice(MAGIC);
         b.extend_from_slice(&VERSION.to_le_bytes());
         b.extend_from_slice(&(self.radius as u32).to_le_bytes());
+        b.extend_from_slice(&(self.cells as u32).to_le_bytes());
         b.extend_from_slice(&(self.n_local as u32).to_le_bytes());
+        b.extend_from_slice(&(self.slots as u32).to_le_bytes());
         b.extend_from_slice(&self.fingerprint.to_le_bytes());
+        b.extend_from_slice(&self.scale.to_le_bytes());
+        b.extend_from_slice(&[self.mask, 0, 0, 0]);
+        for s in 0..8 {
+            if self.mask & (1 << s) != 0 {
+                for p in &self.perms[s * self.n_local..(s + 1) * self.n_local] {
+                    b.extend_from_slice(&p.to_le_bytes());
+                }
+            }
+        }
+        for (slot, sym) in self.goal_slot.iter().zip(&self.goal_sym) {
+            b.extend_from_slice(&slot.to_le_bytes());
+            b.extend_from_slice(&[*sym, 0]);
+        }
         for v in &self.values {
             b.extend_from_slice(&v.to_le_bytes());
         }
@@ -562,10 +890,19 @@ impl FreeSpaceTable {
         b
     }
 
-    /// Reads a table written by [`Self::to_bytes`] and checks it belongs to `lattice`.
+    /// Reads a table written by [`Self::to_bytes`] and checks it belongs to `lattice` (see
+    /// [`Self::check`]).
     pub fn from_bytes(bytes: &[u8], lattice: &Lattice) -> Result<Self, TableError> {
-        const HEADER: usize = 28;
-        if bytes.len() < HEADER + 8 {
+        let t = Self::parse(bytes)?;
+        t.check(lattice)?;
+        Ok(t)
+    }
+
+    /// Reads a table written by [`Self::to_bytes`], checking its layout, its checksum and
+    /// the consistency of its symmetry data, but not which lattice it belongs to (use
+    /// [`Self::check`] before planning with it).
+    pub fn parse(bytes: &[u8]) -> Result<Self, TableError> {
+        if bytes.len() < 12 {
             return Err(TableError::Truncated {
                 expected: HEADER + 8,
                 got: bytes.len(),
@@ -579,23 +916,46 @@ impl FreeSpaceTable {
         if version != VERSION {
             return Err(TableError::Version(version));
         }
+        if bytes.len() < HEADER + 8 {
+            return Err(TableError::Truncated {
+                expected: HEADER + 8,
+                got: bytes.len(),
+            });
+        }
         let radius = u32_at(12);
-        let n_local = u32_at(16) as usize;
-        if radius > 1 << 12 {
+        let cells = u32_at(16);
+        let n_local = u32_at(20) as usize;
+        let slots = u32_at(24) as usize;
+        let fingerprint = u64::from_le_bytes(bytes[28..36].try_into().expect("8 bytes"));
+        let scale = f64::from_le_bytes(bytes[36..44].try_into().expect("8 bytes"));
+        let mask = bytes[44];
+        if !(scale.is_finite() && scale >= 0.0) {
+            return Err(TableError::Invalid("scale"));
+        }
+        if radius > MAX_RADIUS {
             return Err(TableError::Invalid("radius"));
+        }
+        if cells == 0 || cells > 1 << 12 {
+            return Err(TableError::Invalid("cells per lattice cell"));
         }
         if n_local > usize::from(u16::MAX) {
             return Err(TableError::Invalid("local state count"));
         }
-        let fingerprint = u64::from_le_bytes(bytes[20..28].try_into().expect("8 bytes"));
+        if slots > n_local || (n_local > 0 && slots == 0) {
+            return Err(TableError::Invalid("stored goal states"));
+        }
+        if mask & 1 == 0 || bytes[45..48] != [0, 0, 0] {
+            return Err(TableError::Invalid("symmetry mask"));
+        }
         let side = 2 * radius as usize + 1;
-        let count = n_local
+        let used = mask.count_ones() as usize;
+        let count = slots
             .checked_mul(n_local)
             .and_then(|v| v.checked_mul(side * side))
             .ok_or(TableError::Invalid("size"))?;
         let expected = count
-            .checked_mul(4)
-            .and_then(|v| v.checked_add(HEADER + 8))
+            .checked_mul(2)
+            .and_then(|v| v.checked_add(HEADER + 8 + used * n_local * 2 + n_local * 4))
             .ok_or(TableError::Invalid("size"))?;
         if bytes.len() != expected {
             return Err(TableError::Truncated {
@@ -608,25 +968,74 @@ impl FreeSpaceTable {
         if fnv(body) != sum {
             return Err(TableError::Checksum);
         }
-        if fingerprint != lattice.fingerprint() || n_local != lattice.local_count() {
-            return Err(TableError::FingerprintMismatch {
-                table: fingerprint,
-                lattice: lattice.fingerprint(),
-            });
+        let mut at = HEADER;
+        let mut perms = Vec::with_capacity(8 * n_local);
+        for s in 0..8 {
+            if mask & (1 << s) == 0 {
+                perms.extend(0..n_local as u16);
+                continue;
+            }
+            let mut seen = vec![false; n_local];
+            for c in body[at..at + 2 * n_local].chunks_exact(2) {
+                let p = u16::from_le_bytes([c[0], c[1]]);
+                if usize::from(p) >= n_local || std::mem::replace(&mut seen[usize::from(p)], true) {
+                    return Err(TableError::Invalid("symmetry permutation"));
+                }
+                perms.push(p);
+            }
+            at += 2 * n_local;
+        }
+        if perms[..n_local]
+            .iter()
+            .enumerate()
+            .any(|(l, &p)| usize::from(p) != l)
+        {
+            return Err(TableError::Invalid("symmetry permutation"));
+        }
+        let (mut goal_slot, mut goal_sym) =
+            (Vec::with_capacity(n_local), Vec::with_capacity(n_local));
+        for c in body[at..at + 4 * n_local].chunks_exact(4) {
+            let slot = u16::from_le_bytes([c[0], c[1]]);
+            if usize::from(slot) >= slots || c[2] >= 8 || mask & (1 << c[2]) == 0 || c[3] != 0 {
+                return Err(TableError::Invalid("goal map"));
+            }
+            goal_slot.push(slot);
+            goal_sym.push(c[2]);
+        }
+        at += 4 * n_local;
+        // Each slot's stored state maps to itself; every goal maps onto its slot's.
+        let mut stored = vec![u16::MAX; slots];
+        for g in 0..n_local {
+            if goal_sym[g] == 0 {
+                let s = &mut stored[usize::from(goal_slot[g])];
+                if *s != u16::MAX {
+                    return Err(TableError::Invalid("goal map"));
+                }
+                *s = g as u16;
+            }
+        }
+        for g in 0..n_local {
+            let image = perms[usize::from(goal_sym[g]) * n_local + g];
+            if stored[usize::from(goal_slot[g])] != image {
+                return Err(TableError::Invalid("goal map"));
+            }
         }
         let mut values = Vec::with_capacity(count);
-        for c in body[HEADER..].chunks_exact(4) {
-            let v = f32::from_le_bytes(c.try_into().expect("4 bytes"));
-            if v.is_nan() || v < 0.0 {
-                return Err(TableError::Invalid("value"));
-            }
-            values.push(v);
+        for c in body[at..].chunks_exact(2) {
+            values.push(u16::from_le_bytes([c[0], c[1]]));
         }
         Ok(Self {
             radius: radius as i32,
+            cells: cells as i32,
             n_local,
             fingerprint,
+            mask,
+            perms,
+            goal_slot,
+            goal_sym,
+            slots,
             values,
+            scale,
         })
     }
 }

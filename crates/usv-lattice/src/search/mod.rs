@@ -48,9 +48,11 @@
 
 mod engine;
 mod heuristic;
+mod index;
 mod lattice;
 mod map_obstacles;
 mod obstacles;
+mod open;
 pub mod synthetic;
 
 pub use engine::{

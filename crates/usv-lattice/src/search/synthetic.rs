@@ -77,7 +77,7 @@ polygon_m = [[{h:?}, {h:?}], [-{h:?}, {h:?}], [-{h:?}, -{h:?}], [{h:?}, -{h:?}]]
         }
     }
     primitives.sort_by_key(|p| (p.start, p.end));
-    PrimitiveSet { spec, primitives }
+    PrimitiveSet::new(spec, primitives)
 }
 
 /// An SBPL-like (x, y, θ) set: per heading a straight move of one direction vector and of

@@ -1,0 +1,44 @@
+"""usv: planning for autonomous surface vessels (vessel model, motion primitives, lattice planner).
+
+A thin Python face over the Rust crates: every call maps to one library call.
+
+>>> import usv
+>>> vessel = usv.Vessel.preset("gunnerus")
+>>> t, eta, nu = vessel.simulate(10.0, thrust_n=30_000.0)
+>>> bool(nu[-1, 0] > 0.1)
+True
+"""
+
+from usv._usv import (
+    BudgetExhaustedError,
+    FileFormatError,
+    InvalidInputError,
+    LatticeSpec,
+    Map,
+    NoPathError,
+    Path,
+    Planner,
+    Primitive,
+    PrimitiveSet,
+    UsvError,
+    Vessel,
+    __version__,
+    generate_primitives,
+)
+
+__all__ = [
+    "BudgetExhaustedError",
+    "FileFormatError",
+    "InvalidInputError",
+    "LatticeSpec",
+    "Map",
+    "NoPathError",
+    "Path",
+    "Planner",
+    "Primitive",
+    "PrimitiveSet",
+    "UsvError",
+    "Vessel",
+    "__version__",
+    "generate_primitives",
+]

@@ -1,0 +1,320 @@
+"""Type stubs of the compiled extension `usv._usv` (re-exported by `usv`)."""
+
+from collections.abc import Callable, Iterator, Sequence
+from os import PathLike
+from typing import Any, final
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "__version__",
+    "UsvError",
+    "InvalidInputError",
+    "FileFormatError",
+    "NoPathError",
+    "BudgetExhaustedError",
+    "Vessel",
+    "LatticeSpec",
+    "generate_primitives",
+    "Primitive",
+    "PrimitiveSet",
+    "Map",
+    "Path",
+    "Planner",
+]
+
+__version__: str
+
+# Private aliases: they do not exist at runtime (stubtest flags public ones).
+_StrPath = str | PathLike[str]
+#: A pose: (x_m, y_m, heading_rad) or (x_m, y_m, heading_rad, speed_m_s), map frame.
+_PoseLike = Sequence[float]
+
+class UsvError(Exception):
+    """Base class of every error the engine raises."""
+
+class InvalidInputError(UsvError):
+    """A value, setting or pose that cannot be used (e.g. a start in collision)."""
+
+class FileFormatError(UsvError):
+    """A file that cannot be read or written (missing, truncated, malformed)."""
+
+class NoPathError(UsvError):
+    """The search exhausted every reachable state without reaching the goal."""
+
+    expansions: int
+
+class BudgetExhaustedError(UsvError):
+    """The time or expansion budget ran out before any path was found."""
+
+    expansions: int
+
+@final
+class Vessel:
+    """A vessel's 6-DOF model parameters (Fossen), e.g. the R/V Gunnerus presets."""
+
+    @staticmethod
+    def presets() -> list[str]:
+        """The names of the built-in presets."""
+    @staticmethod
+    def preset(name: str) -> Vessel:
+        """A built-in preset by name (see `presets()`)."""
+    @staticmethod
+    def from_toml(path: _StrPath) -> Vessel:
+        """Reads a vessel TOML file."""
+    @staticmethod
+    def from_toml_str(text: str) -> Vessel:
+        """Parses a vessel TOML text."""
+    def to_toml(self) -> str:
+        """The vessel as TOML text (`from_toml_str` reads it back)."""
+    @property
+    def name(self) -> str:
+        """The vessel's name."""
+    @property
+    def thruster_count(self) -> int:
+        """The number of azimuth thrusters."""
+    def simulate(
+        self,
+        duration_s: float,
+        *,
+        thrust_n: float | Sequence[float],
+        azimuth_rad: float | Sequence[float] = ...,  # 0.0: every thruster straight aft
+        dt_s: float = 0.01,
+        record_every: int = 10,
+        eta0: Sequence[float] | None = None,
+        nu0: Sequence[float] | None = None,
+        current_speed_m_s: float = 0.0,
+        current_direction_rad: float = 0.0,
+        wind_speed_m_s: float = 0.0,
+        wind_direction_from_rad: float = 0.0,
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """Simulates under a constant command; returns (t (N,), eta (N, 6) NED, nu (N, 6) BODY)."""
+    def analyse(self) -> dict[str, Any]:
+        """The model analysis (the same numbers as `usv analyse --json`)."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class LatticeSpec:
+    """A lattice specification: resolution, headings, speeds, footprint, costs.
+
+    Keywords are the TOML spec's fields (nested tables as dicts).
+    """
+
+    def __new__(cls, **fields: Any) -> LatticeSpec: ...
+    @staticmethod
+    def from_toml(path: _StrPath) -> LatticeSpec:
+        """Reads and validates a spec TOML file."""
+    @staticmethod
+    def from_toml_str(text: str) -> LatticeSpec:
+        """Parses and validates a spec TOML text."""
+    def to_toml(self) -> str:
+        """The spec as TOML text."""
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as nested dicts (the keywords `LatticeSpec(**d)` takes)."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def resolution_m(self) -> float: ...
+    @property
+    def heading_count(self) -> int: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+def generate_primitives(
+    spec: LatticeSpec, progress: Callable[[int, int], object] | None = None
+) -> PrimitiveSet:
+    """Generates the spec's control set by trajectory optimisation (parallel, deterministic).
+
+    `progress(done, total)` is called as connections finish.
+    """
+
+@final
+class Primitive:
+    """One motion primitive of a set."""
+
+    @property
+    def index(self) -> int: ...
+    @property
+    def start(self) -> tuple[int, int, int]:
+        """(heading, curvature, speed) indices of the start state."""
+    @property
+    def end(self) -> tuple[int, int, int, int, int]:
+        """(dx_cells, dy_cells, heading, curvature, speed) of the end state."""
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def cost(self) -> float: ...
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """(N, 6) samples [x, y, heading, curvature, speed, t] from the start cell."""
+    @property
+    def swath(self) -> npt.NDArray[np.int32]:
+        """(M, 2) cells [dx, dy] that the footprint touches, relative to the start cell."""
+    @property
+    def curvature_knots(self) -> npt.NDArray[np.float64]:
+        """Curvature (1/m) at equally spaced knots along the arc length (empty if unknown)."""
+
+@final
+class PrimitiveSet:
+    """A lattice spec and its motion primitives."""
+
+    @staticmethod
+    def load(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
+        """Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s footprint)."""
+    @staticmethod
+    def from_mprim(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
+        """Reads an SBPL .mprim file."""
+    @staticmethod
+    def from_nav2_json(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
+        """Reads a Nav2 Smac lattice-planner JSON file."""
+    @staticmethod
+    def from_bytes(data: bytes) -> PrimitiveSet:
+        """Reads .usvp bytes."""
+    def to_bytes(self) -> bytes:
+        """The set as .usvp bytes (deterministic)."""
+    def save(self, path: _StrPath, overwrite: bool = False) -> None:
+        """Writes .usvp or .mprim by extension; refuses an existing file unless `overwrite`."""
+    def to_mprim(self, path: _StrPath, overwrite: bool = False) -> None:
+        """Writes an SBPL .mprim file; refuses an existing file unless `overwrite`."""
+    @property
+    def spec(self) -> LatticeSpec: ...
+    def __len__(self) -> int: ...
+    def __getitem__(self, index: int, /) -> Primitive: ...
+    def __iter__(self) -> Iterator[Primitive]: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Map:
+    """An occupancy map: x east, y north, origin at the lower-left corner (as ROS).
+
+    Arrays are indexed [row, col] with row 0 at the top (north), as in the image file.
+    """
+
+    @staticmethod
+    def from_yaml(path: _StrPath, unknown_is_occupied: bool = True) -> Map:
+        """Reads a ROS map_server YAML and its PGM/PNG image."""
+    @staticmethod
+    def from_image(
+        path: _StrPath,
+        resolution: float,
+        origin: Sequence[float] = ...,  # (0.0, 0.0, 0.0)
+        unknown_is_occupied: bool = True,
+    ) -> Map:
+        """Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw)."""
+    @staticmethod
+    def from_array(
+        cells: npt.NDArray[np.bool_] | npt.NDArray[np.uint8],
+        resolution: float,
+        origin: Sequence[float] = ...,  # (0.0, 0.0, 0.0)
+        unknown_is_occupied: bool = True,
+    ) -> Map:
+        """From a 2D array: bool (True = occupied), or uint8 (0 free, 255 unknown, else occupied)."""
+    def to_array(self) -> npt.NDArray[np.uint8]:
+        """(height, width) uint8: 0 free, 100 occupied, 255 unknown."""
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    @property
+    def resolution(self) -> float: ...
+    @property
+    def origin(self) -> tuple[float, float, float]:
+        """(x_m, y_m, yaw_rad) of the lower-left corner."""
+    @property
+    def unknown_is_occupied(self) -> bool: ...
+    def is_free(self, x_m: float, y_m: float) -> bool:
+        """Whether the point lies in a free cell of the map."""
+    def inflate(self, margin_m: float) -> Map:
+        """A copy with every obstacle grown by `margin_m` (Euclidean)."""
+    def distance_field(self) -> npt.NDArray[np.float32]:
+        """(height, width) exact Euclidean distance (m) from each cell to the nearest obstacle."""
+    def save_yaml(self, path: _StrPath, overwrite: bool = False) -> None:
+        """Writes a ROS map_server YAML and its PNG beside it."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Path:
+    """A planned path in the map frame."""
+
+    @property
+    def poses(self) -> npt.NDArray[np.float64]:
+        """(N, 6) float64 [x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]."""
+    @property
+    def primitives(self) -> list[int]:
+        """The primitive index of each step."""
+    @property
+    def cost(self) -> float: ...
+    @property
+    def duration_s(self) -> float: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def expansions(self) -> int: ...
+    @property
+    def planning_time_s(self) -> float: ...
+    @property
+    def epsilon_bound(self) -> float:
+        """cost ≤ epsilon_bound × the optimal lattice cost."""
+    @property
+    def states_stored(self) -> int: ...
+    @property
+    def start_snap_m(self) -> tuple[float, float]: ...
+    @property
+    def goal_snap_m(self) -> tuple[float, float]: ...
+    def to_json(self, path: _StrPath | None = None, overwrite: bool = False) -> str:
+        """The report `usv plan --json` writes; also written to `path` if given."""
+    def to_mcap(self, path: _StrPath, overwrite: bool = False) -> None:
+        """Writes a Foxglove MCAP (map grid, path poses, footprints)."""
+    def to_svg(self, path: _StrPath, overwrite: bool = False) -> None:
+        """Writes an SVG picture of the map, path, footprints, start and goal."""
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+@final
+class Planner:
+    """A map and a primitive set, ready to plan on (goal heuristics are cached for replanning)."""
+
+    def __new__(
+        cls,
+        map: Map,
+        primitives: PrimitiveSet,
+        *,
+        safety_margin_m: float = 0.0,
+        sbpl_cost_t45_s: float | None = None,
+    ) -> Planner: ...
+    @property
+    def map(self) -> Map:
+        """The (inflated) map planned on."""
+    @property
+    def primitives(self) -> PrimitiveSet: ...
+    def plan(
+        self,
+        start: _PoseLike,
+        goal: _PoseLike,
+        *,
+        epsilon: float = 1.0,
+        anytime: bool = False,
+        time_limit: float | None = None,
+        max_expansions: int | None = None,
+        goal_tolerance_m: float | None = None,
+        goal_heading_tolerance_rad: float = 0.0,
+    ) -> Path:
+        """Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s)."""
+    def plan_many(
+        self,
+        queries: Sequence[tuple[_PoseLike, _PoseLike]],
+        *,
+        epsilon: float = 1.0,
+        anytime: bool = False,
+        time_limit: float | None = None,
+        max_expansions: int | None = None,
+        goal_tolerance_m: float | None = None,
+        goal_heading_tolerance_rad: float = 0.0,
+    ) -> list[Path | UsvError]:
+        """Plans every (start, goal) pair in parallel; results in order, a failure as its exception."""

@@ -1,0 +1,31 @@
+//! The Python module `usv._usv`: a thin pyo3 skin over the `usv` crates.
+//!
+//! Every function maps to one library call; the logic lives in the crates. Long calls
+//! (planning, generation, simulation) release the GIL; errors become the typed exceptions
+//! of [`errors`]; a Rust panic becomes a `usv.UsvError`, never an abort.
+
+use pyo3::prelude::*;
+
+mod arrays;
+mod errors;
+mod map;
+mod planner;
+mod primitives;
+mod run;
+mod spec;
+mod vessel;
+
+#[pymodule]
+fn _usv(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    m.add_class::<vessel::PyVessel>()?;
+    m.add_class::<spec::PyLatticeSpec>()?;
+    m.add_function(wrap_pyfunction!(spec::generate_primitives, m)?)?;
+    m.add_class::<primitives::PyPrimitive>()?;
+    m.add_class::<primitives::PyPrimitiveSet>()?;
+    m.add_class::<map::PyMap>()?;
+    m.add_class::<planner::PyPath>()?;
+    m.add_class::<planner::PyPlanner>()?;
+    Ok(())
+}

@@ -1,0 +1,443 @@
+//! `usv.Planner` and `usv.Path`.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+
+use numpy::PyArray2;
+use pyo3::prelude::*;
+use rayon::prelude::*;
+
+use usv::lattice::lattice::spec::FootprintSpec;
+use usv::lattice::map::OccupancyMap;
+use usv::lattice::search::{CostModel, HeuristicCache};
+use usv::output::{PlanOutputs, PlanReport, write_plan_outputs};
+use usv::planning::{
+    MapPlanner, MapPose, PlanOptions, PlannedPath, PlanningError, default_goal_tolerance_m,
+    sbpl_costs,
+};
+
+use crate::arrays::rows_to_array;
+use crate::errors::{file_error, invalid, planning_error};
+use crate::map::PyMap;
+use crate::primitives::{PyPrimitiveSet, check_overwrite};
+use crate::run::interruptible;
+
+/// A planned path in the map frame.
+#[pyclass(name = "Path", module = "usv._usv", frozen)]
+pub struct PyPath {
+    report: PlanReport,
+    /// The (inflated) map it was planned on and the footprint, for the pictures and logs.
+    map: Arc<OccupancyMap>,
+    footprint: FootprintSpec,
+}
+
+impl PyPath {
+    fn new(
+        path: &PlannedPath,
+        start: MapPose,
+        goal: MapPose,
+        map: Arc<OccupancyMap>,
+        footprint: FootprintSpec,
+    ) -> Self {
+        Self {
+            report: PlanReport::new(&Ok(path.clone()), start, goal),
+            map,
+            footprint,
+        }
+    }
+
+    fn write(&self, outputs: PlanOutputs<'_>) -> PyResult<()> {
+        write_plan_outputs(&self.report, &self.map, &self.footprint, outputs).map_err(file_error)
+    }
+}
+
+#[pymethods]
+impl PyPath {
+    /// (N, 6) float64 [x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s].
+    #[getter]
+    fn poses<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        rows_to_array(py, self.report.poses.iter().copied())
+    }
+
+    /// The primitive index of each step.
+    #[getter]
+    fn primitives(&self) -> Vec<u32> {
+        self.report.steps.iter().map(|s| s.primitive).collect()
+    }
+
+    /// The path's cost (seconds under the default cost model).
+    #[getter]
+    fn cost(&self) -> f64 {
+        self.report.cost.unwrap_or(f64::NAN)
+    }
+
+    /// Time to sail it (s).
+    #[getter]
+    fn duration_s(&self) -> f64 {
+        self.report.duration_s.unwrap_or(f64::NAN)
+    }
+
+    /// Its length (m).
+    #[getter]
+    fn length_m(&self) -> f64 {
+        self.report.length_m.unwrap_or(f64::NAN)
+    }
+
+    /// States the search expanded.
+    #[getter]
+    fn expansions(&self) -> u64 {
+        self.report.expansions.unwrap_or(0)
+    }
+
+    /// Wall time of the search (s).
+    #[getter]
+    fn planning_time_s(&self) -> f64 {
+        self.report.planning_time_s.unwrap_or(f64::NAN)
+    }
+
+    /// cost ≤ epsilon_bound × the optimal lattice cost.
+    #[getter]
+    fn epsilon_bound(&self) -> f64 {
+        self.report.epsilon_bound.unwrap_or(f64::NAN)
+    }
+
+    /// States the search stored.
+    #[getter]
+    fn states_stored(&self) -> usize {
+        self.report.states_stored.unwrap_or(0)
+    }
+
+    /// Snapped start − requested start (m).
+    #[getter]
+    fn start_snap_m(&self) -> (f64, f64) {
+        let [x, y] = self.report.start_snap_m.unwrap_or([0.0, 0.0]);
+        (x, y)
+    }
+
+    /// Reached goal − requested goal (m).
+    #[getter]
+    fn goal_snap_m(&self) -> (f64, f64) {
+        let [x, y] = self.report.goal_snap_m.unwrap_or([0.0, 0.0]);
+        (x, y)
+    }
+
+    /// The report `usv plan --json` writes; also written to `path` if given.
+    #[pyo3(signature = (path = None, overwrite = false))]
+    fn to_json(&self, path: Option<PathBuf>, overwrite: bool) -> PyResult<String> {
+        let text = serde_json::to_string_pretty(&self.report).map_err(invalid)?;
+        if let Some(path) = path {
+            check_overwrite(&path, overwrite)?;
+            self.write(PlanOutputs {
+                json: Some(&path),
+                ..PlanOutputs::default()
+            })?;
+        }
+        Ok(text)
+    }
+
+    /// Writes a Foxglove MCAP (map grid, path poses, footprints).
+    #[pyo3(signature = (path, overwrite = false))]
+    fn to_mcap(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
+        check_overwrite(&path, overwrite)?;
+        self.write(PlanOutputs {
+            mcap: Some(&path),
+            ..PlanOutputs::default()
+        })
+    }
+
+    /// Writes an SVG picture of the map, path, footprints, start and goal.
+    #[pyo3(signature = (path, overwrite = false))]
+    fn to_svg(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
+        check_overwrite(&path, overwrite)?;
+        self.write(PlanOutputs {
+            svg: Some(&path),
+            ..PlanOutputs::default()
+        })
+    }
+
+    fn __eq__(&self, other: &Self) -> bool {
+        self.report == other.report && self.footprint == other.footprint && self.map == other.map
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "Path({:.1} s, {:.1} m, cost {:.3}, {} poses)",
+            self.duration_s(),
+            self.length_m(),
+            self.cost(),
+            self.report.poses.len()
+        )
+    }
+
+    /// Rebuilds a path from `__reduce__`'s state.
+    #[staticmethod]
+    fn _from_state(
+        report_json: &str,
+        map: PyRef<'_, PyMap>,
+        footprint_json: &str,
+    ) -> PyResult<Self> {
+        Ok(Self {
+            report: serde_json::from_str(report_json).map_err(invalid)?,
+            map: map.map.clone(),
+            footprint: serde_json::from_str(footprint_json).map_err(invalid)?,
+        })
+    }
+
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, PyMap, String))> {
+        let this = slf.get();
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            (
+                serde_json::to_string(&this.report).map_err(invalid)?,
+                PyMap {
+                    map: this.map.clone(),
+                },
+                serde_json::to_string(&this.footprint).map_err(invalid)?,
+            ),
+        ))
+    }
+}
+
+/// A map and a primitive set, ready to plan on (goal heuristics are cached for replanning).
+#[pyclass(name = "Planner", module = "usv._usv", frozen)]
+pub struct PyPlanner {
+    planner: Arc<MapPlanner>,
+    /// The inflated map planned on, shared with the paths.
+    map: Arc<OccupancyMap>,
+    set: Py<PyPrimitiveSet>,
+}
+
+fn map_pose(values: &[f64], what: &str) -> PyResult<MapPose> {
+    if !(3..=4).contains(&values.len()) || values.iter().any(|v| !v.is_finite()) {
+        return Err(invalid(format!(
+            "{what}: expected 3 or 4 finite numbers (x_m, y_m, heading_rad[, speed_m_s]), got {values:?}"
+        )));
+    }
+    Ok(MapPose {
+        x_m: values[0],
+        y_m: values[1],
+        heading_rad: values[2],
+        speed_m_s: values.get(3).copied().unwrap_or(0.0),
+    })
+}
+
+/// The search settings both `plan` and `plan_many` take.
+struct Settings {
+    epsilon: f64,
+    anytime: bool,
+    time_limit: Option<f64>,
+    max_expansions: Option<u64>,
+    goal_tolerance_m: Option<f64>,
+    goal_heading_tolerance_rad: f64,
+}
+
+impl PyPlanner {
+    fn options(&self, s: &Settings) -> PyResult<PlanOptions> {
+        if let Some(t) = s.time_limit
+            && !(t.is_finite() && t >= 0.0)
+        {
+            return Err(invalid(format!("time_limit = {t}: must be finite and ≥ 0")));
+        }
+        for (name, v) in [
+            ("goal_tolerance_m", s.goal_tolerance_m.unwrap_or(0.0)),
+            ("goal_heading_tolerance_rad", s.goal_heading_tolerance_rad),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(format!("{name} = {v}: must be finite and ≥ 0")));
+            }
+        }
+        Ok(PlanOptions {
+            epsilon: s.epsilon,
+            anytime: s.anytime,
+            time_limit_s: s.time_limit,
+            max_expansions: s.max_expansions,
+            goal_tolerance_m: s
+                .goal_tolerance_m
+                .unwrap_or_else(|| default_goal_tolerance_m(self.planner.primitive_set())),
+            goal_heading_tolerance_rad: s.goal_heading_tolerance_rad,
+            cancel: None,
+        })
+    }
+
+    fn path(&self, path: &PlannedPath, start: MapPose, goal: MapPose) -> PyPath {
+        PyPath::new(
+            path,
+            start,
+            goal,
+            self.map.clone(),
+            self.planner.primitive_set().spec.footprint.clone(),
+        )
+    }
+}
+
+#[pymethods]
+impl PyPlanner {
+    #[new]
+    #[pyo3(signature = (map, primitives, *, safety_margin_m = 0.0, sbpl_cost_t45_s = None))]
+    fn new(
+        py: Python<'_>,
+        map: PyRef<'_, PyMap>,
+        primitives: Bound<'_, PyPrimitiveSet>,
+        safety_margin_m: f64,
+        sbpl_cost_t45_s: Option<f64>,
+    ) -> PyResult<Self> {
+        if !(safety_margin_m.is_finite() && safety_margin_m >= 0.0) {
+            return Err(invalid(format!(
+                "safety_margin_m = {safety_margin_m}: must be finite and ≥ 0"
+            )));
+        }
+        let set = primitives.get().set.clone();
+        let costs = match sbpl_cost_t45_s {
+            Some(t45) if t45.is_finite() && t45 >= 0.0 => sbpl_costs(&set, t45),
+            Some(t45) => {
+                return Err(invalid(format!(
+                    "sbpl_cost_t45_s = {t45}: must be finite and ≥ 0"
+                )));
+            }
+            None => CostModel::default(),
+        };
+        let occupancy = map.map.clone();
+        let planner = crate::run::without_gil(py, || {
+            MapPlanner::with_costs(
+                (*occupancy).clone(),
+                (*set).clone(),
+                safety_margin_m,
+                &costs,
+            )
+        })?
+        .map_err(|e| planning_error(py, &e))?;
+        Ok(Self {
+            map: Arc::new(planner.map().clone()),
+            planner: Arc::new(planner),
+            set: primitives.unbind(),
+        })
+    }
+
+    /// The (inflated) map planned on.
+    #[getter]
+    fn map(&self) -> PyMap {
+        PyMap {
+            map: self.map.clone(),
+        }
+    }
+
+    /// The primitive set.
+    #[getter]
+    fn primitives(&self, py: Python<'_>) -> Py<PyPrimitiveSet> {
+        self.set.clone_ref(py)
+    }
+
+    /// Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
+    #[pyo3(signature = (start, goal, *, epsilon = 1.0, anytime = false, time_limit = None,
+        max_expansions = None, goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan(
+        &self,
+        py: Python<'_>,
+        start: Vec<f64>,
+        goal: Vec<f64>,
+        epsilon: f64,
+        anytime: bool,
+        time_limit: Option<f64>,
+        max_expansions: Option<u64>,
+        goal_tolerance_m: Option<f64>,
+        goal_heading_tolerance_rad: f64,
+    ) -> PyResult<PyPath> {
+        let (start, goal) = (map_pose(&start, "start")?, map_pose(&goal, "goal")?);
+        let options = self.options(&Settings {
+            epsilon,
+            anytime,
+            time_limit,
+            max_expansions,
+            goal_tolerance_m,
+            goal_heading_tolerance_rad,
+        })?;
+        let planner = self.planner.clone();
+        let result = interruptible(py, move |cancel| {
+            planner.plan(
+                &start,
+                &goal,
+                &PlanOptions {
+                    cancel: Some(cancel),
+                    ..options
+                },
+            )
+        })?;
+        match result {
+            Ok(path) => Ok(self.path(&path, start, goal)),
+            Err(e) => Err(planning_error(py, &e)),
+        }
+    }
+
+    /// Plans every (start, goal) pair in parallel; results in order, a failure as its exception.
+    #[pyo3(signature = (queries, *, epsilon = 1.0, anytime = false, time_limit = None,
+        max_expansions = None, goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn plan_many(
+        &self,
+        py: Python<'_>,
+        queries: Vec<(Vec<f64>, Vec<f64>)>,
+        epsilon: f64,
+        anytime: bool,
+        time_limit: Option<f64>,
+        max_expansions: Option<u64>,
+        goal_tolerance_m: Option<f64>,
+        goal_heading_tolerance_rad: f64,
+    ) -> PyResult<Vec<Py<PyAny>>> {
+        let pairs = queries
+            .iter()
+            .enumerate()
+            .map(|(i, (s, g))| {
+                Ok((
+                    map_pose(s, &format!("queries[{i}] start"))?,
+                    map_pose(g, &format!("queries[{i}] goal"))?,
+                ))
+            })
+            .collect::<PyResult<Vec<_>>>()?;
+        let options = self.options(&Settings {
+            epsilon,
+            anytime,
+            time_limit,
+            max_expansions,
+            goal_tolerance_m,
+            goal_heading_tolerance_rad,
+        })?;
+        let planner = self.planner.clone();
+        let jobs = pairs.clone();
+        let results: Vec<Result<PlannedPath, PlanningError>> = interruptible(py, move |cancel| {
+            let options = PlanOptions {
+                cancel: Some(cancel),
+                ..options
+            };
+            jobs.par_iter()
+                .map_init(
+                    || HeuristicCache::new(4),
+                    |cache, (start, goal)| planner.plan_with_cache(start, goal, &options, cache),
+                )
+                .collect()
+        })?;
+        results
+            .iter()
+            .zip(&pairs)
+            .map(|(result, &(start, goal))| match result {
+                Ok(path) => Ok(Py::new(py, self.path(path, start, goal))?.into_any()),
+                Err(e) => Ok(planning_error(py, e).into_value(py).into_any()),
+            })
+            .collect()
+    }
+
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let set = self.set.get();
+        let _ = py;
+        format!(
+            "Planner({}×{} map, {:?} with {} primitives)",
+            self.map.width(),
+            self.map.height(),
+            set.set.spec.name,
+            set.set.primitives.len()
+        )
+    }
+}

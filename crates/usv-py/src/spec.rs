@@ -1,0 +1,134 @@
+//! `usv.LatticeSpec` and `usv.generate_primitives`.
+
+use std::sync::Mutex;
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use usv::lattice::lattice::LatticeSpec;
+use usv::lattice::primitive::generate::generate;
+
+use crate::errors::{file_error, invalid};
+use crate::primitives::PyPrimitiveSet;
+use crate::run::without_gil;
+
+/// A lattice specification: resolution, headings, speeds, footprint, costs.
+///
+/// Keywords are the TOML spec's fields (nested tables as dicts).
+#[pyclass(name = "LatticeSpec", module = "usv._usv", frozen, eq)]
+#[derive(PartialEq)]
+pub struct PyLatticeSpec {
+    pub spec: LatticeSpec,
+}
+
+/// A Python object as JSON text, through the standard `json` module.
+fn to_json_text(py: Python<'_>, value: &Bound<'_, PyAny>) -> PyResult<String> {
+    py.import("json")?
+        .call_method1("dumps", (value,))?
+        .extract()
+}
+
+/// JSON text as a Python object.
+pub fn from_json_text<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.call_method1("loads", (text,))
+}
+
+#[pymethods]
+impl PyLatticeSpec {
+    #[new]
+    #[pyo3(signature = (**fields))]
+    fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let empty = PyDict::new(py);
+        let text = to_json_text(py, fields.unwrap_or(&empty))?;
+        let spec: LatticeSpec =
+            serde_json::from_str(&text).map_err(|e| invalid(format!("LatticeSpec: {e}")))?;
+        spec.validate()
+            .map_err(|e| invalid(format!("LatticeSpec: {e}")))?;
+        Ok(Self { spec })
+    }
+
+    /// Reads and validates a spec TOML file.
+    #[staticmethod]
+    fn from_toml(path: std::path::PathBuf) -> PyResult<Self> {
+        let spec = LatticeSpec::from_toml_file(&path)
+            .map_err(|e| file_error(format!("{}: {e}", path.display())))?;
+        Ok(Self { spec })
+    }
+
+    /// Parses and validates a spec TOML text.
+    #[staticmethod]
+    fn from_toml_str(text: &str) -> PyResult<Self> {
+        let spec = LatticeSpec::from_toml_str(text).map_err(file_error)?;
+        Ok(Self { spec })
+    }
+
+    /// The spec as TOML text.
+    fn to_toml(&self) -> String {
+        self.spec.to_toml_string()
+    }
+
+    /// The spec as nested dicts (the keywords `LatticeSpec(**d)` takes).
+    fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let text = serde_json::to_string(&self.spec).map_err(invalid)?;
+        from_json_text(py, &text)
+    }
+
+    /// The spec's name.
+    #[getter]
+    fn name(&self) -> &str {
+        &self.spec.name
+    }
+
+    /// The lattice cell size (m).
+    #[getter]
+    fn resolution_m(&self) -> f64 {
+        self.spec.resolution_m
+    }
+
+    /// The number of lattice headings.
+    #[getter]
+    fn heading_count(&self) -> PyResult<usize> {
+        Ok(self.spec.heading_set().map_err(invalid)?.len())
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "LatticeSpec({:?}, {} m)",
+            self.spec.name, self.spec.resolution_m
+        )
+    }
+
+    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
+        let from = slf.get_type().getattr("from_toml_str")?;
+        Ok((from, (slf.get().spec.to_toml_string(),)))
+    }
+}
+
+/// Generates the spec's control set by trajectory optimisation (parallel, deterministic).
+///
+/// `progress(done, total)` is called as connections finish; an exception it raises is
+/// re-raised when generation ends.
+#[pyfunction]
+#[pyo3(signature = (spec, progress = None))]
+pub fn generate_primitives(
+    py: Python<'_>,
+    spec: &PyLatticeSpec,
+    progress: Option<Py<PyAny>>,
+) -> PyResult<PyPrimitiveSet> {
+    let failure: Mutex<Option<PyErr>> = Mutex::new(None);
+    let report = |done: usize, total: usize| {
+        if let Some(callback) = &progress {
+            Python::attach(|py| {
+                if let Err(e) = callback.call1(py, (done, total)) {
+                    let mut slot = failure.lock().unwrap_or_else(|p| p.into_inner());
+                    slot.get_or_insert(e);
+                }
+            });
+        }
+    };
+    let generated = without_gil(py, || generate(&spec.spec, &report))?.map_err(invalid)?;
+    if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
+        return Err(e);
+    }
+    Ok(PyPrimitiveSet::new(generated.set))
+}
