@@ -10,18 +10,8 @@ use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::CostModel;
 
-fn data(path: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
-}
-
-fn pose(x: f64, y: f64, heading_deg: f64) -> MapPose {
-    MapPose {
-        x_m: x,
-        y_m: y,
-        heading_rad: heading_deg.to_radians(),
-        speed_m_s: 0.0,
-    }
-}
+mod support;
+use support::{data, pose};
 
 fn shipped(name: &str) -> PrimitiveSet {
     primitive_files::read_file(&data(&format!("primitives/{name}.usvp")), None).unwrap()

@@ -7,6 +7,7 @@ use std::sync::Arc;
 
 use usv_lattice::format::{read_usvp, write_usvp};
 use usv_lattice::lattice::LatticeSpec;
+use usv_lattice::map::scenes::SplitMix64;
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::primitive::generate::generate;
 use usv_lattice::search::synthetic::{synthetic_set, synthetic_set_with_swath};
@@ -15,16 +16,14 @@ use usv_lattice::search::{
     Planner, PoseQuery, Query, SearchConfig, SearchError, TableError,
 };
 
-struct Rng(u64);
+/// The scenes' seeded generator, with a bounded draw.
+struct Rng(SplitMix64);
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        self.0
+    fn new(seed: u64) -> Self {
+        Self(SplitMix64::new(seed))
     }
     fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
+        self.0.next_u64() % n
     }
 }
 
@@ -309,7 +308,7 @@ fn brute_force_to(
 
 #[test]
 fn astar_with_the_table_is_optimal_and_expands_no_more() {
-    let mut rng = Rng(0x0007_ab1e_5eed_0004);
+    let mut rng = Rng::new(0x0007_ab1e_5eed_0004);
     let (mut solved, mut fewer, mut worst) = (0, 0, 0.0f64);
     let (mut with_total, mut without_total) = (0u64, 0u64);
     for (set, m) in [
@@ -426,7 +425,7 @@ fn astar_with_the_table_is_optimal_and_expands_no_more() {
 fn astar_with_the_table_is_optimal_into_a_goal_region() {
     // A goal point between lattice points with a tolerance: several goal cells, the table
     // looked up from each (the minimum bounds them all).
-    let mut rng = Rng(0x0007_ab1e_5eed_0005);
+    let mut rng = Rng::new(0x0007_ab1e_5eed_0005);
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
     let lattice = Lattice::with_swath_resolution(&set, &CostModel::default(), 1.0).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
@@ -487,17 +486,19 @@ fn astar_with_the_table_is_optimal_into_a_goal_region() {
         };
         let truth = brute_force_to(&set, 1, &map, s, in_region);
         let (Ok(a), Ok(b), Some(truth)) = (&without, &with, truth) else {
-            // Unreachable goals: both searches must say so, as the brute force does.
-            let no_path = |r: &Result<_, SearchError>| {
-                matches!(
-                    r,
-                    Err(SearchError::NoPath { .. }
-                        | SearchError::StartInCollision { .. }
-                        | SearchError::GoalInCollision { .. })
-                )
+            // Both searches fail alike: no path (the brute force agrees), or a start or
+            // snapped goal cell in collision (refused before searching; the brute force
+            // does not model that check).
+            let kind = |r: &Result<_, SearchError>| match r {
+                Err(SearchError::NoPath { .. }) => "no path",
+                Err(SearchError::StartInCollision { .. } | SearchError::GoalInCollision { .. }) => {
+                    "collision"
+                }
+                _ => "other",
             };
+            let (k, k2) = (kind(&without), kind(&with));
             assert!(
-                truth.is_none() && no_path(&without) && no_path(&with),
+                k == k2 && (k == "collision" || (k == "no path" && truth.is_none())),
                 "case {case}: brute force {truth:?}, without {:?}, with {:?}",
                 without.map(|p| p.cost),
                 with.map(|p| p.cost)
