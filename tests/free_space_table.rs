@@ -2,8 +2,6 @@
 //! when it belongs to its lattice and cost model, and with it A* (ε = 1) finds paths of the
 //! same cost as without it, expanding fewer states in total.
 
-use std::path::PathBuf;
-
 use usv::planning::{MapPlanner, MapPose, PlanOptions, sbpl_costs};
 use usv::primitive_files;
 use usv_lattice::map::OccupancyMap;

@@ -2,7 +2,7 @@
 //! re-checked densely with exact parry2d footprint tests against the map (independent of the
 //! swath code), and is continuous in position, heading and curvature at every joint.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use parry2d::math::{Pose as ParryPose, Vector};
