@@ -71,6 +71,21 @@ pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
     costs
 }
 
+/// The cost model both faces plan with: time (the set's own costs), or SBPL's rule when a
+/// time to turn 45° on the spot is given (see [`sbpl_costs`]).
+pub fn cost_model(
+    set: &PrimitiveSet,
+    sbpl_time_to_turn_45_deg_s: Option<f64>,
+) -> Result<CostModel, PlanningError> {
+    match sbpl_time_to_turn_45_deg_s {
+        None => Ok(CostModel::default()),
+        Some(t45) if t45.is_finite() && t45 >= 0.0 => Ok(sbpl_costs(set, t45)),
+        Some(t45) => Err(PlanningError::Setup(format!(
+            "SBPL cost: time to turn 45° on the spot = {t45} s: must be finite and ≥ 0"
+        ))),
+    }
+}
+
 /// The goal position tolerance both faces default to: half a lattice cell diagonal, so
 /// that any goal point has a lattice point within reach.
 pub fn default_goal_tolerance_m(set: &PrimitiveSet) -> f64 {

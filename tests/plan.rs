@@ -392,3 +392,23 @@ fn a_start_on_the_bank_is_a_collision_not_a_missing_path() {
         "{goal_on_land:?}"
     );
 }
+
+#[test]
+fn a_bad_sbpl_turn_time_is_bad_input() {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_usv"))
+        .args(["plan", "--map"])
+        .arg(data("maps/limfjord_crossing.yaml"))
+        .arg("--primitives")
+        .arg(data("primitives/gunnerus.usvp"))
+        .args([
+            "--start",
+            "300,140,90",
+            "--goal",
+            "520,560,90",
+            "--sbpl-cost=-1",
+        ])
+        .output()
+        .expect("the CLI runs");
+    assert_eq!(out.status.code(), Some(4));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("45°"));
+}

@@ -74,7 +74,19 @@ pub const DEFAULT_OUTPUT_DIR: &str = "out";
 
 /// Runs the command line and maps the result to an exit code.
 pub fn main() -> ExitCode {
-    let cli = Cli::parse();
+    // clap's own usage errors exit 2, which here means "no path": they are bad input (4).
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            let _ = e.print();
+            return ExitCode::from(exit::BAD_INPUT);
+        }
+        Err(e) => {
+            // --help and --version.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+    };
     let result = match cli.command {
         Some(Command::Analyse(args)) => analyse::run(&args),
         Some(Command::Primitives(command)) => primitives::run(&command),

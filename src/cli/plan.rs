@@ -13,10 +13,9 @@ use super::primitives::check_writable;
 use super::{CliError, exit};
 use crate::output::{self, PlanReport};
 use crate::planning::{
-    MapPlanner, MapPose, PlanOptions, PlanningError, default_goal_tolerance_m, sbpl_costs,
+    MapPlanner, MapPose, PlanOptions, PlanningError, cost_model, default_goal_tolerance_m,
 };
 use crate::primitive_files;
-use usv_lattice::search::CostModel;
 
 #[derive(Args, Debug, Clone)]
 pub struct PlanArgs {
@@ -139,15 +138,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
     let footprint = set.spec.footprint.clone();
     let default_tolerance_m = default_goal_tolerance_m(&set);
-    let costs = match args.sbpl_cost {
-        Some(t45) if t45.is_finite() && t45 >= 0.0 => sbpl_costs(&set, t45),
-        Some(t45) => {
-            return Err(CliError::bad_input(format!(
-                "--sbpl-cost {t45}: must be finite and ≥ 0"
-            )));
-        }
-        None => CostModel::default(),
-    };
+    let costs = cost_model(&set, args.sbpl_cost).map_err(|e| CliError::bad_input(e.to_string()))?;
     let planner =
         MapPlanner::with_costs(map, set, args.safety_margin, &costs).map_err(|e| CliError {
             code: exit_code(&e),

@@ -9,11 +9,11 @@ use rayon::prelude::*;
 
 use usv::lattice::lattice::spec::FootprintSpec;
 use usv::lattice::map::OccupancyMap;
-use usv::lattice::search::{CostModel, HeuristicCache};
+use usv::lattice::search::HeuristicCache;
 use usv::output::{PlanOutputs, PlanReport, write_plan_outputs};
 use usv::planning::{
-    MapPlanner, MapPose, PlanOptions, PlannedPath, PlanningError, default_goal_tolerance_m,
-    sbpl_costs,
+    MapPlanner, MapPose, PlanOptions, PlannedPath, PlanningError, cost_model,
+    default_goal_tolerance_m,
 };
 
 use crate::arrays::rows_to_array;
@@ -290,15 +290,7 @@ impl PyPlanner {
             )));
         }
         let set = primitives.get().set.clone();
-        let costs = match sbpl_cost_t45_s {
-            Some(t45) if t45.is_finite() && t45 >= 0.0 => sbpl_costs(&set, t45),
-            Some(t45) => {
-                return Err(invalid(format!(
-                    "sbpl_cost_t45_s = {t45}: must be finite and ≥ 0"
-                )));
-            }
-            None => CostModel::default(),
-        };
+        let costs = cost_model(&set, sbpl_cost_t45_s).map_err(|e| planning_error(py, &e))?;
         let occupancy = map.map.clone();
         let planner = crate::run::without_gil(py, || {
             MapPlanner::with_costs(

@@ -511,3 +511,9 @@ def test_ctrl_c_interrupts_a_long_plan(mode, tmp_path):
     assert report["caught"] - report["started"] > 0.25, "the plan ended before the signal"
     assert latency < 0.5, f"KeyboardInterrupt {latency:.3f} s after the signal"
     assert report["after_length_m"] > 50.0
+
+
+@pytest.mark.parametrize("t45", [-1.0, float("nan"), float("inf")])
+def test_a_bad_sbpl_turn_time_is_refused(crossing_map, gunnerus_set, t45):
+    with pytest.raises(usv.InvalidInputError, match="45°"):
+        usv.Planner(crossing_map, gunnerus_set, sbpl_cost_t45_s=t45)
