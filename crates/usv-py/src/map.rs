@@ -113,6 +113,12 @@ impl PyMap {
             )));
         }
         let (height, width) = (cells.shape()[0], cells.shape()[1]);
+        if height == 0 || width == 0 {
+            return Err(PyValueError::new_err(format!(
+                "cells: expected at least one row and one column, got shape {:?}",
+                cells.shape()
+            )));
+        }
         let image_rows: Vec<Occupancy> = if let Ok(a) = cells.cast::<PyArray2<bool>>() {
             let a = a.readonly();
             a.as_array()

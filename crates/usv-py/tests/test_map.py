@@ -118,11 +118,10 @@ def test_from_array_bad_resolution(resolution):
     assert "resolution" in str(e.value)
 
 
-def test_empty_map_is_refused_by_the_planner(thesis_set):
-    m = usv.Map.from_array(np.zeros((0, 5), dtype=bool), 1.0)
-    assert m.to_array().shape == (0, 5) and not m.is_free(0.5, 0.5)
-    with pytest.raises(usv.InvalidInputError):
-        usv.Planner(m, thesis_set).plan((0.5, 0.5, 0.0), (2.5, 0.5, 0.0))
+@pytest.mark.parametrize("shape", [(0, 5), (5, 0), (0, 0)])
+def test_an_empty_array_is_refused(shape):
+    with pytest.raises(ValueError, match="at least one row and one column"):
+        usv.Map.from_array(np.zeros(shape, dtype=bool), 1.0)
 
 
 def test_inflate_grows_obstacles_by_the_margin():
