@@ -22,6 +22,16 @@ pub struct Summary {
     pub duration_s: [f64; 2],
     pub curvature_1_m: [f64; 2],
     pub swath_cells: [usize; 2],
+    /// The free-space heuristic table the set carries, if any.
+    pub free_space_table: Option<TableSummary>,
+}
+
+/// The free-space cost-to-go table of a set.
+#[derive(Debug, Clone, Serialize)]
+pub struct TableSummary {
+    /// Window radius, in lattice cells.
+    pub radius_lattice_cells: i32,
+    pub size_bytes: usize,
 }
 
 /// The primitives leaving one start state.
@@ -77,6 +87,10 @@ impl Summary {
                 0.0,
             ),
             swath_cells: range(prims.iter().map(|p| p.swath.len()), 0),
+            free_space_table: set.free_space.as_ref().map(|t| TableSummary {
+                radius_lattice_cells: t.radius(),
+                size_bytes: t.size_bytes(),
+            }),
         }
     }
 
@@ -114,6 +128,15 @@ impl Summary {
             "swath          {} – {} cells",
             self.swath_cells[0], self.swath_cells[1]
         );
+        let _ = match &self.free_space_table {
+            Some(t) => writeln!(
+                s,
+                "heuristic      free-space table, radius {} lattice cells, {:.2} MB",
+                t.radius_lattice_cells,
+                t.size_bytes as f64 / 1e6
+            ),
+            None => writeln!(s, "heuristic      no free-space table"),
+        };
         let _ = writeln!(s, "\nheading curvature speed  primitives");
         for st in &self.per_start_state {
             let _ = writeln!(

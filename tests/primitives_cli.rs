@@ -81,6 +81,16 @@ fn convert_inspect_and_generate_round_trip_the_thesis_set() {
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(summary["primitives"], 72);
     assert_eq!(summary["start_states"], 8);
+    // Converted from .mprim: no free-space table; the shipped set carries one.
+    assert!(summary["free_space_table"].is_null());
+    let shipped = usv(&[
+        "primitives".as_ref(),
+        "inspect".as_ref(),
+        data("primitives/thesis.usvp").as_os_str(),
+        "--json".as_ref(),
+    ]);
+    let shipped: serde_json::Value = serde_json::from_slice(&shipped.stdout).unwrap();
+    assert_eq!(shipped["free_space_table"]["radius_lattice_cells"], 24);
     assert!(
         summary["per_start_state"]
             .as_array()
