@@ -243,6 +243,11 @@ impl MapPlanner {
         self.obstacles.map()
     }
 
+    /// The (inflated) map planned on, shared (a path keeps it for its pictures and logs).
+    pub fn shared_map(&self) -> Arc<OccupancyMap> {
+        self.obstacles.shared_map()
+    }
+
     fn to_lattice(&self, p: &MapPose) -> PoseQuery {
         let map = self.obstacles.map();
         let r = map.resolution();

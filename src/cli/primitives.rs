@@ -76,13 +76,7 @@ pub fn run(command: &PrimitivesCommand) -> Result<u8, CliError> {
 
 /// Refuses to overwrite a file the user did not ask to replace.
 pub fn check_writable(path: &Path, force: bool) -> Result<(), CliError> {
-    if path.exists() && !force {
-        return Err(CliError::bad_input(format!(
-            "{} exists; pass --force to replace it",
-            path.display()
-        )));
-    }
-    Ok(())
+    crate::output::refuse_existing(path, force, "pass --force").map_err(CliError::bad_input)
 }
 
 fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {

@@ -205,8 +205,6 @@ impl PyPath {
 #[pyclass(name = "Planner", module = "usv._usv", frozen)]
 pub struct PyPlanner {
     planner: Arc<MapPlanner>,
-    /// The inflated map planned on, shared with the paths.
-    map: Arc<OccupancyMap>,
     set: Py<PyPrimitiveSet>,
 }
 
@@ -267,7 +265,7 @@ impl PyPlanner {
             path,
             start,
             goal,
-            self.map.clone(),
+            self.planner.shared_map(),
             self.planner.primitive_set().spec.footprint.clone(),
         )
     }
@@ -302,7 +300,6 @@ impl PyPlanner {
         })?
         .map_err(|e| planning_error(py, &e))?;
         Ok(Self {
-            map: Arc::new(planner.map().clone()),
             planner: Arc::new(planner),
             set: primitives.unbind(),
         })
@@ -312,7 +309,7 @@ impl PyPlanner {
     #[getter]
     fn map(&self) -> PyMap {
         PyMap {
-            map: self.map.clone(),
+            map: self.planner.shared_map(),
         }
     }
 
@@ -426,8 +423,8 @@ impl PyPlanner {
         let _ = py;
         format!(
             "Planner({}×{} map, {:?} with {} primitives)",
-            self.map.width(),
-            self.map.height(),
+            self.planner.map().width(),
+            self.planner.map().height(),
             set.set.spec.name,
             set.set.primitives.len()
         )

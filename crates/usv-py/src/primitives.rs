@@ -36,13 +36,7 @@ impl PyPrimitiveSet {
 
 /// Refuses to replace an existing file unless asked to.
 pub fn check_overwrite(path: &Path, overwrite: bool) -> PyResult<()> {
-    if path.exists() && !overwrite {
-        return Err(invalid(format!(
-            "{} exists; pass overwrite=True to replace it",
-            path.display()
-        )));
-    }
-    Ok(())
+    usv::output::refuse_existing(path, overwrite, "pass overwrite=True").map_err(invalid)
 }
 
 fn read(

@@ -1,6 +1,8 @@
 //! The search's view of an [`OccupancyMap`]: its blocked cells and their distance field.
 
 use super::Obstacles;
+use std::sync::Arc;
+
 use crate::map::{DistanceField, OccupancyMap, Outside};
 
 /// An occupancy map (already inflated if a safety margin is wanted) with its exact distance
@@ -19,7 +21,7 @@ use crate::map::{DistanceField, OccupancyMap, Outside};
 /// ```
 #[derive(Debug, Clone)]
 pub struct MapObstacles {
-    map: OccupancyMap,
+    map: Arc<OccupancyMap>,
     field: DistanceField,
 }
 
@@ -28,12 +30,20 @@ impl MapObstacles {
     /// the map is checked by the search itself).
     pub fn new(map: OccupancyMap) -> Self {
         let field = DistanceField::new(&map, Outside::Free);
-        Self { map, field }
+        Self {
+            map: Arc::new(map),
+            field,
+        }
     }
 
     /// The map.
     pub fn map(&self) -> &OccupancyMap {
         &self.map
+    }
+
+    /// The map, shared (for callers that keep it beyond the planner, e.g. with a path).
+    pub fn shared_map(&self) -> Arc<OccupancyMap> {
+        self.map.clone()
     }
 
     /// The distance field (metres).
