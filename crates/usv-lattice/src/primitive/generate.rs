@@ -13,8 +13,7 @@
 //! symmetries ([`GridSymmetry`]), which map lattice cells to lattice cells exactly.
 
 use std::f64::consts::{PI, TAU};
-use std::sync::Arc;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 use thiserror::Error;
@@ -76,7 +75,8 @@ struct Target {
 }
 
 /// Generates the control set of `spec`. `progress(done, total)` is called from worker
-/// threads as connections finish. The result is the same, byte for byte, whatever the number
+/// threads as connections finish, one call at a time and with `done` rising by one each
+/// call, so a progress bar or a Python callback never sees it go backwards. The result is the same, byte for byte, whatever the number
 /// of rayon threads.
 ///
 /// ```no_run
@@ -115,13 +115,17 @@ pub fn generate(
         }
     }
 
-    let done = AtomicUsize::new(0);
+    // The count and the call share one lock: with an atomic count alone, two workers could
+    // report 6 before 5.
+    let done = Mutex::new(0usize);
     let total = jobs.len();
     let results: Vec<(Option<Primitive>, usize)> = jobs
         .par_iter()
         .map(|&(start, target)| {
             let out = connect(spec, &headings, footprint.reach_m(), start, target);
-            progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            let mut count = done.lock().unwrap_or_else(|p| p.into_inner());
+            *count += 1;
+            progress(*count, total);
             out
         })
         .collect();
