@@ -8,7 +8,7 @@ use crate::lattice::heading::angle_difference;
 use crate::primitive::{PrimitiveSet, StartState};
 
 use super::heuristic::{FreeSpaceTable, GoalKey, Grid2d, HeuristicCache};
-use super::index::{ChunkVec, Found, StateIndex};
+use super::index::{ChunkVec, Probe, StateIndex};
 use super::lattice::{Lattice, LatticeState, StateKey};
 use super::open::OpenList;
 use super::{Obstacles, SearchError};
@@ -141,6 +141,8 @@ pub struct Plan {
     pub goal: LatticeState,
     pub cost: f64,
     pub expansions: u64,
+    /// Successors inside the map that were looked up (an edge is checked for collision only
+    /// when it would improve its end state).
     pub generated: u64,
     pub planning_time_s: f64,
     /// Proven bound: `cost ≤ epsilon_bound × optimal cost`.
@@ -726,7 +728,9 @@ impl<'a, O: Obstacles> Planner<'a, O> {
             parent: NO_PARENT,
             edge_stamp: EDGE_MASK,
         });
-        s.index.find_or_insert(key0, 0, 0.0, |_| key0, |_| 0.0);
+        if let Probe::Vacant(place) = s.index.probe(key0, 0.0, |_| key0, |_| 0.0) {
+            s.index.insert(place, 0, 0.0, |_| key0);
+        }
         if s.goal.contains(sc, sr, start_local) {
             return Ok(make_plan(Vec::new(), start, 0.0, &s, 1.0));
         }
@@ -974,9 +978,6 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 {
                     continue;
                 }
-                if clearance <= e.reach && !lattice.swath_free(obstacles, col, row, e) {
-                    continue;
-                }
                 let (nc, nr) = (col + e.dx, row + e.dy);
                 let mut c = e.cost;
                 if prox_w > 0.0 && prox_d > 0.0 {
@@ -993,20 +994,21 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 }
                 let ng = g + c;
                 let nkey = StateKey::pack(nc, nr, e.end_local).0;
-                let edge_idx = (edge_base + j) as u32;
                 self.generated += 1;
                 let nodes = &self.nodes;
-                let new_idx = nodes.len() as u32;
-                let found = self.index.find_or_insert(
-                    nkey,
-                    new_idx,
-                    ng,
-                    |i| nodes[i as usize].key,
-                    |i| nodes[i as usize].g,
-                );
-                let ni = match found {
-                    Found::NotBetter => continue,
-                    Found::Better(ni) => {
+                let probe =
+                    self.index
+                        .probe(nkey, ng, |i| nodes[i as usize].key, |i| nodes[i as usize].g);
+                let edge_idx = (edge_base + j) as u32;
+                // Most successors reach a state again at no lower cost: looking that up
+                // before the swath check spares them the check, with the same result.
+                let ni = match probe {
+                    Probe::NotBetter => continue,
+                    _ if clearance <= e.reach && !lattice.swath_free(obstacles, col, row, e) => {
+                        continue;
+                    }
+                    Probe::Better(ni, place) => {
+                        self.index.lower(place, ng);
                         let n = &mut self.nodes[ni as usize];
                         n.g = ng;
                         n.parent = idx;
@@ -1022,7 +1024,11 @@ impl<O: Obstacles> Search<'_, '_, O> {
                         }
                         ni
                     }
-                    Found::Inserted => {
+                    Probe::Vacant(place) => {
+                        let new_idx = self.nodes.len() as u32;
+                        let nodes = &self.nodes;
+                        self.index
+                            .insert(place, new_idx, ng, |i| nodes[i as usize].key);
                         self.nodes.push(Node {
                             key: nkey,
                             g: ng,

@@ -14,7 +14,6 @@
 //!   sparsely.
 
 use hashbrown::HashTable;
-use hashbrown::hash_table::Entry;
 
 use super::lattice::StateKey;
 
@@ -173,15 +172,19 @@ pub(super) enum StateIndex {
     Hash(HashTable<u32>),
 }
 
-/// What [`StateIndex::find_or_insert`] found.
-pub(super) enum Found {
+/// Where a state lives in the index: its page slot, or its key's hash.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Place(u64);
+
+/// What [`StateIndex::probe`] found.
+pub(super) enum Probe {
     /// The state has a node whose cost is at most the new one.
     NotBetter,
-    /// The state's node, whose cost is greater than the new one (the index has noted the new
-    /// cost; the caller updates the node).
-    Better(u32),
-    /// The state had no node: the given index has been recorded for it.
-    Inserted,
+    /// The state's node, whose cost is greater than the new one (record the new cost with
+    /// [`StateIndex::lower`]).
+    Better(u32, Place),
+    /// The state has no node (record one with [`StateIndex::insert`]).
+    Vacant(Place),
 }
 
 impl StateIndex {
@@ -209,46 +212,59 @@ impl StateIndex {
         }
     }
 
-    /// Looks up state `key` reached at cost `g`: records `new` as its node if it has none,
-    /// else tells whether `g` improves on its node's cost. `key_of` and `g_of` read a node
+    /// Looks up state `key` reached at cost `g`: tells whether it has a node and whether
+    /// `g` improves on that node's cost, and changes nothing (so a caller can test the edge
+    /// for collision only when the answer is worth it). `key_of` and `g_of` read a node
     /// already in the index.
     #[inline]
-    pub fn find_or_insert(
+    pub fn probe(
         &mut self,
         key: u64,
-        new: u32,
         g: f64,
         key_of: impl Fn(u32) -> u64,
         g_of: impl Fn(u32) -> f64,
-    ) -> Found {
+    ) -> Probe {
         match self {
             Self::Paged(p) => {
                 let slot = p.slot(StateKey(key));
-                let v = &mut p.slots[slot];
-                if v[0] == NONE {
-                    *v = [new, g_bits(g)];
-                    Found::Inserted
-                } else if better_than(g, v[1]).unwrap_or_else(|| g < g_of(v[0])) {
-                    v[1] = g_bits(g);
-                    Found::Better(v[0])
+                let [node, bits] = p.slots[slot];
+                let place = Place(slot as u64);
+                if node == NONE {
+                    Probe::Vacant(place)
+                } else if better_than(g, bits).unwrap_or_else(|| g < g_of(node)) {
+                    Probe::Better(node, place)
                 } else {
-                    Found::NotBetter
+                    Probe::NotBetter
                 }
             }
-            Self::Hash(t) => match t.entry(mix(key), |&i| key_of(i) == key, |&i| mix(key_of(i))) {
-                Entry::Occupied(o) => {
-                    let i = *o.get();
-                    if g < g_of(i) {
-                        Found::Better(i)
-                    } else {
-                        Found::NotBetter
-                    }
+            Self::Hash(t) => {
+                let hash = mix(key);
+                match t.find(hash, |&i| key_of(i) == key) {
+                    Some(&i) if g < g_of(i) => Probe::Better(i, Place(hash)),
+                    Some(_) => Probe::NotBetter,
+                    None => Probe::Vacant(Place(hash)),
                 }
-                Entry::Vacant(v) => {
-                    v.insert(new);
-                    Found::Inserted
-                }
-            },
+            }
+        }
+    }
+
+    /// Records node `node`, of cost `g`, for the state that [`Self::probe`] found vacant at
+    /// `place` (no other insertion in between). `key_of` reads a node already in the index.
+    #[inline]
+    pub fn insert(&mut self, place: Place, node: u32, g: f64, key_of: impl Fn(u32) -> u64) {
+        match self {
+            Self::Paged(p) => p.slots[place.0 as usize] = [node, g_bits(g)],
+            Self::Hash(t) => {
+                t.insert_unique(place.0, node, |&i| mix(key_of(i)));
+            }
+        }
+    }
+
+    /// Records the lower cost `g` of the node that [`Self::probe`] found at `place`.
+    #[inline]
+    pub fn lower(&mut self, place: Place, g: f64) {
+        if let Self::Paged(p) = self {
+            p.slots[place.0 as usize][1] = g_bits(g);
         }
     }
 
@@ -337,20 +353,29 @@ mod tests {
             let g = |i: u32| 1.0 + 0.1 * f64::from(i);
             let key_of = |j: u32| keys[j as usize];
             for (i, &k) in keys.iter().enumerate() {
-                let r = index.find_or_insert(k, i as u32, g(i as u32), key_of, g);
-                assert!(matches!(r, Found::Inserted));
+                let Probe::Vacant(place) = index.probe(k, g(i as u32), key_of, g) else {
+                    panic!("state {i} found before it was inserted");
+                };
+                index.insert(place, i as u32, g(i as u32), key_of);
             }
             for (i, &k) in keys.iter().enumerate() {
                 let i = i as u32;
-                let r = index.find_or_insert(k, NONE - 1, g(i), key_of, g);
-                assert!(matches!(r, Found::NotBetter));
-                let r = index.find_or_insert(k, NONE - 1, g(i) + 0.01, key_of, g);
-                assert!(matches!(r, Found::NotBetter));
+                assert!(matches!(index.probe(k, g(i), key_of, g), Probe::NotBetter));
+                let r = index.probe(k, g(i) + 0.01, key_of, g);
+                assert!(matches!(r, Probe::NotBetter));
                 let lower = g(i) - 0.05;
-                let r = index.find_or_insert(k, NONE - 1, lower, key_of, g);
-                assert!(matches!(r, Found::Better(j) if j == i));
-                let r = index.find_or_insert(k, NONE - 1, lower, key_of, |_| lower);
-                assert!(matches!(r, Found::NotBetter));
+                let Probe::Better(j, place) = index.probe(k, lower, key_of, g) else {
+                    panic!("a lower cost for state {i} is not better");
+                };
+                assert_eq!(j, i);
+                // Probing changes nothing; lowering does.
+                assert!(matches!(
+                    index.probe(k, lower, key_of, g),
+                    Probe::Better(..)
+                ));
+                index.lower(place, lower);
+                let r = index.probe(k, lower, key_of, |_| lower);
+                assert!(matches!(r, Probe::NotBetter));
             }
         }
     }
