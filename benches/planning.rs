@@ -1,11 +1,12 @@
 //! Planning throughput: latency of whole plans, expansions per second, swath-check cost and
 //! memory per state, on a synthetic 500×500 open map with rectangular obstacles.
 //!
-//! The figures that criterion does not measure (expansions/s, ns per swath check, bytes per
-//! state, peak heap per plan) are printed before the criterion runs. The peak heap is counted
-//! by this binary's global allocator over a warm plan (the search's own structures and its
-//! result), and divided by the states the search stored. Bundled maps are to be added once the map
-//! module lands.
+//! The figures that criterion does not measure (expansions/s as best of 3, ns per swath
+//! check, bytes per state, peak heap per plan) are printed before the criterion runs;
+//! criterion also times the Grid16 searches behind the expansions-per-second figure
+//! (`A*-grid16/warm`). The peak heap is counted by this binary's global allocator over a warm
+//! plan (the search's own structures and its result), and divided by the states the search
+//! stored. The bundled maps are timed by `benches/crossing.rs`.
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -268,6 +269,27 @@ fn main() {
                 )
             })
         });
+        // The expansions-per-second figure: the large search that the 16-connected grid
+        // heuristic leaves, warm (its 2D heuristic settled), without the table.
+        if let Ok(grid16) = c.lattice.clone().with_relaxation(Relaxation::Grid16) {
+            let planner = Planner::new(&grid16, &map).unwrap();
+            let cfg = config(SearchMode::AStar, false);
+            let mut cache = HeuristicCache::default();
+            let expansions = planner.plan(&c.query, &cfg, &mut cache).unwrap().expansions;
+            crit.bench_function(
+                &format!("plan/{}/A*-grid16/warm ({expansions} expansions)", c.name),
+                |b| {
+                    b.iter(|| {
+                        black_box(
+                            planner
+                                .plan(black_box(&c.query), &cfg, &mut cache)
+                                .unwrap()
+                                .cost,
+                        )
+                    })
+                },
+            );
+        }
         let wcfg = config(SearchMode::Weighted { epsilon: 2.0 }, true);
         crit.bench_function(&format!("plan/{}/WA*2/cold", c.name), |b| {
             b.iter(|| {

@@ -697,7 +697,7 @@ impl<'a, O: Obstacles> Planner<'a, O> {
                 l.cells_per_lattice_cell(),
                 l.local_count(),
             ),
-            open: OpenList::default(),
+            open: OpenList::new(open_bucket_cost(self.lattice)),
             incons: Vec::new(),
             eps: eps0,
             iter: 1,
@@ -807,8 +807,16 @@ fn check_eps(field: &'static str, e: f64) -> Result<(), SearchError> {
     }
 }
 
+/// The width, in cost, of a bucket of the open list: 1/32 of the median edge cost. Measured
+/// (`cargo bench --bench planning`, `--bench crossing`): 1/8 to 1/128 are within a few per
+/// cent of each other; widths from the cheapest edge, which can be 30 times below the median
+/// (gunnerus), made the bundled replans 5-15 % slower.
+fn open_bucket_cost(lattice: &Lattice) -> f64 {
+    lattice.median_edge_cost() / 32.0
+}
+
 /// `max(h_2d, h_table, h_euclid)` at a state.
-#[inline]
+#[inline(always)]
 fn h_value<O: Obstacles>(
     p: &Planner<'_, O>,
     grid: &mut Grid2d,
@@ -1127,7 +1135,7 @@ impl<O: Obstacles> Search<'_, '_, O> {
                 );
             }
         }
-        self.open = OpenList::from_keys(entries);
+        self.open = OpenList::from_keys(open_bucket_cost(self.planner.lattice), entries);
     }
 
     /// The path to a node by parent pointers, and its cost recomputed edge by edge. (In
@@ -1206,7 +1214,7 @@ mod tests {
             g: g32(g),
             idx,
         };
-        let mut heap = OpenList::default();
+        let mut heap = OpenList::new(1.0);
         for x in [
             e(2.0, 1.0, 0),
             e(1.0, 0.5, 5),

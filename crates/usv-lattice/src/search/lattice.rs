@@ -326,8 +326,16 @@ pub struct Lattice {
     /// `k` of [`Relaxation::Grid16`], if every moving primitive has a swath chain.
     grid_scale: Option<f64>,
     rate_per_cell: f64,
+    /// The median of the positive edge costs.
+    median_edge_cost: f64,
     fingerprint: u64,
     cost_model: CostModel,
+}
+
+fn median_positive(costs: impl Iterator<Item = f64>) -> f64 {
+    let mut positive: Vec<f64> = costs.filter(|&c| c > 0.0).collect();
+    positive.sort_by(f64::total_cmp);
+    positive.get(positive.len() / 2).copied().unwrap_or(1.0)
 }
 
 fn invalid_set(i: usize, what: &str) -> SearchError {
@@ -739,6 +747,7 @@ impl Lattice {
                 mix(e.cost.to_bits());
             }
         }
+        let median_edge_cost = median_positive(edges.iter().map(|e| e.cost));
         Ok(Self {
             resolution_m: map_res,
             lattice_resolution_m: spec.resolution_m,
@@ -762,6 +771,7 @@ impl Lattice {
             relaxation: Relaxation::Displacements,
             grid_scale,
             rate_per_cell,
+            median_edge_cost,
             fingerprint,
             cost_model: costs.clone(),
         })
@@ -911,6 +921,10 @@ impl Lattice {
     /// The smallest edge cost per cell of displacement (the Euclidean heuristic's rate).
     pub fn rate_per_cell(&self) -> f64 {
         self.rate_per_cell
+    }
+    /// The median of the positive edge costs (1 if there is none).
+    pub(crate) fn median_edge_cost(&self) -> f64 {
+        self.median_edge_cost
     }
     /// The relaxation the 2D heuristic uses.
     pub fn relaxation(&self) -> Relaxation {

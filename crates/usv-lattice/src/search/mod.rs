@@ -47,6 +47,7 @@
 //! ε = 1 iteration re-opens, so it ends optimal too.
 
 mod engine;
+mod heap;
 mod heuristic;
 mod index;
 mod lattice;

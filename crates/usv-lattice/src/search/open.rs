@@ -1,152 +1,197 @@
-//! The open list: a 4-ary min-heap of 128-bit keys laid out so that the four children of a
-//! node fill one 64-byte cache line (the root sits in slot 3 of the first line). A pop then
-//! touches one line per level, where a plain 4-ary heap of 16-byte entries straddles two.
+//! The open list: a small heap for the keys near the search front, and unsorted buckets for
+//! the rest.
+//!
+//! A list starts as a plain heap and is split into buckets when it grows past [`SPLIT_AT`]
+//! keys: below that the heap stays in cache anyway, and the buckets only cost time.
+//!
+//! Keys are 128 bits whose high 64 are a non-negative `f64` cost (as bits). A bucket holds
+//! the keys whose cost falls in one interval `bucket_cost` wide; the heap holds every key of
+//! the buckets up to the current one, so its smallest key is the smallest of all. When the
+//! heap runs empty, the next non-empty bucket is poured into it. Keys leave in exactly the
+//! order of one heap of all of them, but a push far from the front is an append, and a pop
+//! works on a heap of thousands of keys that stays in cache rather than one of 10⁵ that does
+//! not. (An A* search leaves most of what it pushes unexpanded: those keys are appended once
+//! and never sorted.)
 
-/// One cache line of keys.
-#[derive(Debug, Clone, Copy)]
-#[repr(C, align(64))]
-struct Line([u128; 4]);
+use super::heap::Heap;
 
-const EMPTY: Line = Line([u128::MAX; 4]);
+/// Buckets kept apart; keys beyond the last share it.
+const MAX_BUCKETS: usize = 1 << 16;
 
-/// A min-heap of `u128` keys (smallest first; equal keys are interchangeable, so the order
-/// is fully determined by the keys).
-#[derive(Debug, Default)]
+/// Keys a plain heap holds before the list is split into buckets (512 KiB of keys: this
+/// machine's L2). Splitting at half that made the bundled replans a few per cent slower.
+const SPLIT_AT: usize = 1 << 15;
+
+/// A min-priority queue of `u128` keys (smallest first; equal keys are interchangeable, so
+/// the order is fully determined by the keys).
+#[derive(Debug)]
 pub(super) struct OpenList {
-    lines: Vec<Line>,
-    len: usize,
-}
-
-/// Slot of heap position `i` (position 0 is the root): `i + 3`, so that the children
-/// `4i + 1 ..= 4i + 4` occupy slots `4(i + 1) ..= 4(i + 1) + 3`, one aligned line.
-#[inline(always)]
-fn slot(i: usize) -> (usize, usize) {
-    let p = i + 3;
-    (p >> 2, p & 3)
+    /// Buckets per unit of cost.
+    buckets_per_cost: f64,
+    /// Bucket number (cost × `buckets_per_cost`, rounded down) of `buckets[0]`.
+    base: u64,
+    /// The keys of buckets `..= current`.
+    heap: Heap,
+    current: usize,
+    /// Keys of buckets `current + 1 ..`, unsorted; bucket `i` holds the bucket number
+    /// `base + i` (the last also every one above).
+    buckets: Vec<Vec<u128>>,
+    /// Keys in `buckets`.
+    waiting: usize,
+    /// Whether the list has been split into buckets (else every key is in `heap`).
+    split: bool,
+    /// Heap size at which the list splits ([`SPLIT_AT`]; smaller in tests).
+    split_at: usize,
 }
 
 impl OpenList {
-    #[inline(always)]
-    fn get(&self, i: usize) -> u128 {
-        let (l, s) = slot(i);
-        self.lines[l].0[s]
+    /// An empty list whose buckets are `bucket_cost` wide. Any positive width gives the same
+    /// order; the fastest puts a few thousand keys in the heap at a time.
+    pub fn new(bucket_cost: f64) -> Self {
+        let buckets_per_cost = if bucket_cost.is_finite() && bucket_cost > 0.0 {
+            1.0 / bucket_cost
+        } else {
+            1.0
+        };
+        Self {
+            buckets_per_cost,
+            base: 0,
+            heap: Heap::default(),
+            current: 0,
+            buckets: Vec::new(),
+            waiting: 0,
+            split: false,
+            split_at: SPLIT_AT,
+        }
     }
 
+    /// A list of buckets `bucket_cost` wide holding `keys`.
+    pub fn from_keys(bucket_cost: f64, keys: Vec<u128>) -> Self {
+        let mut out = Self::new(bucket_cost);
+        out.heap = Heap::from_keys(keys);
+        if out.heap.len() >= out.split_at {
+            out.split();
+        }
+        out
+    }
+
+    /// Splits a plain heap into buckets: the bucket of its smallest key stays in the heap.
+    fn split(&mut self) {
+        let Some(min) = self.heap.peek() else {
+            return;
+        };
+        self.split = true;
+        self.base = self.bucket_number(min);
+        self.current = 0;
+        let keys: Vec<u128> = self.heap.iter().collect();
+        let (near, far): (Vec<u128>, Vec<u128>) =
+            keys.into_iter().partition(|&k| self.index(k) == 0);
+        self.heap = Heap::from_keys(near);
+        for k in far {
+            self.push(k);
+        }
+    }
+
+    /// Cost × `buckets_per_cost`, rounded down: monotone in the key (a float product is
+    /// monotone in its factor and the cast saturates).
     #[inline(always)]
-    fn set(&mut self, i: usize, v: u128) {
-        let (l, s) = slot(i);
-        self.lines[l].0[s] = v;
+    fn bucket_number(&self, key: u128) -> u64 {
+        (f64::from_bits((key >> 64) as u64) * self.buckets_per_cost) as u64
+    }
+
+    /// The bucket of a key (keys below `base` count as bucket 0).
+    #[inline(always)]
+    fn index(&self, key: u128) -> usize {
+        let b = self.bucket_number(key).saturating_sub(self.base);
+        b.min(MAX_BUCKETS as u64 - 1) as usize
     }
 
     /// Number of keys held.
     #[inline]
     pub fn len(&self) -> usize {
-        self.len
+        self.heap.len() + self.waiting
     }
 
     /// Bytes reserved.
     pub fn capacity_bytes(&self) -> usize {
-        self.lines.capacity() * size_of::<Line>()
+        self.heap.capacity_bytes()
+            + self.buckets.capacity() * size_of::<Vec<u128>>()
+            + self
+                .buckets
+                .iter()
+                .map(|b| b.capacity() * size_of::<u128>())
+                .sum::<usize>()
     }
 
-    /// The smallest key.
+    /// The smallest key. (The heap is empty only when the whole list is.)
     #[inline]
     pub fn peek(&self) -> Option<u128> {
-        (self.len > 0).then(|| self.get(0))
+        self.heap.peek()
     }
 
     /// Adds a key.
-    #[inline]
-    pub fn push(&mut self, v: u128) {
-        let mut i = self.len;
-        self.len += 1;
-        let (l, _) = slot(i);
-        if l >= self.lines.len() {
-            self.lines.push(EMPTY);
-        }
-        while i > 0 {
-            let parent = (i - 1) >> 2;
-            let pv = self.get(parent);
-            if pv <= v {
-                break;
+    #[inline(always)]
+    pub fn push(&mut self, key: u128) {
+        if !self.split {
+            self.heap.push(key);
+            if self.heap.len() >= self.split_at {
+                self.split();
             }
-            self.set(i, pv);
-            i = parent;
+            return;
         }
-        self.set(i, v);
+        if self.len() == 0 {
+            self.base = self.bucket_number(key);
+            self.current = 0;
+        }
+        let i = self.index(key);
+        if i <= self.current {
+            self.heap.push(key);
+        } else {
+            if i >= self.buckets.len() {
+                self.buckets.resize_with(i + 1, Vec::new);
+            }
+            self.buckets[i].push(key);
+            self.waiting += 1;
+        }
     }
 
     /// Removes the smallest key.
     #[inline]
     pub fn pop(&mut self) -> Option<u128> {
-        if self.len == 0 {
-            return None;
+        let top = self.heap.pop()?;
+        if self.heap.len() == 0 && self.waiting > 0 {
+            self.pour_next();
         }
-        let top = self.get(0);
-        self.len -= 1;
-        let n = self.len;
-        if n == 0 {
-            return Some(top);
-        }
-        let v = self.get(n);
-        self.set(n, u128::MAX);
-        // Sift the last key down from the root. Slots past the end hold `u128::MAX`, so a
-        // partly filled line needs no bounds test.
-        let mut i = 0;
-        loop {
-            let c = 4 * i + 1;
-            if c >= n {
-                break;
-            }
-            let l = (c + 3) >> 2;
-            // The children of these four children fill the next four lines: fetch them
-            // while this level is compared.
-            if let Some(next) = self.lines.get(l + 1..(l + 5).min(self.lines.len())) {
-                for line in next {
-                    super::index::prefetch(line);
-                }
-            }
-            let line = &self.lines[l].0;
-            let (mut m, mut mv) = (0, line[0]);
-            for (k, &x) in line.iter().enumerate().skip(1) {
-                if x < mv {
-                    (m, mv) = (k, x);
-                }
-            }
-            if mv >= v {
-                break;
-            }
-            self.set(i, mv);
-            i = c + m;
-        }
-        self.set(i, v);
         Some(top)
+    }
+
+    /// Moves the next non-empty bucket into the (empty) heap.
+    fn pour_next(&mut self) {
+        let Some(i) = (self.current + 1..self.buckets.len()).find(|&i| !self.buckets[i].is_empty())
+        else {
+            return;
+        };
+        self.current = i;
+        let keys = std::mem::take(&mut self.buckets[i]);
+        self.waiting -= keys.len();
+        // Pushed one by one in no order, a key rises one level on average: cheaper than
+        // sorting the bucket.
+        for k in keys {
+            self.heap.push(k);
+        }
     }
 
     /// The keys, in no particular order.
     pub fn iter(&self) -> impl Iterator<Item = u128> + '_ {
-        (0..self.len).map(|i| self.get(i))
+        self.heap
+            .iter()
+            .chain(self.buckets.iter().flatten().copied())
     }
 
     /// Empties the list, returning its keys in no particular order.
     pub fn take_all(&mut self) -> Vec<u128> {
         let out: Vec<u128> = self.iter().collect();
-        self.lines.clear();
-        self.len = 0;
-        out
-    }
-
-    /// A list holding `keys`.
-    pub fn from_keys(mut keys: Vec<u128>) -> Self {
-        // A sorted array is a heap.
-        keys.sort_unstable();
-        let mut out = Self {
-            lines: vec![EMPTY; (keys.len() + 3).div_ceil(4)],
-            len: keys.len(),
-        };
-        for (i, k) in keys.into_iter().enumerate() {
-            out.set(i, k);
-        }
+        *self = Self::new(1.0 / self.buckets_per_cost);
         out
     }
 }
@@ -155,40 +200,60 @@ impl OpenList {
 mod tests {
     use super::*;
 
+    /// Random pushes and pops against a plain search for the minimum: costs near the last
+    /// one popped (as in A*), far above it, below it, and past the last bucket.
     #[test]
     fn pops_in_key_order() {
-        let mut h = OpenList::default();
-        let mut seed = 0x2545_f491_4f6c_dd1du64;
-        let mut reference = Vec::new();
-        let mut popped = Vec::new();
-        for round in 0..20_000u32 {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            if seed.is_multiple_of(3) {
-                if let Some(x) = h.pop() {
-                    popped.push(x);
-                    let (pos, _) = reference
-                        .iter()
-                        .enumerate()
-                        .min_by_key(|&(_, v)| *v)
-                        .expect("reference holds the key");
-                    assert_eq!(reference.swap_remove(pos), x);
+        for (bucket_cost, split_at) in [
+            (0.5, 100),
+            (3.0, 0),
+            (1e-3, 1000),
+            (1e6, 10),
+            (1.0, SPLIT_AT),
+        ] {
+            let mut list = OpenList {
+                split_at,
+                ..OpenList::new(bucket_cost)
+            };
+            let mut seed = 0x2545_f491_4f6c_dd1du64;
+            let mut reference = Vec::new();
+            let mut floor = 0.0f64;
+            for round in 0..30_000u32 {
+                seed ^= seed << 13;
+                seed ^= seed >> 7;
+                seed ^= seed << 17;
+                if seed.is_multiple_of(3) {
+                    if let Some(x) = list.pop() {
+                        let (pos, _) = reference
+                            .iter()
+                            .enumerate()
+                            .min_by_key(|&(_, v)| *v)
+                            .expect("reference holds the key");
+                        assert_eq!(reference.swap_remove(pos), x);
+                        floor = f64::from_bits((x >> 64) as u64);
+                    }
+                } else {
+                    let spread = match seed % 17 {
+                        0 => -50.0,
+                        1 => 1e5,
+                        2 => 1e12,
+                        _ => 40.0,
+                    };
+                    let f = (floor + spread * ((seed >> 20) % 1000) as f64 / 1000.0).max(0.0);
+                    let v = u128::from(f.to_bits()) << 64 | u128::from(round);
+                    list.push(v);
+                    reference.push(v);
                 }
-            } else {
-                let v = u128::from(seed % 1000) << 64 | u128::from(round);
-                h.push(v);
-                reference.push(v);
+                assert_eq!(list.len(), reference.len());
+                assert_eq!(list.peek(), reference.iter().min().copied());
             }
-            assert_eq!(h.len(), reference.len());
-            assert_eq!(h.peek(), reference.iter().min().copied());
+            assert_eq!(list.split, split_at < 5_000, "split at {split_at}");
+            let mut rebuilt = OpenList::from_keys(bucket_cost, list.take_all());
+            assert_eq!((list.len(), list.peek()), (0, None));
+            assert_eq!(rebuilt.len(), reference.len());
+            reference.sort_unstable();
+            let drained: Vec<u128> = std::iter::from_fn(|| rebuilt.pop()).collect();
+            assert_eq!(drained, reference);
         }
-        let rebuilt = OpenList::from_keys(h.take_all());
-        assert_eq!(rebuilt.len(), reference.len());
-        let mut rebuilt = rebuilt;
-        reference.sort_unstable();
-        let drained: Vec<u128> = std::iter::from_fn(|| rebuilt.pop()).collect();
-        assert_eq!(drained, reference);
-        assert_eq!(size_of::<Line>(), 64);
     }
 }
