@@ -728,6 +728,7 @@ impl<'a, O: Obstacles> Planner<'a, O> {
             parent: NO_PARENT,
             edge_stamp: EDGE_MASK,
         });
+        // The index is new, so the start is vacant.
         if let Probe::Vacant(place) = s.index.probe(key0, 0.0, |_| key0, |_| 0.0) {
             s.index.insert(place, 0, 0.0, |_| key0);
         }

@@ -219,9 +219,9 @@ impl StateIndex {
     }
 
     /// Looks up state `key` reached at cost `g`: tells whether it has a node and whether
-    /// `g` improves on that node's cost, and changes nothing (so a caller can test the edge
-    /// for collision only when the answer is worth it). `key_of` and `g_of` read a node
-    /// already in the index.
+    /// `g` improves on that node's cost, and records nothing (it may allocate the state's
+    /// page), so a caller can test the edge for collision only when the answer is worth it.
+    /// `key_of` and `g_of` read a node already in the index.
     #[inline]
     pub fn probe(
         &mut self,
