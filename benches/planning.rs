@@ -72,7 +72,6 @@ fn query(set: &PrimitiveSet, from: [i32; 3], to: [i32; 3]) -> Query {
 
 struct Case {
     name: &'static str,
-    set: PrimitiveSet,
     lattice: Lattice,
     table: FreeSpaceTable,
     query: Query,
@@ -86,7 +85,6 @@ fn cases() -> Vec<Case> {
     out.push(Case {
         name: "synthetic16/time",
         query: query(&synth, [20, 20, 0], [480, 480, 4]),
-        set: synth,
         lattice,
         table,
     });
@@ -101,7 +99,6 @@ fn cases() -> Vec<Case> {
                 "sbpl-like16/sbpl-cost"
             },
             query: query(&set, [20, 20, 0], [480, 480, 2]),
-            set,
             lattice,
             table,
         });
@@ -235,6 +232,35 @@ fn report(map: &GridObstacles, cases: &[Case]) {
     println!();
 }
 
+/// Times plans of the case's query, each with a new heuristic cache (`cold`) or with one
+/// that a first plan has settled (`warm`).
+fn bench_plan<O: Obstacles>(
+    crit: &mut Criterion,
+    name: &str,
+    planner: &Planner<'_, O>,
+    query: &Query,
+    cfg: &SearchConfig,
+    warm: bool,
+) {
+    let mut cache = HeuristicCache::default();
+    if warm {
+        let _ = planner.plan(query, cfg, &mut cache);
+    }
+    crit.bench_function(name, |b| {
+        b.iter(|| {
+            if !warm {
+                cache = HeuristicCache::default();
+            }
+            black_box(
+                planner
+                    .plan(black_box(query), cfg, &mut cache)
+                    .unwrap()
+                    .cost,
+            )
+        })
+    });
+}
+
 fn main() {
     let map = open_map();
     let cases = cases();
@@ -245,64 +271,41 @@ fn main() {
             .unwrap()
             .with_table(&c.table)
             .unwrap();
+        let (q, name) = (&c.query, c.name);
         let cfg = config(SearchMode::AStar, true);
-        crit.bench_function(&format!("plan/{}/A*/cold", c.name), |b| {
-            b.iter(|| {
-                let mut cache = HeuristicCache::default();
-                black_box(
-                    planner
-                        .plan(black_box(&c.query), &cfg, &mut cache)
-                        .unwrap()
-                        .cost,
-                )
-            })
-        });
-        let mut cache = HeuristicCache::default();
-        let _ = planner.plan(&c.query, &cfg, &mut cache);
-        crit.bench_function(&format!("plan/{}/A*/warm", c.name), |b| {
-            b.iter(|| {
-                black_box(
-                    planner
-                        .plan(black_box(&c.query), &cfg, &mut cache)
-                        .unwrap()
-                        .cost,
-                )
-            })
-        });
+        bench_plan(
+            &mut crit,
+            &format!("plan/{name}/A*/cold"),
+            &planner,
+            q,
+            &cfg,
+            false,
+        );
+        bench_plan(
+            &mut crit,
+            &format!("plan/{name}/A*/warm"),
+            &planner,
+            q,
+            &cfg,
+            true,
+        );
         // The expansions-per-second figure: the large search that the 16-connected grid
         // heuristic leaves, warm (its 2D heuristic settled), without the table.
         if let Ok(grid16) = c.lattice.clone().with_relaxation(Relaxation::Grid16) {
-            let planner = Planner::new(&grid16, &map).unwrap();
+            let grid16 = Planner::new(&grid16, &map).unwrap();
             let cfg = config(SearchMode::AStar, false);
-            let mut cache = HeuristicCache::default();
-            let expansions = planner.plan(&c.query, &cfg, &mut cache).unwrap().expansions;
-            crit.bench_function(
-                &format!("plan/{}/A*-grid16/warm ({expansions} expansions)", c.name),
-                |b| {
-                    b.iter(|| {
-                        black_box(
-                            planner
-                                .plan(black_box(&c.query), &cfg, &mut cache)
-                                .unwrap()
-                                .cost,
-                        )
-                    })
-                },
-            );
+            let name = format!("plan/{name}/A*-grid16/warm");
+            bench_plan(&mut crit, &name, &grid16, q, &cfg, true);
         }
         let wcfg = config(SearchMode::Weighted { epsilon: 2.0 }, true);
-        crit.bench_function(&format!("plan/{}/WA*2/cold", c.name), |b| {
-            b.iter(|| {
-                let mut cache = HeuristicCache::default();
-                black_box(
-                    planner
-                        .plan(black_box(&c.query), &wcfg, &mut cache)
-                        .unwrap()
-                        .cost,
-                )
-            })
-        });
+        bench_plan(
+            &mut crit,
+            &format!("plan/{name}/WA*2/cold"),
+            &planner,
+            q,
+            &wcfg,
+            false,
+        );
     }
-    let _ = cases.iter().map(|c| c.set.primitives.len()).sum::<usize>();
     crit.final_summary();
 }

@@ -137,41 +137,82 @@ impl Heap {
     }
 }
 
+/// A test driver shared by the open-list tests: random pushes and pops, each pop, peek and
+/// length checked against a brute-force minimum.
 #[cfg(test)]
-mod tests {
-    use super::*;
+pub(super) mod testing {
+    /// What the driver needs of a min-queue of `u128` keys.
+    pub trait MinQueue {
+        fn push(&mut self, key: u128);
+        fn pop(&mut self) -> Option<u128>;
+        fn peek(&self) -> Option<u128>;
+        fn len(&self) -> usize;
+    }
 
-    #[test]
-    fn pops_in_key_order() {
-        let mut h = Heap::default();
+    /// Runs `rounds` random operations on `queue` (a third pops, the rest push the key
+    /// `key(random, round, last cost popped)`) and returns the keys it should still hold.
+    pub fn against_brute_force(
+        queue: &mut impl MinQueue,
+        rounds: u32,
+        key: impl Fn(u64, u32, f64) -> u128,
+    ) -> Vec<u128> {
         let mut seed = 0x2545_f491_4f6c_dd1du64;
         let mut reference = Vec::new();
-        let mut popped = Vec::new();
-        for round in 0..20_000u32 {
+        let mut floor = 0.0f64;
+        for round in 0..rounds {
             seed ^= seed << 13;
             seed ^= seed >> 7;
             seed ^= seed << 17;
             if seed.is_multiple_of(3) {
-                if let Some(x) = h.pop() {
-                    popped.push(x);
+                if let Some(x) = queue.pop() {
                     let (pos, _) = reference
                         .iter()
                         .enumerate()
                         .min_by_key(|&(_, v)| *v)
                         .expect("reference holds the key");
                     assert_eq!(reference.swap_remove(pos), x);
+                    floor = f64::from_bits((x >> 64) as u64);
                 }
             } else {
-                let v = u128::from(seed % 1000) << 64 | u128::from(round);
-                h.push(v);
+                let v = key(seed, round, floor);
+                queue.push(v);
                 reference.push(v);
             }
-            assert_eq!(h.len(), reference.len());
-            assert_eq!(h.peek(), reference.iter().min().copied());
+            assert_eq!(queue.len(), reference.len());
+            assert_eq!(queue.peek(), reference.iter().min().copied());
         }
-        let rebuilt = Heap::from_keys(h.iter().collect());
+        reference
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::testing::{MinQueue, against_brute_force};
+    use super::*;
+
+    impl MinQueue for Heap {
+        fn push(&mut self, key: u128) {
+            Heap::push(self, key);
+        }
+        fn pop(&mut self) -> Option<u128> {
+            Heap::pop(self)
+        }
+        fn peek(&self) -> Option<u128> {
+            Heap::peek(self)
+        }
+        fn len(&self) -> usize {
+            Heap::len(self)
+        }
+    }
+
+    #[test]
+    fn pops_in_key_order() {
+        let mut h = Heap::default();
+        let mut reference = against_brute_force(&mut h, 20_000, |seed, round, _| {
+            u128::from(seed % 1000) << 64 | u128::from(round)
+        });
+        let mut rebuilt = Heap::from_keys(h.iter().collect());
         assert_eq!(rebuilt.len(), reference.len());
-        let mut rebuilt = rebuilt;
         reference.sort_unstable();
         let drained: Vec<u128> = std::iter::from_fn(|| rebuilt.pop()).collect();
         assert_eq!(drained, reference);

@@ -198,10 +198,26 @@ impl OpenList {
 
 #[cfg(test)]
 mod tests {
+    use super::super::heap::testing::{MinQueue, against_brute_force};
     use super::*;
 
-    /// Random pushes and pops against a plain search for the minimum: costs near the last
-    /// one popped (as in A*), far above it, below it, and past the last bucket.
+    impl MinQueue for OpenList {
+        fn push(&mut self, key: u128) {
+            OpenList::push(self, key);
+        }
+        fn pop(&mut self) -> Option<u128> {
+            OpenList::pop(self)
+        }
+        fn peek(&self) -> Option<u128> {
+            OpenList::peek(self)
+        }
+        fn len(&self) -> usize {
+            OpenList::len(self)
+        }
+    }
+
+    /// Costs near the last one popped (as in A*), far above it, below it and past the last
+    /// bucket; lists that split at once, early, late and never.
     #[test]
     fn pops_in_key_order() {
         for (bucket_cost, split_at) in [
@@ -215,38 +231,16 @@ mod tests {
                 split_at,
                 ..OpenList::new(bucket_cost)
             };
-            let mut seed = 0x2545_f491_4f6c_dd1du64;
-            let mut reference = Vec::new();
-            let mut floor = 0.0f64;
-            for round in 0..30_000u32 {
-                seed ^= seed << 13;
-                seed ^= seed >> 7;
-                seed ^= seed << 17;
-                if seed.is_multiple_of(3) {
-                    if let Some(x) = list.pop() {
-                        let (pos, _) = reference
-                            .iter()
-                            .enumerate()
-                            .min_by_key(|&(_, v)| *v)
-                            .expect("reference holds the key");
-                        assert_eq!(reference.swap_remove(pos), x);
-                        floor = f64::from_bits((x >> 64) as u64);
-                    }
-                } else {
-                    let spread = match seed % 17 {
-                        0 => -50.0,
-                        1 => 1e5,
-                        2 => 1e12,
-                        _ => 40.0,
-                    };
-                    let f = (floor + spread * ((seed >> 20) % 1000) as f64 / 1000.0).max(0.0);
-                    let v = u128::from(f.to_bits()) << 64 | u128::from(round);
-                    list.push(v);
-                    reference.push(v);
-                }
-                assert_eq!(list.len(), reference.len());
-                assert_eq!(list.peek(), reference.iter().min().copied());
-            }
+            let mut reference = against_brute_force(&mut list, 30_000, |seed, round, floor| {
+                let spread = match seed % 17 {
+                    0 => -50.0,
+                    1 => 1e5,
+                    2 => 1e12,
+                    _ => 40.0,
+                };
+                let f = (floor + spread * ((seed >> 20) % 1000) as f64 / 1000.0).max(0.0);
+                u128::from(f.to_bits()) << 64 | u128::from(round)
+            });
             assert_eq!(list.split, split_at < 5_000, "split at {split_at}");
             let mut rebuilt = OpenList::from_keys(bucket_cost, list.take_all());
             assert_eq!((list.len(), list.peek()), (0, None));
