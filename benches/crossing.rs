@@ -13,8 +13,8 @@ use std::path::PathBuf;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 
-use usv::planning::{MapPlanner, MapPose, PlanOptions};
-use usv::primitive_files;
+use usv_engine::files as primitive_files;
+use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
 use usv_lattice::map::OccupancyMap;
 
 #[path = "support/peak_alloc.rs"]
@@ -54,7 +54,7 @@ fn bench_maps(c: &mut Criterion) {
     let set =
         primitive_files::read_file(&data("primitives/gunnerus.usvp"), None).expect("shipped set");
     let options = PlanOptions {
-        goal_tolerance_m: 5.0 * std::f64::consts::FRAC_1_SQRT_2,
+        goal_tolerance_m: Some(5.0 * std::f64::consts::FRAC_1_SQRT_2),
         ..PlanOptions::default()
     };
     let mut group = c.benchmark_group("gunnerus");
@@ -71,7 +71,8 @@ fn bench_maps(c: &mut Criterion) {
         let (start, goal) = scenario(name);
         let inputs = (map.clone(), set.clone());
         let (planner, cold_peak) = ALLOC.measure(|| {
-            let planner = MapPlanner::new(inputs.0, inputs.1, 0.0).expect("planner");
+            let planner =
+                Planner::new(inputs.0, inputs.1, &PlannerOptions::default()).expect("planner");
             let _ = planner.plan(&start, &goal, &options);
             planner
         });
@@ -97,7 +98,8 @@ fn bench_maps(c: &mut Criterion) {
         }
         group.bench_function(format!("{name}/cold"), |b| {
             b.iter(|| {
-                let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).expect("planner");
+                let planner = Planner::new(map.clone(), set.clone(), &PlannerOptions::default())
+                    .expect("planner");
                 black_box(planner.plan(&start, &goal, &options).expect("path"))
             })
         });

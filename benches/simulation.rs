@@ -7,12 +7,12 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use usv::dynamics::ballast::BallastTank;
-use usv::dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
-use usv::dynamics::model::{Command, Model, State};
-use usv::dynamics::nalgebra::Vector6;
-use usv::dynamics::simulate::{DEFAULT_DT_S, rk4_step};
-use usv::dynamics::vessel::Vessel;
+use usv_dynamics::ballast::BallastTank;
+use usv_dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
+use usv_dynamics::model::{Command, Model, State};
+use usv_dynamics::nalgebra::Vector6;
+use usv_dynamics::simulate::{DEFAULT_DT_S, rk4_step};
+use usv_dynamics::vessel::Vessel;
 
 fn setup() -> (Model, State, Command, EnvironmentSchedule) {
     let mut vessel = Vessel::gunnerus();

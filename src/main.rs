@@ -1,7 +1,8 @@
-//! The `usv` command: a thin skin over the library crates (see `usv::cli`).
+//! The `usv` command: a thin face over the engine library (`usv-engine`): it parses
+//! arguments, shows progress, handles Ctrl-C and maps errors to exit codes.
 
-use std::process::ExitCode;
+mod cli;
 
-fn main() -> ExitCode {
-    usv::cli::main()
+fn main() -> std::process::ExitCode {
+    cli::main()
 }

@@ -2,8 +2,9 @@
 //! when it belongs to its lattice and cost model, and with it A* (ε = 1) finds paths of the
 //! same cost as without it, expanding fewer states in total.
 
-use usv::planning::{MapPlanner, MapPose, PlanOptions, sbpl_costs};
-use usv::primitive_files;
+use usv_engine::cost::sbpl_costs;
+use usv_engine::files as primitive_files;
+use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::CostModel;
@@ -25,21 +26,21 @@ fn the_shipped_sets_carry_a_table_the_planner_takes_only_for_its_own_costs() {
             set.spec.heuristic.free_space_radius()
         );
         let map = OccupancyMap::load_ros_yaml(data(&format!("maps/{map}.yaml"))).unwrap();
-        let planner = MapPlanner::new(map.clone(), set.clone(), 0.0).unwrap();
+        let planner = Planner::new(map.clone(), set.clone(), &PlannerOptions::default()).unwrap();
         assert!(planner.free_space_table().is_some(), "{name}");
         // SBPL's cost rule or a curvature penalty price the edges otherwise: no table.
-        let sbpl = MapPlanner::with_costs(map.clone(), set.clone(), 0.0, &sbpl_costs(&set, 2.0));
+        let sbpl = Planner::with_cost_model(map.clone(), set.clone(), 0.0, &sbpl_costs(&set, 2.0));
         assert!(sbpl.unwrap().free_space_table().is_none(), "{name}");
         let penalised = CostModel {
             curvature_weight: 10.0,
             ..CostModel::default()
         };
-        let planner = MapPlanner::with_costs(map.clone(), set.clone(), 0.0, &penalised).unwrap();
+        let planner = Planner::with_cost_model(map.clone(), set.clone(), 0.0, &penalised).unwrap();
         assert!(planner.free_space_table().is_none(), "{name}");
         // A set whose primitives changed after generation: its table no longer fits.
         let mut edited = set.clone();
         edited.primitives[0].cost *= 1.5;
-        let planner = MapPlanner::new(map, edited, 0.0).unwrap();
+        let planner = Planner::new(map, edited, &PlannerOptions::default()).unwrap();
         assert!(planner.free_space_table().is_none(), "{name}");
     }
 }
@@ -73,8 +74,8 @@ fn the_table_keeps_plans_optimal_and_saves_expansions() {
         let mut without_set = with_set.clone();
         without_set.free_space = None;
         let map = OccupancyMap::load_ros_yaml(data(&format!("maps/{map}.yaml"))).unwrap();
-        let with = MapPlanner::new(map.clone(), with_set, 0.0).unwrap();
-        let without = MapPlanner::new(map, without_set, 0.0).unwrap();
+        let with = Planner::new(map.clone(), with_set, &PlannerOptions::default()).unwrap();
+        let without = Planner::new(map, without_set, &PlannerOptions::default()).unwrap();
         assert!(with.free_space_table().is_some() && without.free_space_table().is_none());
         let (mut expanded_with, mut expanded_without) = (0, 0);
         for (start, goal) in &queries {

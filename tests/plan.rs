@@ -9,8 +9,8 @@ use parry2d::math::{Pose as ParryPose, Vector};
 use parry2d::query::intersection_test;
 use parry2d::shape::Cuboid;
 
-use usv::planning::{MapPlanner, MapPose, PlanOptions, PlannedPath};
-use usv::primitive_files;
+use usv_engine::files as primitive_files;
+use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::PrimitiveSet;
@@ -118,12 +118,12 @@ fn assert_continuous(path: &PlannedPath, set: &PrimitiveSet) {
     }
 }
 
-fn plan(map: &Path, set: PrimitiveSet, start: MapPose, goal: MapPose) -> (PlannedPath, MapPlanner) {
+fn plan(map: &Path, set: PrimitiveSet, start: MapPose, goal: MapPose) -> (PlannedPath, Planner) {
     let map = OccupancyMap::load_ros_yaml(map).unwrap();
     let tolerance = set.spec.resolution_m * std::f64::consts::FRAC_1_SQRT_2;
-    let planner = MapPlanner::new(map, set, 0.0).unwrap();
+    let planner = Planner::new(map, set, &PlannerOptions::default()).unwrap();
     let options = PlanOptions {
-        goal_tolerance_m: tolerance,
+        goal_tolerance_m: Some(tolerance),
         ..PlanOptions::default()
     };
     let path = planner.plan(&start, &goal, &options).unwrap();
@@ -323,11 +323,11 @@ fn sbpl_cost_mode_prices_the_path_as_sbpl_would() {
         None,
     )
     .unwrap();
-    let costs = usv::planning::sbpl_costs(&set, 2.0);
+    let costs = usv_engine::cost::sbpl_costs(&set, 2.0);
     let map = OccupancyMap::load_ros_yaml(data("maps/thesis_scene.yaml")).unwrap();
-    let planner = MapPlanner::with_costs(map, set, 0.0, &costs).unwrap();
+    let planner = Planner::with_cost_model(map, set, 0.0, &costs).unwrap();
     let options = PlanOptions {
-        goal_tolerance_m: 0.8,
+        goal_tolerance_m: Some(0.8),
         ..PlanOptions::default()
     };
     let path = planner
@@ -362,7 +362,7 @@ fn sbpl_cost_mode_prices_the_path_as_sbpl_would() {
 fn a_start_on_the_bank_is_a_collision_not_a_missing_path() {
     let set = primitive_files::read_file(&data("primitives/gunnerus.usvp"), None).unwrap();
     let map = OccupancyMap::load_ros_yaml(data("maps/limfjord_crossing.yaml")).unwrap();
-    let planner = MapPlanner::new(map, set, 0.0).unwrap();
+    let planner = Planner::new(map, set, &PlannerOptions::default()).unwrap();
     let on_land = planner.plan(
         &pose(300.0, 20.0, 90.0),
         &pose(520.0, 560.0, 90.0),
@@ -371,7 +371,7 @@ fn a_start_on_the_bank_is_a_collision_not_a_missing_path() {
     assert!(
         matches!(
             on_land,
-            Err(usv::planning::PlanningError::Search(
+            Err(usv_engine::Error::Search(
                 usv_lattice::search::SearchError::StartInCollision { .. }
             ))
         ),
@@ -385,7 +385,7 @@ fn a_start_on_the_bank_is_a_collision_not_a_missing_path() {
     assert!(
         matches!(
             goal_on_land,
-            Err(usv::planning::PlanningError::Search(
+            Err(usv_engine::Error::Search(
                 usv_lattice::search::SearchError::GoalInCollision { .. }
             ))
         ),

@@ -6,6 +6,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+use usv_engine::{Error, ErrorKind, Field};
+
 pub mod analyse;
 pub mod plan;
 pub mod primitives;
@@ -38,11 +40,40 @@ impl CliError {
             message: message.to_string(),
         }
     }
-    pub fn failure(message: impl std::fmt::Display) -> Self {
-        Self {
-            code: exit::FAILURE,
-            message: message.to_string(),
-        }
+}
+
+/// The flag that sets an engine field.
+fn flag(field: Field) -> &'static str {
+    match field {
+        Field::Start => "--start",
+        Field::Goal => "--goal",
+        Field::Epsilon => "--epsilon",
+        Field::TimeLimit => "--time-limit",
+        Field::GoalTolerance => "--goal-tolerance",
+        Field::GoalHeadingTolerance => "--goal-heading-tolerance",
+        Field::SafetyMargin => "--safety-margin",
+        Field::SbplTurnTime => "--sbpl-cost",
+        Field::MapResolution => "--resolution",
+        Field::MapOrigin => "--origin",
+        Field::Heading => "--heading",
+    }
+}
+
+/// The one mapping of engine errors to exit codes and messages.
+impl From<Error> for CliError {
+    fn from(error: Error) -> Self {
+        let code = match error.kind() {
+            ErrorKind::InvalidInput | ErrorKind::FileFormat => exit::BAD_INPUT,
+            ErrorKind::NoPath => exit::NO_PATH,
+            ErrorKind::BudgetExhausted | ErrorKind::Cancelled => exit::BUDGET_EXHAUSTED,
+            ErrorKind::Output => exit::FAILURE,
+        };
+        let message = match &error {
+            Error::InvalidValue { field, .. } => format!("{}: {error}", flag(*field)),
+            Error::OutputExists { .. } => format!("{error}: pass --force to replace it"),
+            _ => error.to_string(),
+        };
+        Self { code, message }
     }
 }
 
@@ -102,61 +133,40 @@ pub fn main() -> ExitCode {
     }
 }
 
-/// The folder the bundled maps and primitive sets live in (this source tree).
-pub const DATA_DIR: &str = env!("CARGO_MANIFEST_DIR");
-
 /// The bare `usv`: the project's main job. Plans the bundled Limfjord crossing (pier to
-/// pier, from rest to rest) with the shipped R/V Gunnerus primitives and runs the model
-/// analysis of the vessel; writes everything into `out/`.
+/// pier, from rest to rest) with the shipped R/V Gunnerus primitives, both compiled into the
+/// binary, and runs the model analysis of the vessel; writes everything into `out/`.
 fn default_run() -> Result<u8, CliError> {
     let dir = PathBuf::from(DEFAULT_OUTPUT_DIR);
-    std::fs::create_dir_all(&dir)
-        .map_err(|e| CliError::failure(format!("cannot create {}: {e}", dir.display())))?;
-    let data = PathBuf::from(DATA_DIR);
-    let scenario_path = data.join("maps/limfjord_crossing.scenario.json");
-    let scenario: serde_json::Value = std::fs::read_to_string(&scenario_path)
-        .map_err(|e| e.to_string())
-        .and_then(|t| serde_json::from_str(&t).map_err(|e| e.to_string()))
-        .map_err(|e| CliError::bad_input(format!("{}: {e}", scenario_path.display())))?;
-    let pose = |key: &str| -> Result<String, CliError> {
-        let values = scenario[key]
-            .as_array()
-            .filter(|v| v.len() >= 3)
-            .ok_or_else(|| {
-                CliError::bad_input(format!(
-                    "{}: `{key}` must be [x, y, heading_deg]",
-                    scenario_path.display()
-                ))
-            })?;
-        Ok(values
-            .iter()
-            .take(3)
-            .map(|v| v.to_string())
-            .collect::<Vec<_>>()
-            .join(","))
-    };
-    println!("Planning the bundled Limfjord crossing with the shipped R/V Gunnerus primitives:");
-    let plan_args = plan::PlanArgs {
-        map: data.join("maps/limfjord_crossing.yaml"),
-        resolution: None,
-        primitives: data.join("primitives/gunnerus.usvp"),
-        start: pose("start")?,
-        goal: pose("goal")?,
-        epsilon: 1.0,
-        anytime: false,
-        time_limit: None,
-        max_expansions: None,
-        goal_tolerance: None,
-        goal_heading_tolerance: 0.0,
-        sbpl_cost: None,
-        safety_margin: 0.0,
-        json: Some(dir.join("plan.json")),
-        csv: Some(dir.join("plan.csv")),
-        svg: Some(dir.join("plan.svg")),
-        mcap: Some(dir.join("plan.mcap")),
-        force: true,
-    };
-    let code = plan::run(&plan_args)?;
+    std::fs::create_dir_all(&dir).map_err(|source| Error::Write {
+        path: dir.clone(),
+        source,
+    })?;
+    println!(
+        "Planning the bundled Limfjord crossing ({}) with the shipped R/V Gunnerus primitives ({}):",
+        usv_engine::bundled::CROSSING_MAP,
+        usv_engine::bundled::GUNNERUS_PRIMITIVES
+    );
+    let scenario = usv_engine::bundled::crossing()?;
+    let outputs = [
+        dir.join("plan.json"),
+        dir.join("plan.csv"),
+        dir.join("plan.svg"),
+        dir.join("plan.mcap"),
+    ];
+    let code = plan::plan_and_write(
+        scenario.map,
+        scenario.primitives,
+        &usv_engine::PlannerOptions::default(),
+        (scenario.start, scenario.goal),
+        usv_engine::PlanOptions::default(),
+        usv_engine::output::PlanOutputs {
+            json: Some(&outputs[0]),
+            csv: Some(&outputs[1]),
+            svg: Some(&outputs[2]),
+            mcap: Some(&outputs[3]),
+        },
+    )?;
     println!("\nModel analysis of the vessel:");
     let args = analyse::AnalyseArgs {
         vessel: None,

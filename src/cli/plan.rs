@@ -1,21 +1,18 @@
 //! `usv plan`: plan on a map with a primitive set and write the path.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 
-use usv_lattice::map::{OccupancyMap, Origin};
-use usv_lattice::search::SearchError;
+use usv_engine::files::{load_map, read_file};
+use usv_engine::lattice::map::OccupancyMap;
+use usv_engine::lattice::primitive::PrimitiveSet;
+use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
+use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
 
-use super::primitives::check_writable;
 use super::{CliError, exit};
-use crate::output::{self, PlanReport};
-use crate::planning::{
-    MapPlanner, MapPose, PlanOptions, PlanningError, cost_model, default_goal_tolerance_m,
-};
-use crate::primitive_files;
 
 #[derive(Args, Debug, Clone)]
 pub struct PlanArgs {
@@ -72,7 +69,7 @@ pub struct PlanArgs {
     pub force: bool,
 }
 
-/// Parses `X,Y,HEADING_DEG[,SPEED]`.
+/// Parses `X,Y,HEADING_DEG[,SPEED]` (the engine checks the numbers are finite).
 pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
     let values: Vec<f64> = text
         .split(',')
@@ -83,9 +80,9 @@ pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
                 "--{what} {text:?}: {e} (expected X,Y,HEADING_DEG[,SPEED])"
             ))
         })?;
-    if !(3..=4).contains(&values.len()) || values.iter().any(|v| !v.is_finite()) {
+    if !(3..=4).contains(&values.len()) {
         return Err(CliError::bad_input(format!(
-            "--{what} {text:?}: expected 3 or 4 finite numbers X,Y,HEADING_DEG[,SPEED]"
+            "--{what} {text:?}: expected 3 or 4 numbers X,Y,HEADING_DEG[,SPEED]"
         )));
     }
     Ok(MapPose {
@@ -96,98 +93,66 @@ pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
     })
 }
 
-/// Loads a map: ROS YAML by extension, else an image that needs a resolution.
-pub fn load_map(path: &Path, resolution: Option<f64>) -> Result<OccupancyMap, CliError> {
-    let is_yaml = matches!(
-        path.extension().and_then(|e| e.to_str()),
-        Some("yaml" | "yml")
-    );
-    let map = match (is_yaml, resolution) {
-        (true, _) => OccupancyMap::load_ros_yaml(path),
-        (false, Some(r)) => OccupancyMap::from_image(path, r, Origin::new(0.0, 0.0)),
-        (false, None) => {
-            return Err(CliError::bad_input(format!(
-                "{}: a plain image map needs --resolution",
-                path.display()
-            )));
-        }
-    };
-    map.map_err(CliError::bad_input)
-}
-
-fn exit_code(error: &PlanningError) -> u8 {
-    match error {
-        PlanningError::Search(SearchError::NoPath { .. }) => exit::NO_PATH,
-        PlanningError::Search(
-            SearchError::BudgetExhausted { .. } | SearchError::Cancelled { .. },
-        ) => exit::BUDGET_EXHAUSTED,
-        _ => exit::BAD_INPUT,
-    }
-}
-
 pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
-    for path in [&args.json, &args.csv, &args.svg, &args.mcap]
-        .into_iter()
-        .flatten()
-    {
-        check_writable(path, args.force)?;
-    }
+    let outputs = PlanOutputs {
+        json: args.json.as_deref(),
+        csv: args.csv.as_deref(),
+        svg: args.svg.as_deref(),
+        mcap: args.mcap.as_deref(),
+    };
+    outputs.refuse_existing(args.force)?;
     let start = parse_pose(&args.start, "start")?;
     let goal = parse_pose(&args.goal, "goal")?;
-    let map = load_map(&args.map, args.resolution)?;
-    let set = primitive_files::read_file(&args.primitives, None).map_err(CliError::bad_input)?;
-    let footprint = set.spec.footprint.clone();
-    let default_tolerance_m = default_goal_tolerance_m(&set);
-    let costs = cost_model(&set, args.sbpl_cost).map_err(|e| CliError::bad_input(e.to_string()))?;
-    let planner =
-        MapPlanner::with_costs(map, set, args.safety_margin, &costs).map_err(|e| CliError {
-            code: exit_code(&e),
-            message: e.to_string(),
-        })?;
-
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    // A second Ctrl-C while the first is being handled ends the process as usual.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    let planner_options = PlannerOptions {
+        safety_margin_m: args.safety_margin,
+        sbpl_time_to_turn_45_deg_s: args.sbpl_cost,
+    };
     let options = PlanOptions {
         epsilon: args.epsilon,
         anytime: args.anytime,
         time_limit_s: args.time_limit,
         max_expansions: args.max_expansions,
-        goal_tolerance_m: args.goal_tolerance.unwrap_or(default_tolerance_m),
+        goal_tolerance_m: args.goal_tolerance,
         goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
-        cancel: Some(cancel),
+        cancel: None,
     };
+    // Every value is checked before the (slow) loading of the map and the set.
+    planner_options.validate()?;
+    options.validate()?;
+    let map = load_map(&args.map, args.resolution)?;
+    let set = read_file(&args.primitives, None)?;
+    plan_and_write(map, set, &planner_options, (start, goal), options, outputs)
+}
+
+/// Plans on `map` with `set` (Ctrl-C cancels the search), writes the outputs (a failed plan
+/// too: its report says why) and prints a line about the path.
+pub fn plan_and_write(
+    map: OccupancyMap,
+    set: PrimitiveSet,
+    planner_options: &PlannerOptions,
+    (start, goal): (MapPose, MapPose),
+    mut options: PlanOptions,
+    outputs: PlanOutputs<'_>,
+) -> Result<u8, CliError> {
+    let footprint = set.spec.footprint.clone();
+    let planner = Planner::new(map, set, planner_options)?;
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    // A second Ctrl-C while the first is being handled ends the process as usual.
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    options.cancel = Some(cancel);
     let result = planner.plan(&start, &goal, &options);
     let report = PlanReport::new(&result, start, goal);
-    output::write_plan_outputs(
-        &report,
-        planner.map(),
-        &footprint,
-        output::PlanOutputs {
-            json: args.json.as_deref(),
-            csv: args.csv.as_deref(),
-            svg: args.svg.as_deref(),
-            mcap: args.mcap.as_deref(),
-        },
-    )
-    .map_err(CliError::failure)?;
-    match &result {
-        Ok(path) => {
-            println!(
-                "path found: {:.1} s, {:.1} m, cost {:.3}, {} expansions in {:.3} s (bound ε ≤ {:.3})",
-                path.duration_s,
-                path.length_m,
-                path.cost,
-                path.expansions,
-                path.planning_time_s,
-                path.epsilon_bound
-            );
-            Ok(exit::OK)
-        }
-        Err(e) => Err(CliError {
-            code: exit_code(e),
-            message: e.to_string(),
-        }),
-    }
+    write_plan_outputs(&report, planner.map(), &footprint, outputs)?;
+    let path = result?;
+    println!(
+        "path found: {:.1} s, {:.1} m, cost {:.3}, {} expansions in {:.3} s (bound ε ≤ {:.3})",
+        path.duration_s,
+        path.length_m,
+        path.cost,
+        path.expansions,
+        path.planning_time_s,
+        path.epsilon_bound
+    );
+    Ok(exit::OK)
 }

@@ -5,13 +5,14 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use usv_lattice::lattice::LatticeSpec;
-use usv_lattice::primitive::PrimitiveSet;
-use usv_lattice::primitive::generate::generate;
+use usv_engine::files::{read_file, write_file};
+use usv_engine::inspect::{self, Summary};
+use usv_engine::lattice::lattice::LatticeSpec;
+use usv_engine::lattice::primitive::PrimitiveSet;
+use usv_engine::lattice::primitive::generate::generate;
+use usv_engine::output::refuse_existing;
 
 use super::CliError;
-use crate::inspect::{self, Summary};
-use crate::primitive_files;
 
 #[derive(Subcommand, Debug)]
 pub enum PrimitivesCommand {
@@ -74,14 +75,9 @@ pub fn run(command: &PrimitivesCommand) -> Result<u8, CliError> {
     }
 }
 
-/// Refuses to overwrite a file the user did not ask to replace.
-pub fn check_writable(path: &Path, force: bool) -> Result<(), CliError> {
-    crate::output::refuse_existing(path, force, "pass --force").map_err(CliError::bad_input)
-}
-
 fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
-    check_writable(&args.output, args.force)?;
-    let spec = LatticeSpec::from_toml_file(&args.spec).map_err(CliError::bad_input)?;
+    refuse_existing(&args.output, args.force)?;
+    let spec = LatticeSpec::from_toml_file(&args.spec).map_err(usv_engine::Error::from)?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -97,7 +93,7 @@ fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
     })
-    .map_err(CliError::bad_input)?;
+    .map_err(usv_engine::Error::from)?;
     bar.finish_and_clear();
     for (start, heading, curvature, speed) in generated.unreachable.iter().filter(|_| !args.quiet) {
         eprintln!(
@@ -105,7 +101,7 @@ fn run_generate(args: &GenerateArgs) -> Result<u8, CliError> {
             start.heading, start.curvature, start.speed
         );
     }
-    primitive_files::write_file(&generated.set, &args.output).map_err(CliError::failure)?;
+    write_file(&generated.set, &args.output)?;
     println!(
         "{}: {} primitives ({} trajectory solves), {} connections without an end cell within {} rings → {}",
         spec.name,
@@ -122,34 +118,33 @@ fn load(path: &Path, spec: Option<&Path>) -> Result<PrimitiveSet, CliError> {
     let spec = spec
         .map(LatticeSpec::from_toml_file)
         .transpose()
-        .map_err(CliError::bad_input)?;
-    primitive_files::read_file(path, spec.as_ref()).map_err(CliError::bad_input)
+        .map_err(usv_engine::Error::from)?;
+    Ok(read_file(path, spec.as_ref())?)
 }
 
 fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
     let set = load(&args.file, None)?;
     let summary = Summary::of(&set);
     if args.json {
-        println!(
-            "{}",
-            serde_json::to_string_pretty(&summary).map_err(CliError::failure)?
-        );
+        println!("{}", summary.json());
     } else {
         print!("{}", summary.table());
     }
     if let Some(svg) = &args.svg {
         let drawing =
             inspect::draw_start_heading(&set, args.heading).map_err(CliError::bad_input)?;
-        std::fs::write(svg, drawing)
-            .map_err(|e| CliError::failure(format!("cannot write {}: {e}", svg.display())))?;
+        std::fs::write(svg, drawing).map_err(|source| usv_engine::Error::Write {
+            path: svg.clone(),
+            source,
+        })?;
     }
     Ok(super::exit::OK)
 }
 
 fn run_convert(args: &ConvertArgs) -> Result<u8, CliError> {
-    check_writable(&args.output, args.force)?;
+    refuse_existing(&args.output, args.force)?;
     let set = load(&args.input, args.spec.as_deref())?;
-    primitive_files::write_file(&set, &args.output).map_err(CliError::failure)?;
+    write_file(&set, &args.output)?;
     println!(
         "{} primitives: {} → {}",
         set.primitives.len(),

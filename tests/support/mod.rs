@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use usv::planning::MapPose;
+use usv_engine::MapPose;
 
 /// A path inside the repository.
 pub fn data(path: &str) -> PathBuf {

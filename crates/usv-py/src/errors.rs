@@ -4,8 +4,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyException;
 use pyo3::prelude::*;
 
-use usv::lattice::search::SearchError;
-use usv::planning::PlanningError;
+use usv_engine::{Error, ErrorKind, Field};
 
 create_exception!(
     usv._usv,
@@ -61,23 +60,49 @@ pub fn invalid(message: impl std::fmt::Display) -> PyErr {
     InvalidInputError::new_err(message.to_string())
 }
 
-/// The exception of a planning failure; no-path and budget errors carry `expansions`.
-/// A cancelled search (Ctrl-C) is turned into `KeyboardInterrupt` by the caller.
-pub fn planning_error(py: Python<'_>, error: &PlanningError) -> PyErr {
-    let message = error.to_string();
-    let with_expansions = |err: PyErr, expansions: u64| {
+/// The argument that sets an engine field, as the Python API names it.
+fn argument(field: Field) -> &'static str {
+    match field {
+        Field::Start => "start",
+        Field::Goal => "goal",
+        Field::Epsilon => "epsilon",
+        Field::TimeLimit => "time_limit",
+        Field::GoalTolerance => "goal_tolerance_m",
+        Field::GoalHeadingTolerance => "goal_heading_tolerance_rad",
+        Field::SafetyMargin => "safety_margin_m",
+        Field::SbplTurnTime => "sbpl_cost_t45_s",
+        Field::MapResolution => "resolution",
+        Field::MapOrigin => "origin",
+        Field::Heading => "heading",
+    }
+}
+
+/// The one mapping of engine errors to exceptions; no-path and budget errors carry
+/// `expansions`. A cancelled search (Ctrl-C) is turned into `KeyboardInterrupt` by the
+/// caller ([`crate::run::interruptible`]); alone, it is a `BudgetExhaustedError`.
+pub fn engine_error(py: Python<'_>, error: &Error) -> PyErr {
+    let message = match error {
+        Error::InvalidValue { field, .. } => format!("{}: {error}", argument(*field)),
+        Error::OutputExists { .. } => format!("{error}: pass overwrite=True to replace it"),
+        _ => error.to_string(),
+    };
+    let err = match error.kind() {
+        ErrorKind::InvalidInput => InvalidInputError::new_err(message),
+        ErrorKind::FileFormat | ErrorKind::Output => FileFormatError::new_err(message),
+        ErrorKind::NoPath => NoPathError::new_err(message),
+        ErrorKind::BudgetExhausted | ErrorKind::Cancelled => BudgetExhaustedError::new_err(message),
+    };
+    if let Some(expansions) = error.expansions() {
         // Setting an attribute on a fresh exception instance cannot fail in practice; if it
         // did, the exception still carries the message.
         let _ = err.value(py).setattr("expansions", expansions);
-        err
-    };
-    match error {
-        PlanningError::Search(SearchError::NoPath { expansions }) => {
-            with_expansions(NoPathError::new_err(message), *expansions)
-        }
-        PlanningError::Search(
-            SearchError::BudgetExhausted { expansions, .. } | SearchError::Cancelled { expansions },
-        ) => with_expansions(BudgetExhaustedError::new_err(message), *expansions),
-        _ => InvalidInputError::new_err(message),
     }
+    err
+}
+
+/// [`engine_error`] for any error the engine's [`Error`] wraps (its own, a map's, a
+/// format's, ...), for `map_err`.
+pub fn to_py(error: impl Into<Error>) -> PyErr {
+    let error = error.into();
+    Python::attach(|py| engine_error(py, &error))
 }

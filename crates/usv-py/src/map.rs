@@ -12,9 +12,9 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use usv::lattice::map::{Occupancy, OccupancyMap, Origin, Outside};
+use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin, Outside};
 
-use crate::errors::{file_error, invalid};
+use crate::errors::{invalid, to_py};
 use crate::primitives::check_overwrite;
 
 /// An occupancy map: x east, y north, origin at the lower-left corner (as ROS).
@@ -79,7 +79,7 @@ impl PyMap {
     #[staticmethod]
     #[pyo3(signature = (path, unknown_is_occupied = true))]
     fn from_yaml(path: PathBuf, unknown_is_occupied: bool) -> PyResult<Self> {
-        let map = OccupancyMap::load_ros_yaml(&path).map_err(file_error)?;
+        let map = OccupancyMap::load_ros_yaml(&path).map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
@@ -92,8 +92,7 @@ impl PyMap {
         origin: Vec<f64>,
         unknown_is_occupied: bool,
     ) -> PyResult<Self> {
-        let map =
-            OccupancyMap::from_image(&path, resolution, origin_of(origin)?).map_err(file_error)?;
+        let map = OccupancyMap::from_image(&path, resolution, origin_of(origin)?).map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
@@ -233,7 +232,7 @@ impl PyMap {
     fn save_yaml(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
         check_overwrite(&path, overwrite)?;
         check_overwrite(&path.with_extension("png"), overwrite)?;
-        self.map.save_ros_yaml(&path).map_err(file_error)
+        self.map.save_ros_yaml(&path).map_err(to_py)
     }
 
     fn __eq__(&self, other: &Self) -> bool {

@@ -7,17 +7,15 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
-use usv::lattice::lattice::spec::FootprintSpec;
-use usv::lattice::map::OccupancyMap;
-use usv::lattice::search::HeuristicCache;
-use usv::output::{PlanOutputs, PlanReport, write_plan_outputs};
-use usv::planning::{
-    MapPlanner, MapPose, PlanOptions, PlannedPath, PlanningError, cost_model,
-    default_goal_tolerance_m,
-};
+use usv_engine::lattice::lattice::spec::FootprintSpec;
+use usv_engine::lattice::map::OccupancyMap;
+use usv_engine::lattice::search::HeuristicCache;
+use usv_engine::options::validate_pose;
+use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
+use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
 use crate::arrays::rows_to_array;
-use crate::errors::{file_error, invalid, planning_error};
+use crate::errors::{engine_error, invalid, to_py};
 use crate::map::PyMap;
 use crate::primitives::{PyPrimitiveSet, check_overwrite};
 use crate::run::interruptible;
@@ -47,7 +45,7 @@ impl PyPath {
     }
 
     fn write(&self, outputs: PlanOutputs<'_>) -> PyResult<()> {
-        write_plan_outputs(&self.report, &self.map, &self.footprint, outputs).map_err(file_error)
+        write_plan_outputs(&self.report, &self.map, &self.footprint, outputs).map_err(to_py)
     }
 }
 
@@ -204,22 +202,24 @@ impl PyPath {
 /// A map and a primitive set, ready to plan on (goal heuristics are cached for replanning).
 #[pyclass(name = "Planner", module = "usv._usv", frozen)]
 pub struct PyPlanner {
-    planner: Arc<MapPlanner>,
+    planner: Arc<Planner>,
     set: Py<PyPrimitiveSet>,
 }
 
-fn map_pose(values: &[f64], what: &str) -> PyResult<MapPose> {
-    if !(3..=4).contains(&values.len()) || values.iter().any(|v| !v.is_finite()) {
+fn map_pose(values: &[f64], field: Field, what: &str) -> PyResult<MapPose> {
+    if !(3..=4).contains(&values.len()) {
         return Err(invalid(format!(
-            "{what}: expected 3 or 4 finite numbers (x_m, y_m, heading_rad[, speed_m_s]), got {values:?}"
+            "{what}: expected 3 or 4 numbers (x_m, y_m, heading_rad[, speed_m_s]), got {values:?}"
         )));
     }
-    Ok(MapPose {
+    let pose = MapPose {
         x_m: values[0],
         y_m: values[1],
         heading_rad: values[2],
         speed_m_s: values.get(3).copied().unwrap_or(0.0),
-    })
+    };
+    validate_pose(field, &pose).map_err(|e| invalid(format!("{what}: {e}")))?;
+    Ok(pose)
 }
 
 /// The search settings both `plan` and `plan_many` take.
@@ -234,30 +234,18 @@ struct Settings {
 
 impl PyPlanner {
     fn options(&self, s: &Settings) -> PyResult<PlanOptions> {
-        if let Some(t) = s.time_limit
-            && !(t.is_finite() && t >= 0.0)
-        {
-            return Err(invalid(format!("time_limit = {t}: must be finite and ≥ 0")));
-        }
-        for (name, v) in [
-            ("goal_tolerance_m", s.goal_tolerance_m.unwrap_or(0.0)),
-            ("goal_heading_tolerance_rad", s.goal_heading_tolerance_rad),
-        ] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(format!("{name} = {v}: must be finite and ≥ 0")));
-            }
-        }
-        Ok(PlanOptions {
+        let options = PlanOptions {
             epsilon: s.epsilon,
             anytime: s.anytime,
             time_limit_s: s.time_limit,
             max_expansions: s.max_expansions,
-            goal_tolerance_m: s
-                .goal_tolerance_m
-                .unwrap_or_else(|| default_goal_tolerance_m(self.planner.primitive_set())),
+            goal_tolerance_m: s.goal_tolerance_m,
             goal_heading_tolerance_rad: s.goal_heading_tolerance_rad,
             cancel: None,
-        })
+        };
+        // The engine checks again in each plan; checking here raises before a batch starts.
+        options.validate().map_err(to_py)?;
+        Ok(options)
     }
 
     fn path(&self, path: &PlannedPath, start: MapPose, goal: MapPose) -> PyPath {
@@ -282,23 +270,16 @@ impl PyPlanner {
         safety_margin_m: f64,
         sbpl_cost_t45_s: Option<f64>,
     ) -> PyResult<Self> {
-        if !(safety_margin_m.is_finite() && safety_margin_m >= 0.0) {
-            return Err(invalid(format!(
-                "safety_margin_m = {safety_margin_m}: must be finite and ≥ 0"
-            )));
-        }
+        let options = PlannerOptions {
+            safety_margin_m,
+            sbpl_time_to_turn_45_deg_s: sbpl_cost_t45_s,
+        };
         let set = primitives.get().set.clone();
-        let costs = cost_model(&set, sbpl_cost_t45_s).map_err(|e| planning_error(py, &e))?;
         let occupancy = map.map.clone();
         let planner = crate::run::without_gil(py, || {
-            MapPlanner::with_costs(
-                (*occupancy).clone(),
-                (*set).clone(),
-                safety_margin_m,
-                &costs,
-            )
+            Planner::new((*occupancy).clone(), (*set).clone(), &options)
         })?
-        .map_err(|e| planning_error(py, &e))?;
+        .map_err(|e| engine_error(py, &e))?;
         Ok(Self {
             planner: Arc::new(planner),
             set: primitives.unbind(),
@@ -335,7 +316,10 @@ impl PyPlanner {
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
     ) -> PyResult<PyPath> {
-        let (start, goal) = (map_pose(&start, "start")?, map_pose(&goal, "goal")?);
+        let (start, goal) = (
+            map_pose(&start, Field::Start, "start")?,
+            map_pose(&goal, Field::Goal, "goal")?,
+        );
         let options = self.options(&Settings {
             epsilon,
             anytime,
@@ -357,7 +341,7 @@ impl PyPlanner {
         })?;
         match result {
             Ok(path) => Ok(self.path(&path, start, goal)),
-            Err(e) => Err(planning_error(py, &e)),
+            Err(e) => Err(engine_error(py, &e)),
         }
     }
 
@@ -381,8 +365,8 @@ impl PyPlanner {
             .enumerate()
             .map(|(i, (s, g))| {
                 Ok((
-                    map_pose(s, &format!("queries[{i}] start"))?,
-                    map_pose(g, &format!("queries[{i}] goal"))?,
+                    map_pose(s, Field::Start, &format!("queries[{i}] start"))?,
+                    map_pose(g, Field::Goal, &format!("queries[{i}] goal"))?,
                 ))
             })
             .collect::<PyResult<Vec<_>>>()?;
@@ -396,7 +380,7 @@ impl PyPlanner {
         })?;
         let planner = self.planner.clone();
         let jobs = pairs.clone();
-        let results: Vec<Result<PlannedPath, PlanningError>> = interruptible(py, move |cancel| {
+        let results: Vec<usv_engine::Result<PlannedPath>> = interruptible(py, move |cancel| {
             let options = PlanOptions {
                 cancel: Some(cancel),
                 ..options
@@ -413,7 +397,7 @@ impl PyPlanner {
             .zip(&pairs)
             .map(|(result, &(start, goal))| match result {
                 Ok(path) => Ok(Py::new(py, self.path(path, start, goal))?.into_any()),
-                Err(e) => Ok(planning_error(py, e).into_value(py).into_any()),
+                Err(e) => Ok(engine_error(py, e).into_value(py).into_any()),
             })
             .collect()
     }

@@ -8,12 +8,12 @@ use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use usv::lattice::format::{read_usvp, write_usvp};
-use usv::lattice::primitive::PrimitiveSet;
-use usv::primitive_files::{PrimitiveFileKind, read_file, read_file_as, write_file_as};
+use usv_engine::files::{PrimitiveFileKind, read_file, read_file_as, write_file_as};
+use usv_engine::lattice::format::{read_usvp, write_usvp};
+use usv_engine::lattice::primitive::PrimitiveSet;
 
 use crate::arrays::rows_to_array;
-use crate::errors::{file_error, invalid};
+use crate::errors::to_py;
 use crate::spec::PyLatticeSpec;
 
 /// A lattice spec and its motion primitives.
@@ -36,7 +36,7 @@ impl PyPrimitiveSet {
 
 /// Refuses to replace an existing file unless asked to.
 pub fn check_overwrite(path: &Path, overwrite: bool) -> PyResult<()> {
-    usv::output::refuse_existing(path, overwrite, "pass overwrite=True").map_err(invalid)
+    usv_engine::output::refuse_existing(path, overwrite).map_err(to_py)
 }
 
 fn read(
@@ -49,7 +49,7 @@ fn read(
         Some(kind) => read_file_as(path, kind, spec),
         None => read_file(path, spec),
     }
-    .map_err(file_error)?;
+    .map_err(to_py)?;
     Ok(PyPrimitiveSet::new(set))
 }
 
@@ -79,29 +79,29 @@ impl PyPrimitiveSet {
     /// Reads .usvp bytes.
     #[staticmethod]
     fn from_bytes(data: &[u8]) -> PyResult<Self> {
-        Ok(Self::new(read_usvp(data).map_err(file_error)?))
+        Ok(Self::new(read_usvp(data).map_err(to_py)?))
     }
 
     /// The set as .usvp bytes (deterministic).
     fn to_bytes<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
         let mut bytes = Vec::new();
-        write_usvp(&self.set, &mut bytes).map_err(file_error)?;
+        write_usvp(&self.set, &mut bytes).map_err(to_py)?;
         Ok(PyBytes::new(py, &bytes))
     }
 
     /// Writes .usvp or .mprim by extension; refuses an existing file unless `overwrite`.
     #[pyo3(signature = (path, overwrite = false))]
     fn save(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
-        let kind = PrimitiveFileKind::of(&path).map_err(invalid)?;
+        let kind = PrimitiveFileKind::of(&path).map_err(to_py)?;
         check_overwrite(&path, overwrite)?;
-        write_file_as(&self.set, &path, kind).map_err(file_error)
+        write_file_as(&self.set, &path, kind).map_err(to_py)
     }
 
     /// Writes an SBPL .mprim file; refuses an existing file unless `overwrite`.
     #[pyo3(signature = (path, overwrite = false))]
     fn to_mprim(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
         check_overwrite(&path, overwrite)?;
-        write_file_as(&self.set, &path, PrimitiveFileKind::Mprim).map_err(file_error)
+        write_file_as(&self.set, &path, PrimitiveFileKind::Mprim).map_err(to_py)
     }
 
     /// The lattice spec the set was made for.
@@ -185,7 +185,7 @@ pub struct PyPrimitive {
 }
 
 impl PyPrimitive {
-    fn primitive(&self) -> &usv::lattice::primitive::Primitive {
+    fn primitive(&self) -> &usv_engine::lattice::primitive::Primitive {
         &self.set.primitives[self.index]
     }
 }

@@ -5,10 +5,10 @@ use std::sync::Mutex;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use usv::lattice::lattice::LatticeSpec;
-use usv::lattice::primitive::generate::generate;
+use usv_engine::lattice::lattice::LatticeSpec;
+use usv_engine::lattice::primitive::generate::generate;
 
-use crate::errors::{file_error, invalid};
+use crate::errors::{file_error, invalid, to_py};
 use crate::primitives::PyPrimitiveSet;
 use crate::run::without_gil;
 
@@ -126,7 +126,7 @@ pub fn generate_primitives(
             });
         }
     };
-    let generated = without_gil(py, || generate(&spec.spec, &report))?.map_err(invalid)?;
+    let generated = without_gil(py, || generate(&spec.spec, &report))?.map_err(to_py)?;
     if let Some(e) = failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
         return Err(e);
     }

@@ -4,16 +4,16 @@ use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
 
-use usv::dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
-use usv::dynamics::model::{Command, Model, State};
-use usv::dynamics::nalgebra::Vector6;
-use usv::dynamics::simulate::{SimOptions, simulate};
-use usv::dynamics::thruster::ThrusterState;
-use usv::dynamics::vessel::{PRESETS, Vessel};
-use usv::dynamics::{AnalysisConfig, analyse};
+use usv_engine::dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
+use usv_engine::dynamics::model::{Command, Model, State};
+use usv_engine::dynamics::nalgebra::Vector6;
+use usv_engine::dynamics::simulate::{SimOptions, simulate};
+use usv_engine::dynamics::thruster::ThrusterState;
+use usv_engine::dynamics::vessel::{PRESETS, Vessel};
+use usv_engine::vessel::analyse_vessel;
 
 use crate::arrays::rows_to_array;
-use crate::errors::{file_error, invalid};
+use crate::errors::{file_error, invalid, to_py};
 use crate::run::without_gil;
 
 /// A vessel's 6-DOF model parameters (Fossen), e.g. the R/V Gunnerus presets.
@@ -187,9 +187,9 @@ impl PyVessel {
 
     /// The model analysis (the same numbers as `usv analyse --json`).
     fn analyse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let model = Model::new(self.vessel.clone()).map_err(invalid)?;
-        let analysis = without_gil(py, || analyse(&model, &AnalysisConfig::default()))?;
-        let text = serde_json::to_string(&analysis).map_err(invalid)?;
+        let vessel = self.vessel.clone();
+        let analysis = without_gil(py, || analyse_vessel(vessel))?.map_err(to_py)?;
+        let text = usv_engine::output::analysis::json(&analysis);
         py.import("json")?.call_method1("loads", (text,))
     }
 

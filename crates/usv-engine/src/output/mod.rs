@@ -1,20 +1,23 @@
 //! Writers of plans and analyses to files: JSON, CSV, SVG, MCAP.
 
+pub mod analysis;
 pub mod mcap;
 pub mod plan;
+pub mod svg;
 
 pub use plan::{PlanOutputs, PlanReport, write_plan_outputs};
 
 use std::path::Path;
 
+use crate::error::{Error, Result};
+
 /// Nothing a user gave is overwritten unasked: refuses `path` if it exists and `replace` is
-/// off; the message says how to ask (`how_to_replace`, e.g. "pass --force").
-pub fn refuse_existing(path: &Path, replace: bool, how_to_replace: &str) -> Result<(), String> {
+/// off ([`Error::OutputExists`]; each face says how to ask).
+pub fn refuse_existing(path: &Path, replace: bool) -> Result<()> {
     if path.exists() && !replace {
-        return Err(format!(
-            "{} exists; {how_to_replace} to replace it",
-            path.display()
-        ));
+        return Err(Error::OutputExists {
+            path: path.to_path_buf(),
+        });
     }
     Ok(())
 }

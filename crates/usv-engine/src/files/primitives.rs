@@ -10,17 +10,22 @@ use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::lattice::spec::FootprintSpec;
 use usv_lattice::primitive::PrimitiveSet;
 
+use crate::error::{Error, Result};
+
 /// The kinds of primitive file, by extension.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum PrimitiveFileKind {
+    /// Ours: binary, versioned, checksummed (docs/usvp-format.md).
     Usvp,
+    /// SBPL's motion primitive text file.
     Mprim,
+    /// Nav2 Smac lattice planner JSON (read only).
     Nav2Json,
 }
 
 impl PrimitiveFileKind {
     /// The kind a path's extension names.
-    pub fn of(path: &Path) -> Result<Self, String> {
+    pub fn of(path: &Path) -> Result<Self> {
         match path
             .extension()
             .and_then(|e| e.to_str())
@@ -30,10 +35,11 @@ impl PrimitiveFileKind {
             Some("usvp") => Ok(Self::Usvp),
             Some("mprim") => Ok(Self::Mprim),
             Some("json") => Ok(Self::Nav2Json),
-            _ => Err(format!(
-                "{}: unknown primitive file type (expected .usvp, .mprim or Nav2 .json)",
-                path.display()
-            )),
+            _ => Err(Error::UnknownFileKind {
+                path: path.to_path_buf(),
+                what: "primitive",
+                expected: ".usvp, .mprim or Nav2 .json",
+            }),
         }
     }
 }
@@ -60,7 +66,13 @@ pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
 }
 
 /// Reads any primitive file into a set, by extension.
-pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet, String> {
+///
+/// ```
+/// use usv_engine::files::read_file;
+/// let set = read_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../primitives/thesis.usvp").as_ref(), None).unwrap();
+/// assert_eq!(set.primitives.len(), 72);
+/// ```
+pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet> {
     read_file_as(path, PrimitiveFileKind::of(path)?, spec)
 }
 
@@ -69,42 +81,53 @@ pub fn read_file_as(
     path: &Path,
     kind: PrimitiveFileKind,
     spec: Option<&LatticeSpec>,
-) -> Result<PrimitiveSet, String> {
-    let in_file = |e: FormatError| format!("{}: {e}", path.display());
-    match kind {
-        PrimitiveFileKind::Usvp => format::read_usvp_file(path).map_err(|e| e.to_string()),
+) -> Result<PrimitiveSet> {
+    let in_file = |e: FormatError| FormatError::InFile {
+        path: path.display().to_string(),
+        source: Box::new(e),
+    };
+    Ok(match kind {
+        PrimitiveFileKind::Usvp => format::read_usvp_file(path)?,
         PrimitiveFileKind::Mprim => {
-            let mprim = format::read_mprim_file(path).map_err(|e| e.to_string())?;
-            format::mprim_to_primitive_set(&mprim, &import_options(spec)).map_err(in_file)
+            let mprim = format::read_mprim_file(path)?;
+            format::mprim_to_primitive_set(&mprim, &import_options(spec)).map_err(in_file)?
         }
         PrimitiveFileKind::Nav2Json => {
-            let nav2 = format::read_nav2_json_file(path).map_err(|e| e.to_string())?;
-            format::nav2_to_primitive_set(&nav2, &import_options(spec)).map_err(in_file)
+            let nav2 = format::read_nav2_json_file(path)?;
+            format::nav2_to_primitive_set(&nav2, &import_options(spec)).map_err(in_file)?
         }
-    }
+    })
 }
 
 /// Writes a set as `.usvp` or `.mprim`, by extension.
-pub fn write_file(set: &PrimitiveSet, path: &Path) -> Result<(), String> {
+pub fn write_file(set: &PrimitiveSet, path: &Path) -> Result<()> {
     write_file_as(set, path, PrimitiveFileKind::of(path)?)
 }
 
-/// Writes a set as the given kind, whatever the path's extension.
-pub fn write_file_as(
-    set: &PrimitiveSet,
-    path: &Path,
-    kind: PrimitiveFileKind,
-) -> Result<(), String> {
-    match kind {
-        PrimitiveFileKind::Usvp => format::write_usvp_file(set, path).map_err(|e| e.to_string()),
+/// Writes a set as the given kind, whatever the path's extension. A file that cannot be
+/// written is an [`Error::Write`]; a set the format cannot express, an [`Error::Format`].
+pub fn write_file_as(set: &PrimitiveSet, path: &Path, kind: PrimitiveFileKind) -> Result<()> {
+    let written = match kind {
+        PrimitiveFileKind::Usvp => format::write_usvp_file(set, path),
         PrimitiveFileKind::Mprim => {
-            let mprim = format::primitive_set_to_mprim(set)
-                .map_err(|e| format!("{}: {e}", path.display()))?;
-            format::write_mprim_file(&mprim, path).map_err(|e| e.to_string())
+            let mprim = format::primitive_set_to_mprim(set).map_err(|e| FormatError::InFile {
+                path: path.display().to_string(),
+                source: Box::new(e),
+            })?;
+            format::write_mprim_file(&mprim, path)
         }
-        PrimitiveFileKind::Nav2Json => Err(format!(
-            "{}: Nav2 lattice files are read, not written",
-            path.display()
-        )),
-    }
+        PrimitiveFileKind::Nav2Json => {
+            return Err(Error::ReadOnlyFormat {
+                path: path.to_path_buf(),
+                format: "Nav2 lattice JSON",
+            });
+        }
+    };
+    written.map_err(|e| match e {
+        FormatError::Io { source, .. } => Error::Write {
+            path: path.to_path_buf(),
+            source,
+        },
+        other => Error::Format(other),
+    })
 }

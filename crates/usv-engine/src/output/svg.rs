@@ -1,7 +1,7 @@
 //! A tiny dependency-free SVG writer: axes with ticks, polylines, polygons and text.
 //!
 //! ```
-//! use usv::svg::{Axes, Style, Svg};
+//! use usv_engine::output::svg::{Axes, Style, Svg};
 //! let mut svg = Svg::new(400.0, 300.0);
 //! let axes = Axes::new((50.0, 20.0, 330.0, 240.0), (0.0, 10.0), (0.0, 1.0));
 //! axes.draw(&mut svg, "speed (m/s)", "rate (rad/s)");

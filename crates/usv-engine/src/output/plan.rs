@@ -11,8 +11,9 @@ use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::footprint::Footprint;
 
 use super::mcap::{GridLayer, write_plan_mcap};
-use crate::planning::{MapPose, PathStep, PlannedPath, PlanningError};
-use crate::svg::{Axes, Style, Svg, TextStyle};
+use super::svg::{Axes, Style, Svg, TextStyle};
+use crate::error::{Error, Result};
+use crate::planner::{MapPose, PathStep, PlannedPath};
 
 /// What a plan run reports (the JSON output): the path if one was found, else the error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -38,7 +39,7 @@ pub struct PlanReport {
 
 impl PlanReport {
     /// The report of a planning result.
-    pub fn new(result: &Result<PlannedPath, PlanningError>, start: MapPose, goal: MapPose) -> Self {
+    pub fn new(result: &Result<PlannedPath>, start: MapPose, goal: MapPose) -> Self {
         match result {
             Ok(p) => Self {
                 found: true,
@@ -66,16 +67,7 @@ impl PlanReport {
                 cost: None,
                 duration_s: None,
                 length_m: None,
-                expansions: match e {
-                    PlanningError::Search(usv_lattice::search::SearchError::NoPath {
-                        expansions,
-                    })
-                    | PlanningError::Search(usv_lattice::search::SearchError::BudgetExhausted {
-                        expansions,
-                        ..
-                    }) => Some(*expansions),
-                    _ => None,
-                },
+                expansions: e.expansions(),
                 planning_time_s: None,
                 states_stored: None,
                 search_memory_bytes: None,
@@ -86,6 +78,12 @@ impl PlanReport {
                 poses: Vec::new(),
             },
         }
+    }
+
+    /// The report as pretty-printed JSON (the `--json` output).
+    pub fn json(&self) -> String {
+        // A report holds only numbers, strings and arrays: serialising cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
     }
 
     /// The dense poses as CSV with a header line.
@@ -101,14 +99,36 @@ impl PlanReport {
 /// Which files to write (each optional).
 #[derive(Debug, Clone, Copy, Default)]
 pub struct PlanOutputs<'a> {
+    /// The report as JSON.
     pub json: Option<&'a Path>,
+    /// The dense poses as CSV.
     pub csv: Option<&'a Path>,
+    /// A picture: map, path, footprints.
     pub svg: Option<&'a Path>,
+    /// A Foxglove log.
     pub mcap: Option<&'a Path>,
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<(), String> {
-    std::fs::write(path, bytes).map_err(|e| format!("cannot write {}: {e}", path.display()))
+impl PlanOutputs<'_> {
+    /// The files asked for.
+    pub fn paths(&self) -> impl Iterator<Item = &Path> {
+        [self.json, self.csv, self.svg, self.mcap]
+            .into_iter()
+            .flatten()
+    }
+
+    /// Refuses every output that exists unless `replace` (see [`super::refuse_existing`]).
+    pub fn refuse_existing(&self, replace: bool) -> Result<()> {
+        self.paths()
+            .try_for_each(|p| super::refuse_existing(p, replace))
+    }
+}
+
+fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+    std::fs::write(path, bytes).map_err(|source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    })
 }
 
 /// Writes the requested outputs of a plan run on `map` (the inflated map planned on).
@@ -117,11 +137,10 @@ pub fn write_plan_outputs(
     map: &OccupancyMap,
     footprint: &FootprintSpec,
     outputs: PlanOutputs<'_>,
-) -> Result<(), String> {
-    let footprint = Footprint::new(footprint).map_err(|e| e.to_string())?;
+) -> Result<()> {
+    let footprint = Footprint::new(footprint)?;
     if let Some(path) = outputs.json {
-        let text = serde_json::to_string_pretty(report).map_err(|e| e.to_string())?;
-        write(path, text.as_bytes())?;
+        write(path, report.json().as_bytes())?;
     }
     if let Some(path) = outputs.csv {
         write(path, report.csv().as_bytes())?;
@@ -152,8 +171,11 @@ pub fn write_plan_outputs(
             .iter()
             .map(|&p| usv_lattice::primitive::Pose::from_array(p))
             .collect();
-        let file = std::fs::File::create(path)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        let cannot_write = |source| Error::Write {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = std::fs::File::create(path).map_err(cannot_write)?;
         write_plan_mcap(
             std::io::BufWriter::new(file),
             &grid,
@@ -161,17 +183,13 @@ pub fn write_plan_outputs(
             footprint.vertices(),
             10.0,
         )
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        .map_err(|e| cannot_write(std::io::Error::other(e)))?;
     }
     Ok(())
 }
 
 /// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
-pub fn plan_svg(
-    report: &PlanReport,
-    map: &OccupancyMap,
-    footprint: &Footprint,
-) -> Result<String, String> {
+pub fn plan_svg(report: &PlanReport, map: &OccupancyMap, footprint: &Footprint) -> Result<String> {
     let (w_m, h_m) = map.size_m();
     let origin = map.origin();
     let scale = (900.0 / w_m.max(h_m)).min(4.0);
@@ -183,7 +201,7 @@ pub fn plan_svg(
         (origin.x_m, origin.x_m + w_m),
         (origin.y_m, origin.y_m + h_m),
     );
-    let png = map.to_png_bytes().map_err(|e| e.to_string())?;
+    let png = map.to_png_bytes()?;
     svg.png_image(margin, margin, w_px, h_px, &png);
     let outline = Style::stroke("#1f618d", 1.0);
     let mut next_t = 0.0;

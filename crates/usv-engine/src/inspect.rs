@@ -8,6 +8,8 @@ use serde::Serialize;
 
 use usv_lattice::primitive::PrimitiveSet;
 
+use crate::error::{Error, Field, Result};
+
 /// A summary of a primitive set.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
@@ -94,6 +96,12 @@ impl Summary {
         }
     }
 
+    /// The summary as pretty-printed JSON.
+    pub fn json(&self) -> String {
+        // Numbers, strings and arrays only: serialising cannot fail.
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
     /// A readable table.
     pub fn table(&self) -> String {
         let mut s = String::new();
@@ -151,15 +159,19 @@ impl Summary {
 
 /// An SVG drawing of the primitives leaving start heading `heading` (every curvature and
 /// speed level), each with its swath cells shaded, in metres about the start lattice point.
-pub fn draw_start_heading(set: &PrimitiveSet, heading: u16) -> Result<String, String> {
-    use crate::svg::{Axes, Style, Svg, TextStyle};
+pub fn draw_start_heading(set: &PrimitiveSet, heading: u16) -> Result<String> {
+    use crate::output::svg::{Axes, Style, Svg, TextStyle};
     let prims: Vec<_> = set
         .primitives
         .iter()
         .filter(|p| p.start.heading == heading)
         .collect();
     if prims.is_empty() {
-        return Err(format!("no primitive starts at heading index {heading}"));
+        return Err(Error::InvalidValue {
+            field: Field::Heading,
+            value: heading.to_string(),
+            reason: "no primitive starts at this heading index",
+        });
     }
     let cell = set.spec.swath_cell_size_m();
     let (mut lo, mut hi) = ((0.0f64, 0.0f64), (0.0f64, 0.0f64));

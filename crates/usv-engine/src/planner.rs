@@ -7,11 +7,8 @@
 
 use std::sync::Arc;
 use std::sync::Mutex;
-use std::sync::atomic::AtomicBool;
-use std::time::Duration;
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::footprint::Footprint;
@@ -19,70 +16,35 @@ use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
     CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery,
-    Query, SearchConfig, SearchError, SearchMode,
+    Query, SearchConfig, SearchMode,
 };
 
-/// Why planning could not start or did not find a path.
-#[derive(Debug, Error)]
-pub enum PlanningError {
-    /// The map, the set or a setting cannot be used together.
-    #[error("{0}")]
-    Setup(String),
-    /// The search itself failed (no path, budget, collision at start or goal, ...).
-    #[error(transparent)]
-    Search(#[from] SearchError),
-}
+use crate::cost::cost_model;
+use crate::error::{Error, Field, Result};
+use crate::options::{PlanOptions, PlannerOptions, validate_pose};
 
 /// A pose in the map frame (x east, y north, metres; heading counter-clockwise from east).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct MapPose {
+    /// East (m).
     pub x_m: f64,
+    /// North (m).
     pub y_m: f64,
+    /// Counter-clockwise from east (rad).
     pub heading_rad: f64,
+    /// Speed over ground (m/s; the lattice snaps it to its nearest speed level).
     pub speed_m_s: f64,
 }
 
-/// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
-/// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
-/// set's first moving speed level, and each primitive's multiplier is read back from its
-/// cost (imported SBPL primitives cost multiplier × duration).
-pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
-    let nominal = set
-        .spec
-        .speeds
-        .iter()
-        .map(|s| s.speed_m_s.abs())
-        .find(|&v| v > 0.0)
-        .unwrap_or(1.0);
-    let mut costs = CostModel::sbpl(nominal, time_to_turn_45_deg_s);
-    if let Some(sbpl) = costs.sbpl.as_mut() {
-        sbpl.multipliers = set
-            .primitives
-            .iter()
-            .map(|p| {
-                if p.duration_s > 0.0 {
-                    (p.cost / p.duration_s).round().max(1.0) as u32
-                } else {
-                    1
-                }
-            })
-            .collect();
-    }
-    costs
-}
-
-/// The cost model both faces plan with: time (the set's own costs), or SBPL's rule when a
-/// time to turn 45° on the spot is given (see [`sbpl_costs`]).
-pub fn cost_model(
-    set: &PrimitiveSet,
-    sbpl_time_to_turn_45_deg_s: Option<f64>,
-) -> Result<CostModel, PlanningError> {
-    match sbpl_time_to_turn_45_deg_s {
-        None => Ok(CostModel::default()),
-        Some(t45) if t45.is_finite() && t45 >= 0.0 => Ok(sbpl_costs(set, t45)),
-        Some(t45) => Err(PlanningError::Setup(format!(
-            "SBPL cost: time to turn 45° on the spot = {t45} s: must be finite and ≥ 0"
-        ))),
+impl MapPose {
+    /// A pose at rest.
+    pub fn at_rest(x_m: f64, y_m: f64, heading_rad: f64) -> Self {
+        Self {
+            x_m,
+            y_m,
+            heading_rad,
+            speed_m_s: 0.0,
+        }
     }
 }
 
@@ -92,44 +54,18 @@ pub fn default_goal_tolerance_m(set: &PrimitiveSet) -> f64 {
     set.spec.resolution_m * std::f64::consts::FRAC_1_SQRT_2
 }
 
-/// How to search.
-#[derive(Debug, Clone)]
-pub struct PlanOptions {
-    /// Heuristic inflation: 1 is optimal, ε > 1 returns a path within ε × optimal.
-    pub epsilon: f64,
-    /// Run anytime (ARA*): start at `epsilon`, improve towards 1 until the budget ends.
-    pub anytime: bool,
-    pub time_limit_s: Option<f64>,
-    pub max_expansions: Option<u64>,
-    /// A goal cell within this distance of the goal point counts (0: the snapped cell).
-    pub goal_tolerance_m: f64,
-    /// A goal heading within this of the goal heading counts (0: the nearest heading).
-    pub goal_heading_tolerance_rad: f64,
-    /// Raised by another thread (Ctrl-C, KeyboardInterrupt) to stop the search.
-    pub cancel: Option<Arc<AtomicBool>>,
-}
-
-impl Default for PlanOptions {
-    fn default() -> Self {
-        Self {
-            epsilon: 1.0,
-            anytime: false,
-            time_limit_s: None,
-            max_expansions: None,
-            goal_tolerance_m: 0.0,
-            goal_heading_tolerance_rad: 0.0,
-            cancel: None,
-        }
-    }
-}
-
 /// One primitive of a path: where it starts (map frame) and which primitive it is.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PathStep {
+    /// Index of the primitive in its set.
     pub primitive: u32,
+    /// Where the primitive starts (map frame).
     pub start: MapPose,
+    /// When it starts along the path (s).
     pub start_t_s: f64,
+    /// How long it takes (s).
     pub duration_s: f64,
+    /// Its length (m).
     pub length_m: f64,
 }
 
@@ -138,25 +74,42 @@ pub struct PathStep {
 pub struct PlannedPath {
     /// Dense samples (map frame).
     pub poses: Vec<Pose>,
+    /// The primitives in order.
     pub steps: Vec<PathStep>,
+    /// Search cost (seconds under time costs).
     pub cost: f64,
+    /// Time to sail it (s).
     pub duration_s: f64,
+    /// Its length (m).
     pub length_m: f64,
+    /// States the search expanded.
     pub expansions: u64,
+    /// Wall time of the search (s).
     pub planning_time_s: f64,
-    /// States the search stored, and the memory its structures held.
+    /// States the search stored.
     pub states_stored: usize,
+    /// The memory the search's structures held (bytes).
     pub search_memory_bytes: usize,
     /// `cost ≤ epsilon_bound × optimal`.
     pub epsilon_bound: f64,
-    /// Snapped start − requested start (map frame): metres, radians.
+    /// Snapped start − requested start (map frame, metres).
     pub start_snap_m: [f64; 2],
+    /// Snapped goal − requested goal (map frame, metres).
     pub goal_snap_m: [f64; 2],
 }
 
 /// A map and a primitive set, ready to plan on (and to replan: the goal heuristics are
 /// cached).
-pub struct MapPlanner {
+///
+/// ```
+/// use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
+/// use usv_engine::bundled;
+/// let scenario = bundled::crossing().unwrap();
+/// let planner = Planner::new(scenario.map, scenario.primitives, &PlannerOptions::default()).unwrap();
+/// let path = planner.plan(&scenario.start, &scenario.goal, &PlanOptions::default()).unwrap();
+/// assert!(path.duration_s > 0.0 && path.poses.len() > 2);
+/// ```
+pub struct Planner {
     set: PrimitiveSet,
     lattice: Lattice,
     obstacles: MapObstacles,
@@ -165,43 +118,35 @@ pub struct MapPlanner {
     free_space: Option<Arc<FreeSpaceTable>>,
 }
 
-impl MapPlanner {
-    /// Prepares planning with `set` on `map`, inflated by `safety_margin_m` (on top of the
-    /// footprint's own margin).
-    pub fn new(
-        map: OccupancyMap,
-        set: PrimitiveSet,
-        safety_margin_m: f64,
-    ) -> Result<Self, PlanningError> {
-        Self::with_costs(map, set, safety_margin_m, &CostModel::default())
+impl Planner {
+    /// Prepares planning with `set` on `map`, inflated by the options' safety margin (on top
+    /// of the footprint's own margin), edges priced as the options say.
+    pub fn new(map: OccupancyMap, set: PrimitiveSet, options: &PlannerOptions) -> Result<Self> {
+        options.validate()?;
+        let costs = cost_model(&set, options.sbpl_time_to_turn_45_deg_s)?;
+        Self::with_cost_model(map, set, options.safety_margin_m, &costs)
     }
 
-    /// As [`Self::new`], pricing the edges with `costs` (e.g. SBPL's cost rule).
-    pub fn with_costs(
+    /// As [`Self::new`], pricing the edges with any `costs` (e.g. with penalties).
+    pub fn with_cost_model(
         map: OccupancyMap,
         set: PrimitiveSet,
         safety_margin_m: f64,
         costs: &CostModel,
-    ) -> Result<Self, PlanningError> {
+    ) -> Result<Self> {
+        crate::options::non_negative(Field::SafetyMargin, safety_margin_m)?;
         let swath_m = set.spec.swath_cell_size_m();
         if (map.resolution() - swath_m).abs() > 1e-9 * swath_m {
-            return Err(PlanningError::Setup(format!(
-                "the map has {} m cells but the primitive set `{}` has swaths at {} m: use a map at {} m or a set made for {} m",
-                map.resolution(),
-                set.spec.name,
+            return Err(Error::ResolutionMismatch {
+                map_m: map.resolution(),
                 swath_m,
-                swath_m,
-                map.resolution()
-            )));
+                set: set.spec.name.clone(),
+            });
         }
         // Start and goal are checked against the footprint itself at each heading (the
         // search's default, the cells every move from a state touches, is larger).
-        let footprint =
-            Footprint::new(&set.spec.footprint).map_err(|e| PlanningError::Setup(e.to_string()))?;
-        let headings = set
-            .spec
-            .heading_set()
-            .map_err(|e| PlanningError::Setup(e.to_string()))?;
+        let footprint = Footprint::new(&set.spec.footprint)?;
+        let headings = set.spec.heading_set()?;
         let per_heading: Vec<Vec<[i32; 2]>> = (0..headings.len())
             .map(|h| {
                 let at = Pose::from_array([0.0, 0.0, headings.angle_rad(h), 0.0, 0.0, 0.0]);
@@ -274,7 +219,7 @@ impl MapPlanner {
         start: &MapPose,
         goal: &MapPose,
         options: &PlanOptions,
-    ) -> Result<PlannedPath, PlanningError> {
+    ) -> Result<PlannedPath> {
         // Another thread planning on this planner holds the shared cache: plan beside it
         // with a cache of its own rather than wait for it.
         match self.cache.try_lock() {
@@ -295,13 +240,10 @@ impl MapPlanner {
         goal: &MapPose,
         options: &PlanOptions,
         cache: &mut HeuristicCache,
-    ) -> Result<PlannedPath, PlanningError> {
-        if !(options.epsilon.is_finite() && options.epsilon >= 1.0) {
-            return Err(PlanningError::Setup(format!(
-                "epsilon = {}: must be finite and ≥ 1",
-                options.epsilon
-            )));
-        }
+    ) -> Result<PlannedPath> {
+        let time_budget = options.validate()?;
+        validate_pose(Field::Start, start)?;
+        validate_pose(Field::Goal, goal)?;
         let mode = match (options.anytime, options.epsilon) {
             (true, e) if e > 1.0 => SearchMode::Anytime {
                 initial_epsilon: e,
@@ -313,7 +255,7 @@ impl MapPlanner {
         let config = SearchConfig {
             mode,
             max_expansions: options.max_expansions,
-            time_budget: options.time_limit_s.map(Duration::from_secs_f64),
+            time_budget,
             cancel: options.cancel.clone(),
             ..SearchConfig::default()
         };
@@ -321,7 +263,9 @@ impl MapPlanner {
             start: self.to_lattice(start),
             goal: GoalQuery {
                 pose: self.to_lattice(goal),
-                position_tolerance_m: options.goal_tolerance_m,
+                position_tolerance_m: options
+                    .goal_tolerance_m
+                    .unwrap_or_else(|| default_goal_tolerance_m(&self.set)),
                 heading_tolerance_rad: options.goal_heading_tolerance_rad,
             },
         };

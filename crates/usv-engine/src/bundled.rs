@@ -1,0 +1,65 @@
+//! The bundled default scenario, compiled into the engine: the Limfjord crossing map (ROS
+//! YAML and its PNG), its scenario (start and goal) and the shipped R/V Gunnerus primitive
+//! set. An installed `usv` plans it from any folder, with no source tree beside it.
+
+use std::path::Path;
+
+use usv_lattice::format::read_usvp;
+use usv_lattice::map::{LoadOptions, OccupancyMap, RosMapYaml};
+use usv_lattice::primitive::PrimitiveSet;
+
+use crate::error::Result;
+use crate::files::Scenario;
+use crate::planner::MapPose;
+
+/// The names the bundled files had in the source tree (shown in messages and outputs).
+pub const CROSSING_MAP: &str = "maps/limfjord_crossing.yaml";
+/// See [`CROSSING_MAP`].
+pub const CROSSING_SCENARIO: &str = "maps/limfjord_crossing.scenario.json";
+/// See [`CROSSING_MAP`].
+pub const GUNNERUS_PRIMITIVES: &str = "primitives/gunnerus.usvp";
+
+const CROSSING_YAML_TEXT: &str = include_str!("../../../maps/limfjord_crossing.yaml");
+const CROSSING_PNG: &[u8] = include_bytes!("../../../maps/limfjord_crossing.png");
+const CROSSING_SCENARIO_TEXT: &str = include_str!("../../../maps/limfjord_crossing.scenario.json");
+const GUNNERUS_USVP: &[u8] = include_bytes!("../../../primitives/gunnerus.usvp");
+
+/// A map, a primitive set and a start and goal on it.
+#[derive(Debug, Clone)]
+pub struct BundledScenario {
+    /// The map.
+    pub map: OccupancyMap,
+    /// The primitive set.
+    pub primitives: PrimitiveSet,
+    /// Where the plan starts (at rest).
+    pub start: MapPose,
+    /// Where it ends (at rest).
+    pub goal: MapPose,
+}
+
+/// The bundled Limfjord crossing with the shipped R/V Gunnerus set: the main job's input.
+///
+/// ```
+/// let s = usv_engine::bundled::crossing().unwrap();
+/// assert_eq!(s.primitives.spec.name, "gunnerus");
+/// assert_eq!((s.map.width(), s.map.height()), (800, 700));
+/// ```
+pub fn crossing() -> Result<BundledScenario> {
+    let yaml_path = Path::new(CROSSING_MAP);
+    let meta = RosMapYaml::parse(CROSSING_YAML_TEXT, yaml_path)?;
+    let map = OccupancyMap::from_image_bytes(
+        CROSSING_PNG,
+        &meta.image_path(yaml_path),
+        meta.resolution,
+        meta.origin,
+        &meta.interpretation,
+        &LoadOptions::default(),
+    )?;
+    let scenario = Scenario::parse(CROSSING_SCENARIO_TEXT, Path::new(CROSSING_SCENARIO))?;
+    Ok(BundledScenario {
+        map,
+        primitives: read_usvp(GUNNERUS_USVP)?,
+        start: scenario.start,
+        goal: scenario.goal,
+    })
+}

@@ -1,0 +1,59 @@
+//! The cost model both faces plan with: time (the set's own primitive costs), or SBPL's
+//! xytheta rule when a time to turn 45° on the spot is given.
+
+use usv_lattice::primitive::PrimitiveSet;
+use usv_lattice::search::CostModel;
+
+use crate::error::{Error, Field, Result};
+
+/// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
+/// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
+/// set's first moving speed level, and each primitive's multiplier is read back from its
+/// cost (imported SBPL primitives cost multiplier × duration).
+///
+/// ```
+/// use usv_engine::cost::sbpl_costs;
+/// let set = usv_lattice::format::read_usvp_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../primitives/thesis.usvp").as_ref()).unwrap();
+/// assert!(sbpl_costs(&set, 2.0).sbpl.is_some());
+/// ```
+pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
+    let nominal = set
+        .spec
+        .speeds
+        .iter()
+        .map(|s| s.speed_m_s.abs())
+        .find(|&v| v > 0.0)
+        .unwrap_or(1.0);
+    let mut costs = CostModel::sbpl(nominal, time_to_turn_45_deg_s);
+    if let Some(sbpl) = costs.sbpl.as_mut() {
+        sbpl.multipliers = set
+            .primitives
+            .iter()
+            .map(|p| {
+                if p.duration_s > 0.0 {
+                    (p.cost / p.duration_s).round().max(1.0) as u32
+                } else {
+                    1
+                }
+            })
+            .collect();
+    }
+    costs
+}
+
+/// The cost model for `set`: time, or SBPL's rule when `sbpl_time_to_turn_45_deg_s` is
+/// given (see [`sbpl_costs`]); the turn time must be finite and ≥ 0.
+pub fn cost_model(
+    set: &PrimitiveSet,
+    sbpl_time_to_turn_45_deg_s: Option<f64>,
+) -> Result<CostModel> {
+    match sbpl_time_to_turn_45_deg_s {
+        None => Ok(CostModel::default()),
+        Some(t45) if t45.is_finite() && t45 >= 0.0 => Ok(sbpl_costs(set, t45)),
+        Some(t45) => Err(Error::InvalidValue {
+            field: Field::SbplTurnTime,
+            value: t45.to_string(),
+            reason: "must be finite and ≥ 0",
+        }),
+    }
+}

@@ -1,0 +1,240 @@
+//! The engine's one error type. Every variant names what was wrong and where, and falls in
+//! one [`ErrorKind`], which each face maps to one exit code (the CLI) and one exception
+//! (Python): the mapping lives in one place per face.
+
+use std::fmt;
+use std::path::PathBuf;
+
+use thiserror::Error;
+
+use usv_dynamics::vessel::VesselError;
+use usv_lattice::format::FormatError;
+use usv_lattice::lattice::spec::SpecError;
+use usv_lattice::map::MapError;
+use usv_lattice::primitive::footprint::FootprintError;
+use usv_lattice::primitive::generate::GenerateError;
+use usv_lattice::search::SearchError;
+
+/// A number or pose a user gives to an operation (the faces name it in their own words:
+/// a flag at the command line, an argument in Python).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Field {
+    /// The start pose.
+    Start,
+    /// The goal pose.
+    Goal,
+    /// Heuristic inflation ε.
+    Epsilon,
+    /// The planning time budget (seconds).
+    TimeLimit,
+    /// The goal position tolerance (metres).
+    GoalTolerance,
+    /// The goal heading tolerance (radians).
+    GoalHeadingTolerance,
+    /// Extra obstacle inflation (metres).
+    SafetyMargin,
+    /// SBPL's time to turn 45° on the spot (seconds).
+    SbplTurnTime,
+    /// The cell size of a plain image map (metres).
+    MapResolution,
+    /// The origin of a plain image map (metres, radians).
+    MapOrigin,
+    /// A start heading index of a primitive set.
+    Heading,
+}
+
+impl Field {
+    /// What the field is, in words, with its unit.
+    pub fn describe(self) -> &'static str {
+        match self {
+            Self::Start => "start pose",
+            Self::Goal => "goal pose",
+            Self::Epsilon => "heuristic inflation ε",
+            Self::TimeLimit => "time limit (s)",
+            Self::GoalTolerance => "goal tolerance (m)",
+            Self::GoalHeadingTolerance => "goal heading tolerance (rad)",
+            Self::SafetyMargin => "safety margin (m)",
+            Self::SbplTurnTime => "SBPL time to turn 45° on the spot (s)",
+            Self::MapResolution => "map resolution (m per cell)",
+            Self::MapOrigin => "map origin",
+            Self::Heading => "start heading index",
+        }
+    }
+}
+
+impl fmt::Display for Field {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.describe())
+    }
+}
+
+/// The kinds of failure, each with one exit code and one exception in the faces.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ErrorKind {
+    /// A value, setting or pose that cannot be used (exit 4, `InvalidInputError`).
+    InvalidInput,
+    /// An input file that cannot be read or is malformed (exit 4, `FileFormatError`).
+    FileFormat,
+    /// The search exhausted every reachable state (exit 2, `NoPathError`).
+    NoPath,
+    /// The time or expansion budget ran out first (exit 3, `BudgetExhaustedError`).
+    BudgetExhausted,
+    /// Cancelled from another thread (exit 3, `KeyboardInterrupt`).
+    Cancelled,
+    /// An output could not be written (exit 1, `FileFormatError`).
+    Output,
+}
+
+/// Why an engine operation failed.
+#[derive(Debug, Error)]
+pub enum Error {
+    /// A user-given number or pose is out of range.
+    #[error("{field} = {value}: {reason}")]
+    InvalidValue {
+        /// Which input.
+        field: Field,
+        /// The value as given.
+        value: String,
+        /// What it must be.
+        reason: &'static str,
+    },
+    /// The map's cells and the primitive set's swaths differ in size.
+    #[error(
+        "the map has {map_m} m cells but the primitive set `{set}` has swaths at {swath_m} m: use a map at {swath_m} m or a set made for {map_m} m"
+    )]
+    ResolutionMismatch {
+        /// The map's cell size.
+        map_m: f64,
+        /// The set's swath cell size.
+        swath_m: f64,
+        /// The set's name.
+        set: String,
+    },
+    /// A file whose kind its extension does not tell.
+    #[error("{path}: unknown {what} file type (expected {expected})")]
+    UnknownFileKind {
+        /// The file.
+        path: PathBuf,
+        /// What kind of file was wanted (`primitive`, `map`).
+        what: &'static str,
+        /// The extensions understood.
+        expected: &'static str,
+    },
+    /// A plain image map was given without its cell size.
+    #[error("{path}: a plain image map needs a resolution (m per cell)")]
+    MissingResolution {
+        /// The image.
+        path: PathBuf,
+    },
+    /// A format this engine reads but does not write.
+    #[error("{path}: {format} files are read only here")]
+    ReadOnlyFormat {
+        /// The file asked for.
+        path: PathBuf,
+        /// The format.
+        format: &'static str,
+    },
+    /// An output file exists and replacing it was not asked for.
+    #[error("{path} exists and is not replaced unasked")]
+    OutputExists {
+        /// The file.
+        path: PathBuf,
+    },
+    /// An output could not be written.
+    #[error("cannot write {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// A scenario file (start and goal of a bundled map) is malformed.
+    #[error("scenario {path}: {message}")]
+    Scenario {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A primitive file could not be read or written.
+    #[error(transparent)]
+    Format(#[from] FormatError),
+    /// A map could not be read or built.
+    #[error(transparent)]
+    Map(#[from] MapError),
+    /// A lattice spec could not be read or is inconsistent.
+    #[error(transparent)]
+    Spec(#[from] SpecError),
+    /// Vessel data could not be read or is inconsistent.
+    #[error(transparent)]
+    Vessel(#[from] VesselError),
+    /// A vessel file could not be read or is inconsistent.
+    #[error("{path}: {source}")]
+    VesselFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong in it.
+        source: VesselError,
+    },
+    /// Primitive generation could not start.
+    #[error(transparent)]
+    Generate(#[from] GenerateError),
+    /// A footprint polygon is unusable.
+    #[error("footprint: {0}")]
+    Footprint(#[from] FootprintError),
+    /// The search failed (no path, budget, collision at start or goal, ...).
+    #[error(transparent)]
+    Search(#[from] SearchError),
+}
+
+impl Error {
+    /// The kind of failure, for the faces' exit codes and exceptions.
+    ///
+    /// ```
+    /// use usv_engine::{Error, ErrorKind, Field};
+    /// let e = Error::InvalidValue { field: Field::TimeLimit, value: "NaN".into(), reason: "must be finite" };
+    /// assert_eq!(e.kind(), ErrorKind::InvalidInput);
+    /// ```
+    pub fn kind(&self) -> ErrorKind {
+        match self {
+            Self::InvalidValue { .. }
+            | Self::ResolutionMismatch { .. }
+            | Self::UnknownFileKind { .. }
+            | Self::MissingResolution { .. }
+            | Self::ReadOnlyFormat { .. }
+            | Self::OutputExists { .. }
+            | Self::Footprint(_)
+            | Self::Spec(SpecError::InvalidField { .. })
+            | Self::Vessel(VesselError::UnknownPreset { .. })
+            | Self::Generate(_) => ErrorKind::InvalidInput,
+            Self::Scenario { .. }
+            | Self::Format(_)
+            | Self::Map(_)
+            | Self::Spec(_)
+            | Self::Vessel(_)
+            | Self::VesselFile { .. } => ErrorKind::FileFormat,
+            Self::Write { .. } => ErrorKind::Output,
+            Self::Search(e) => match e {
+                SearchError::NoPath { .. } => ErrorKind::NoPath,
+                SearchError::BudgetExhausted { .. } => ErrorKind::BudgetExhausted,
+                SearchError::Cancelled { .. } => ErrorKind::Cancelled,
+                _ => ErrorKind::InvalidInput,
+            },
+        }
+    }
+
+    /// Expansions done before a search failed (no path, budget, cancelled), if it ran.
+    pub fn expansions(&self) -> Option<u64> {
+        match self {
+            Self::Search(
+                SearchError::NoPath { expansions }
+                | SearchError::BudgetExhausted { expansions, .. }
+                | SearchError::Cancelled { expansions },
+            ) => Some(*expansions),
+            _ => None,
+        }
+    }
+}
+
+/// A result of the engine.
+pub type Result<T, E = Error> = std::result::Result<T, E>;

@@ -1,0 +1,135 @@
+//! The options of each operation, validated once below both faces: every number a user
+//! gives is checked here (finite, in range, representable), so the CLI and Python refuse
+//! the same values with the same typed error.
+
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
+
+use crate::error::{Error, Field, Result};
+use crate::planner::MapPose;
+
+/// How a [`Planner`](crate::Planner) prepares a map and prices edges.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PlannerOptions {
+    /// Extra inflation of the obstacles (metres, ≥ 0), on top of the footprint's margin.
+    pub safety_margin_m: f64,
+    /// Price edges with SBPL's rule, turning 45° on the spot in this many seconds (SBPL's
+    /// `timetoturn45degsinplace`); `None`: the set's own (time) costs.
+    pub sbpl_time_to_turn_45_deg_s: Option<f64>,
+}
+
+impl PlannerOptions {
+    /// Checks every value (see the module doc).
+    ///
+    /// ```
+    /// use usv_engine::PlannerOptions;
+    /// let bad = PlannerOptions { safety_margin_m: -3.0, ..PlannerOptions::default() };
+    /// assert!(bad.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        non_negative(Field::SafetyMargin, self.safety_margin_m)?;
+        if let Some(t45) = self.sbpl_time_to_turn_45_deg_s {
+            non_negative(Field::SbplTurnTime, t45)?;
+        }
+        Ok(())
+    }
+}
+
+/// How to search for one plan.
+#[derive(Debug, Clone)]
+pub struct PlanOptions {
+    /// Heuristic inflation: 1 is optimal, ε > 1 returns a path within ε × optimal.
+    pub epsilon: f64,
+    /// Run anytime (ARA*): start at `epsilon`, improve towards 1 until the budget ends.
+    pub anytime: bool,
+    /// Wall-time budget of the search (seconds, ≥ 0).
+    pub time_limit_s: Option<f64>,
+    /// Expansion budget of the search.
+    pub max_expansions: Option<u64>,
+    /// A goal cell within this distance of the goal point counts (0: the snapped cell);
+    /// `None`: half a lattice cell diagonal, so that any goal point has a lattice point
+    /// within reach (see [`default_goal_tolerance_m`](crate::planner::default_goal_tolerance_m)).
+    pub goal_tolerance_m: Option<f64>,
+    /// A goal heading within this of the goal heading counts (0: the nearest heading).
+    pub goal_heading_tolerance_rad: f64,
+    /// Raised by another thread (Ctrl-C, KeyboardInterrupt) to stop the search.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        Self {
+            epsilon: 1.0,
+            anytime: false,
+            time_limit_s: None,
+            max_expansions: None,
+            goal_tolerance_m: None,
+            goal_heading_tolerance_rad: 0.0,
+            cancel: None,
+        }
+    }
+}
+
+impl PlanOptions {
+    /// Checks every value and returns the time budget as a [`Duration`].
+    ///
+    /// ```
+    /// use usv_engine::PlanOptions;
+    /// let nan = PlanOptions { time_limit_s: Some(f64::NAN), ..PlanOptions::default() };
+    /// assert!(nan.validate().is_err());
+    /// let huge = PlanOptions { time_limit_s: Some(1e30), ..PlanOptions::default() };
+    /// assert!(huge.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<Option<Duration>> {
+        if !(self.epsilon.is_finite() && self.epsilon >= 1.0) {
+            return Err(invalid(
+                Field::Epsilon,
+                self.epsilon,
+                "must be finite and ≥ 1",
+            ));
+        }
+        if let Some(t) = self.goal_tolerance_m {
+            non_negative(Field::GoalTolerance, t)?;
+        }
+        non_negative(Field::GoalHeadingTolerance, self.goal_heading_tolerance_rad)?;
+        self.time_limit_s
+            .map(|t| {
+                non_negative(Field::TimeLimit, t)?;
+                Duration::try_from_secs_f64(t)
+                    .map_err(|_| invalid(Field::TimeLimit, t, "too large for a duration"))
+            })
+            .transpose()
+    }
+}
+
+/// Checks a start or goal pose: every coordinate finite.
+pub fn validate_pose(field: Field, pose: &MapPose) -> Result<()> {
+    let values = [pose.x_m, pose.y_m, pose.heading_rad, pose.speed_m_s];
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(Error::InvalidValue {
+            field,
+            value: format!("{values:?}"),
+            reason: "x, y, heading and speed must be finite",
+        })
+    }
+}
+
+fn invalid(field: Field, value: f64, reason: &'static str) -> Error {
+    Error::InvalidValue {
+        field,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+/// `value` must be finite and ≥ 0.
+pub(crate) fn non_negative(field: Field, value: f64) -> Result<()> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, value, "must be finite and ≥ 0"))
+    }
+}
