@@ -155,8 +155,10 @@ impl Planner {
             .collect();
         let lattice =
             Lattice::with_swath_resolution(&set, costs, swath_m)?.with_footprints(&per_heading)?;
+        // The margin is a clearance: the footprint, in free cells only, keeps it from every
+        // blocked cell's square (not only from cell centres).
         let map = if safety_margin_m > 0.0 {
-            map.inflate(safety_margin_m)
+            map.inflate_clearance(safety_margin_m)
         } else {
             map
         };

@@ -300,6 +300,26 @@ def test_bad_settings_are_invalid_input(crossing_planner, crossing_scenario, cro
     assert "safety_margin_m" in str(e.value)
 
 
+@pytest.mark.parametrize(
+    "argument, value",
+    [("time_limit", float("nan")), ("time_limit", 1e30), ("time_limit", -1.0),
+     ("epsilon", float("inf")), ("goal_tolerance_m", float("nan")),
+     ("goal_heading_tolerance_rad", -0.1)],
+)
+def test_every_bad_number_is_refused_naming_the_argument(crossing_planner, crossing_scenario, argument, value):
+    s, g = pose_rad(crossing_scenario["start"]), pose_rad(crossing_scenario["goal"])
+    with pytest.raises(usv.InvalidInputError, match=argument):
+        crossing_planner.plan(s, g, **{argument: value})
+    with pytest.raises(usv.InvalidInputError, match=argument):
+        crossing_planner.plan_many([(s, g)], **{argument: value})
+
+
+@pytest.mark.parametrize("margin", [float("nan"), float("inf"), -3.0])
+def test_a_bad_safety_margin_is_refused(crossing_map, gunnerus_set, margin):
+    with pytest.raises(usv.InvalidInputError, match="safety_margin_m"):
+        usv.Planner(crossing_map, gunnerus_set, safety_margin_m=margin)
+
+
 def test_resolution_mismatch_is_invalid_input(gunnerus_set, thesis_set):
     half_metre = usv.Map.from_array(np.zeros((100, 100), dtype=bool), 0.5)
     with pytest.raises(usv.InvalidInputError) as e:
