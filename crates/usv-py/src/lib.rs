@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 
 mod arrays;
 mod errors;
+mod generate;
 mod map;
 mod planner;
 mod primitives;
@@ -21,7 +22,7 @@ fn _usv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     errors::register(m)?;
     m.add_class::<vessel::PyVessel>()?;
     m.add_class::<spec::PyLatticeSpec>()?;
-    m.add_function(wrap_pyfunction!(spec::generate_primitives, m)?)?;
+    m.add_function(wrap_pyfunction!(generate::generate_primitives, m)?)?;
     m.add_class::<primitives::PyPrimitive>()?;
     m.add_class::<primitives::PyPrimitiveSet>()?;
     m.add_class::<map::PyMap>()?;
