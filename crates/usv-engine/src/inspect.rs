@@ -13,16 +13,29 @@ use crate::error::{Error, Field, Result};
 /// A summary of a primitive set.
 #[derive(Debug, Clone, Serialize)]
 pub struct Summary {
+    /// The set's name (from its lattice spec).
     pub name: String,
+    /// Lattice spacing (metres per lattice cell).
     pub resolution_m: f64,
+    /// Number of discrete headings (0 if the spec's heading set is unusable).
     pub headings: usize,
+    /// The speed levels (m/s through the water, signed: negative is reverse, 0 turns on the
+    /// spot), in level order.
     pub speeds_m_s: Vec<f64>,
+    /// Number of primitives in the set.
     pub primitives: usize,
+    /// Number of distinct start states (heading, curvature, speed) with a primitive.
     pub start_states: usize,
+    /// Primitives per start state, in start-state order.
     pub per_start_state: Vec<StartStateSummary>,
+    /// Shortest and longest primitive (metres); `[0, 0]` for an empty set.
     pub length_m: [f64; 2],
+    /// Shortest and longest primitive duration (seconds); `[0, 0]` for an empty set.
     pub duration_s: [f64; 2],
+    /// Least and greatest curvature over every sampled pose (1/m, signed: positive turns
+    /// counter-clockwise); `[0, 0]` for an empty set.
     pub curvature_1_m: [f64; 2],
+    /// Fewest and most swath cells of a primitive; `[0, 0]` for an empty set.
     pub swath_cells: [usize; 2],
     /// The free-space heuristic table the set carries, if any.
     pub free_space_table: Option<TableSummary>,
@@ -33,15 +46,20 @@ pub struct Summary {
 pub struct TableSummary {
     /// Window radius, in lattice cells.
     pub radius_lattice_cells: i32,
+    /// Memory the table's values hold (bytes: 2 per entry).
     pub size_bytes: usize,
 }
 
 /// The primitives leaving one start state.
 #[derive(Debug, Clone, Serialize)]
 pub struct StartStateSummary {
+    /// Start heading index (into the set's heading set).
     pub heading: u16,
+    /// Start curvature level index (into the curvature levels of its speed level).
     pub curvature: u8,
+    /// Start speed level index (into [`Summary::speeds_m_s`]).
     pub speed: u8,
+    /// Number of primitives leaving this start state.
     pub primitives: usize,
 }
 

@@ -16,10 +16,16 @@ use usv_lattice::primitive::Pose;
 /// 100 occupied, 255 unknown; `origin` = (x_m, y_m, yaw_rad) of the lower-left corner.
 #[derive(Debug, Clone, Copy)]
 pub struct GridLayer<'a> {
+    /// Columns (cells west to east).
     pub width: usize,
+    /// Rows (cells south to north).
     pub height: usize,
+    /// Cell size (metres per cell, square cells).
     pub resolution_m: f64,
+    /// Pose of the grid's lower-left corner in the map frame: `[x_m, y_m, yaw_rad]`.
     pub origin: [f64; 3],
+    /// `width × height` occupancy values, row-major from the south-west corner: 0 free,
+    /// 100 occupied, 255 unknown.
     pub cells: &'a [u8],
 }
 

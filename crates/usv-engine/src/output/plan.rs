@@ -18,22 +18,43 @@ use crate::planner::{MapPose, PathStep, PlannedPath};
 /// What a plan run reports (the JSON output): the path if one was found, else the error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PlanReport {
+    /// Whether a path was found.
     pub found: bool,
+    /// Why planning failed (the error's message); `None` when a path was found.
     pub error: Option<String>,
+    /// The start as requested (map frame).
     pub start: MapPose,
+    /// The goal as requested (map frame).
     pub goal: MapPose,
+    /// Search cost of the path, the sum of its edge costs (seconds under time costs; under
+    /// SBPL's rule, its integer units: ms × the action cost multiplier); `None` without a
+    /// path.
     pub cost: Option<f64>,
+    /// Time to sail the path (s): the time of its last sample; `None` without a path.
     pub duration_s: Option<f64>,
+    /// Length of the path (m): the sum of its primitives' lengths; `None` without a path.
     pub length_m: Option<f64>,
+    /// States the search expanded; also reported when a search ran and failed (no path,
+    /// budget exhausted, cancelled), `None` when it did not run.
     pub expansions: Option<u64>,
+    /// Wall time of the search (s); `None` without a path.
     pub planning_time_s: Option<f64>,
+    /// States the search stored; `None` without a path.
     pub states_stored: Option<usize>,
+    /// Memory the search's structures held (bytes); `None` without a path.
     pub search_memory_bytes: Option<usize>,
+    /// Proven suboptimality bound: `cost ≤ epsilon_bound × optimal cost` (1: optimal);
+    /// `None` without a path.
     pub epsilon_bound: Option<f64>,
+    /// Path's first sample − requested start, `[east, north]` (m); `None` without a path.
     pub start_snap_m: Option<[f64; 2]>,
+    /// Path's last sample − requested goal, `[east, north]` (m); `None` without a path.
     pub goal_snap_m: Option<[f64; 2]>,
+    /// The path's primitives in order (empty without a path).
     pub steps: Vec<PathStep>,
-    /// `[x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]` per sample.
+    /// The path's dense samples (map frame), each
+    /// `[x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]` (`t_s` from the start);
+    /// empty without a path.
     pub poses: Vec<[f64; 6]>,
 }
 

@@ -15,8 +15,11 @@ use std::fmt::Write as _;
 /// Stroke and fill of a shape.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Style {
+    /// Outline colour (any SVG colour: `#rrggbb`, a name, `rgba(...)`, or `none`).
     pub stroke: String,
+    /// Outline width (pixels).
     pub stroke_width: f64,
+    /// Fill colour; `None`: not filled.
     pub fill: Option<String>,
     /// An SVG dash array such as "4 3".
     pub dash: Option<String>,
@@ -66,16 +69,22 @@ impl Style {
 /// Horizontal text alignment.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Anchor {
+    /// The text starts at its position (left-aligned).
     Start,
+    /// The text is centred on its position.
     Middle,
+    /// The text ends at its position (right-aligned).
     End,
 }
 
 /// Size, alignment, colour and rotation of a text.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TextStyle {
+    /// Font size (pixels).
     pub size: f64,
+    /// Horizontal alignment about the position.
     pub anchor: Anchor,
+    /// Text colour (any SVG colour).
     pub color: String,
     /// Rotation about the anchor point (degrees, clockwise).
     pub rotate_deg: f64,
@@ -92,16 +101,20 @@ impl TextStyle {
         }
     }
 
+    /// The same style with another alignment.
     pub fn anchor(mut self, anchor: Anchor) -> Self {
         self.anchor = anchor;
         self
     }
 
+    /// The same style in another colour.
     pub fn color(mut self, color: &str) -> Self {
         self.color = color.to_string();
         self
     }
 
+    /// The same style rotated by `deg` degrees clockwise about the anchor point (-90:
+    /// reading upwards, as a y-axis title).
     pub fn rotate(mut self, deg: f64) -> Self {
         self.rotate_deg = deg;
         self
@@ -184,7 +197,7 @@ impl Svg {
         );
     }
 
-    /// A closed polygon through pixel points.
+    /// A closed polygon through pixel points (non-finite points are skipped).
     pub fn polygon(&mut self, p: &[(f64, f64)], style: &Style) {
         let _ = writeln!(
             self.body,
@@ -272,11 +285,16 @@ pub fn nice_ticks(lo: f64, hi: f64, n: usize) -> Vec<f64> {
 pub struct Axes {
     /// (left, top, width, height) in pixels.
     pub rect: (f64, f64, f64, f64),
+    /// The data range shown from left to right edge (data units, low < high).
     pub x_range: (f64, f64),
+    /// The data range shown from bottom to top edge (data units, low < high: y points up).
     pub y_range: (f64, f64),
 }
 
 impl Axes {
+    /// A plot area over pixel `rect` (left, top, width, height) showing `x_range` and
+    /// `y_range` (low, high); an empty or reversed range (high ≤ low) becomes
+    /// (low, low + 1).
     pub fn new(rect: (f64, f64, f64, f64), x_range: (f64, f64), y_range: (f64, f64)) -> Self {
         let fix = |r: (f64, f64)| if r.1 > r.0 { r } else { (r.0, r.0 + 1.0) };
         Self {
@@ -286,7 +304,8 @@ impl Axes {
         }
     }
 
-    /// Data → pixel.
+    /// Data → pixel (x to the right, y up on the page; points outside the ranges map
+    /// outside the rectangle, unclipped).
     pub fn to_px(&self, x: f64, y: f64) -> (f64, f64) {
         let (l, t, w, h) = self.rect;
         (
