@@ -37,16 +37,7 @@ impl DistanceField {
     /// The distance field of `map`'s blocked cells ([`OccupancyMap::blocked_cells`]).
     pub fn new(map: &OccupancyMap, outside: Outside) -> Self {
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let mut d2 = squared_distance_cells(map.blocked_cells(), w, h);
-        if outside == Outside::Occupied {
-            for row in 0..h {
-                for col in 0..w {
-                    let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
-                    let i = row * w + col;
-                    d2[i] = d2[i].min(ring * ring);
-                }
-            }
-        }
+        let d2 = squared_distance_cells_with(map.blocked_cells(), w, h, outside);
         let res = map.resolution();
         let dist_m = d2
             .iter()
@@ -118,6 +109,27 @@ impl DistanceField {
             0.0
         }
     }
+}
+
+/// As [`squared_distance_cells`], the ring of cells just outside the map counting as blocked
+/// too if `outside` says so (the nearest ring cell lies straight across the nearest edge).
+pub(crate) fn squared_distance_cells_with(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    outside: Outside,
+) -> Vec<u64> {
+    let mut d2 = squared_distance_cells(blocked, w, h);
+    if outside == Outside::Occupied {
+        for row in 0..h {
+            for col in 0..w {
+                let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
+                let i = row * w + col;
+                d2[i] = d2[i].min(ring * ring);
+            }
+        }
+    }
+    d2
 }
 
 /// Squared distances, in cells², from each cell centre to the nearest cell with

@@ -57,7 +57,7 @@
 //! adds the ring of cells just outside the map as obstacles. [`OccupancyMap::inflate`] marks
 //! every cell whose centre lies within the margin of a blocked cell centre as occupied.
 
-mod distance;
+pub(crate) mod distance;
 mod error;
 mod image;
 mod ros;

@@ -1,5 +1,8 @@
 //! What the search needs of a map, and a plain grid that provides it.
 
+use crate::map::Outside;
+use crate::map::distance::squared_distance_cells_with;
+
 /// Occupancy and clearance of the map cells the lattice lives on.
 ///
 /// The map module implements this through an adapter; [`GridObstacles`] is a self-contained
@@ -122,78 +125,14 @@ impl Obstacles for GridObstacles {
 }
 
 /// Exact Euclidean distance (in cells) from each cell centre to the nearest occupied cell
-/// centre, with a ring of occupied cells around the map (Felzenszwalb & Huttenlocher's
-/// two-pass lower-envelope transform on squared distances).
+/// centre, with a ring of occupied cells around the map: the map's distance transform
+/// ([`crate::map::DistanceField`] uses it too), whose integer arithmetic is exact.
 fn distance_transform(width: usize, height: usize, occupied: &[bool]) -> Vec<f64> {
-    const INF: f64 = 1e20;
-    let (pw, ph) = (width + 2, height + 2);
-    let mut d = vec![INF; pw * ph];
-    for r in 0..ph {
-        for c in 0..pw {
-            let border = r == 0 || c == 0 || r == ph - 1 || c == pw - 1;
-            if border || occupied[(r - 1) * width + (c - 1)] {
-                d[r * pw + c] = 0.0;
-            }
-        }
-    }
-    let n = pw.max(ph);
-    let (mut f, mut out) = (vec![0.0; n], vec![0.0; n]);
-    let (mut v, mut z) = (vec![0usize; n], vec![0.0; n + 1]);
-    // Columns, then rows.
-    for c in 0..pw {
-        for r in 0..ph {
-            f[r] = d[r * pw + c];
-        }
-        dt_1d(&f[..ph], &mut out[..ph], &mut v, &mut z);
-        for r in 0..ph {
-            d[r * pw + c] = out[r];
-        }
-    }
-    for r in 0..ph {
-        f[..pw].copy_from_slice(&d[r * pw..(r + 1) * pw]);
-        dt_1d(&f[..pw], &mut out[..pw], &mut v, &mut z);
-        d[r * pw..(r + 1) * pw].copy_from_slice(&out[..pw]);
-    }
-    let mut clearance = Vec::with_capacity(width * height);
-    for r in 0..height {
-        for c in 0..width {
-            clearance.push(d[(r + 1) * pw + c + 1].sqrt());
-        }
-    }
-    clearance
-}
-
-/// 1D squared distance transform of the sampled function `f`.
-fn dt_1d(f: &[f64], d: &mut [f64], v: &mut [usize], z: &mut [f64]) {
-    let n = f.len();
-    let mut k = 0usize;
-    v[0] = 0;
-    z[0] = f64::NEG_INFINITY;
-    z[1] = f64::INFINITY;
-    let inter = |q: usize, p: usize| {
-        ((f[q] + (q * q) as f64) - (f[p] + (p * p) as f64)) / (2.0 * (q - p) as f64)
-    };
-    for q in 1..n {
-        let mut s = inter(q, v[k]);
-        // z[0] = −∞ stops the loop at k = 0.
-        while s <= z[k] {
-            k -= 1;
-            s = inter(q, v[k]);
-        }
-        k += 1;
-        v[k] = q;
-        z[k] = s;
-        z[k + 1] = f64::INFINITY;
-    }
-    k = 0;
-    for (q, dq) in d.iter_mut().enumerate().take(n) {
-        while z[k + 1] < q as f64 {
-            k += 1;
-        }
-        let p = v[k];
-        let dx = q as f64 - p as f64;
-        *dq = dx * dx + f[p];
-    }
+    let blocked: Vec<u8> = occupied.iter().map(|&o| u8::from(o)).collect();
+    squared_distance_cells_with(&blocked, width, height, Outside::Occupied)
+        .into_iter()
+        .map(|d2| (d2 as f64).sqrt())
+        .collect()
 }
 
 #[cfg(test)]
