@@ -15,8 +15,8 @@ use criterion::Criterion;
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::synthetic::{sbpl_like_set, synthetic_set};
 use usv_lattice::search::{
-    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, Lattice, Obstacles,
-    Planner, PoseQuery, Query, Relaxation, SearchConfig, SearchMode,
+    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, LatticeGraph,
+    LatticeSearch, Obstacles, PoseQuery, Query, Relaxation, SearchConfig, SearchMode,
 };
 
 #[path = "support/peak_alloc.rs"]
@@ -72,7 +72,7 @@ fn query(set: &PrimitiveSet, from: [i32; 3], to: [i32; 3]) -> Query {
 
 struct Case {
     name: &'static str,
-    lattice: Lattice,
+    lattice: LatticeGraph,
     table: FreeSpaceTable,
     query: Query,
 }
@@ -80,7 +80,7 @@ struct Case {
 fn cases() -> Vec<Case> {
     let mut out = Vec::new();
     let synth = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::new(&synth, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&synth, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 12);
     out.push(Case {
         name: "synthetic16/time",
@@ -90,7 +90,7 @@ fn cases() -> Vec<Case> {
     });
     for headings in ["uniform8", "nonuniform16"] {
         let set = sbpl_like_set(headings, 1.0, 1.0, 0.3, 2.0);
-        let lattice = Lattice::new(&set, &CostModel::sbpl(1.0, 2.0)).unwrap();
+        let lattice = LatticeGraph::new(&set, &CostModel::sbpl(1.0, 2.0)).unwrap();
         let table = FreeSpaceTable::compute(&lattice, 12);
         out.push(Case {
             name: if headings == "uniform8" {
@@ -130,7 +130,7 @@ fn report(map: &GridObstacles, cases: &[Case]) {
             let Ok(lattice) = c.lattice.clone().with_relaxation(relaxation) else {
                 continue;
             };
-            let planner = Planner::new(&lattice, map)
+            let planner = LatticeSearch::new(&lattice, map)
                 .unwrap()
                 .with_table(&c.table)
                 .unwrap();
@@ -237,7 +237,7 @@ fn report(map: &GridObstacles, cases: &[Case]) {
 fn bench_plan<O: Obstacles>(
     crit: &mut Criterion,
     name: &str,
-    planner: &Planner<'_, O>,
+    planner: &LatticeSearch<'_, O>,
     query: &Query,
     cfg: &SearchConfig,
     warm: bool,
@@ -267,7 +267,7 @@ fn main() {
     report(&map, &cases);
     let mut crit = Criterion::default().configure_from_args().sample_size(10);
     for c in &cases {
-        let planner = Planner::new(&c.lattice, &map)
+        let planner = LatticeSearch::new(&c.lattice, &map)
             .unwrap()
             .with_table(&c.table)
             .unwrap();
@@ -292,7 +292,7 @@ fn main() {
         // The expansions-per-second figure: the large search that the 16-connected grid
         // heuristic leaves, warm (its 2D heuristic settled), without the table.
         if let Ok(grid16) = c.lattice.clone().with_relaxation(Relaxation::Grid16) {
-            let grid16 = Planner::new(&grid16, &map).unwrap();
+            let grid16 = LatticeSearch::new(&grid16, &map).unwrap();
             let cfg = config(SearchMode::AStar, false);
             let name = format!("plan/{name}/A*-grid16/warm");
             bench_plan(&mut crit, &name, &grid16, q, &cfg, true);

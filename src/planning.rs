@@ -18,8 +18,8 @@ use usv_lattice::primitive::footprint::Footprint;
 use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
-    CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery,
-    Query, SearchConfig, SearchError, SearchMode,
+    CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, LatticeGraph, MapObstacles, Plan,
+    PoseQuery, Query, SearchConfig, SearchError, SearchMode,
 };
 
 /// Why planning could not start or did not find a path.
@@ -158,7 +158,7 @@ pub struct PlannedPath {
 /// cached).
 pub struct MapPlanner {
     set: PrimitiveSet,
-    lattice: Lattice,
+    lattice: LatticeGraph,
     obstacles: MapObstacles,
     cache: Mutex<HeuristicCache>,
     /// The set's free-space table, if it belongs to this lattice and cost model.
@@ -208,8 +208,8 @@ impl MapPlanner {
                 swath(&[at], &footprint, swath_m)
             })
             .collect();
-        let lattice =
-            Lattice::with_swath_resolution(&set, costs, swath_m)?.with_footprints(&per_heading)?;
+        let lattice = LatticeGraph::with_swath_resolution(&set, costs, swath_m)?
+            .with_footprints(&per_heading)?;
         let map = if safety_margin_m > 0.0 {
             map.inflate(safety_margin_m)
         } else {
@@ -325,7 +325,7 @@ impl MapPlanner {
                 heading_tolerance_rad: options.goal_heading_tolerance_rad,
             },
         };
-        let mut planner = usv_lattice::search::Planner::new(&self.lattice, &self.obstacles)?;
+        let mut planner = usv_lattice::search::LatticeSearch::new(&self.lattice, &self.obstacles)?;
         if let Some(table) = &self.free_space {
             planner = planner.with_table(table)?;
         }

@@ -3,8 +3,8 @@
 use std::path::PathBuf;
 
 use usv_lattice::format::write_usvp;
+use usv_lattice::generate::generate;
 use usv_lattice::lattice::LatticeSpec;
-use usv_lattice::primitive::generate::generate;
 
 fn regenerate(name: &str) -> (Vec<u8>, Vec<u8>) {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("primitives");

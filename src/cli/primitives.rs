@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use usv_lattice::generate::generate;
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::primitive::PrimitiveSet;
-use usv_lattice::primitive::generate::generate;
 
 use super::CliError;
 use crate::inspect::{self, Summary};

@@ -6,14 +6,14 @@ use std::collections::{BinaryHeap, HashMap};
 use std::sync::Arc;
 
 use usv_lattice::format::{read_usvp, write_usvp};
+use usv_lattice::generate::generate;
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::map::scenes::SplitMix64;
 use usv_lattice::primitive::PrimitiveSet;
-use usv_lattice::primitive::generate::generate;
 use usv_lattice::search::synthetic::{synthetic_set, synthetic_set_with_swath};
 use usv_lattice::search::{
-    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, Lattice, Obstacles,
-    Planner, PoseQuery, Query, SearchConfig, SearchError, TableError,
+    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, LatticeGraph,
+    LatticeSearch, Obstacles, PoseQuery, Query, SearchConfig, SearchError, TableError,
 };
 
 /// The scenes' seeded generator, with a bounded draw.
@@ -70,7 +70,8 @@ fn the_reduced_table_equals_the_unreduced_one_everywhere() {
         ),
     ];
     for (set, swath_m, stored) in cases {
-        let lattice = Lattice::with_swath_resolution(&set, &CostModel::default(), swath_m).unwrap();
+        let lattice =
+            LatticeGraph::with_swath_resolution(&set, &CostModel::default(), swath_m).unwrap();
         let reduced = FreeSpaceTable::compute(&lattice, 5);
         let full = FreeSpaceTable::compute_unreduced(&lattice, 5);
         assert_eq!(reduced.symmetry_count(), 8, "{}", set.spec.name);
@@ -95,7 +96,7 @@ fn an_asymmetric_set_keeps_only_its_symmetries() {
         .position(|p| p.start.heading == 1 && p.end.heading == 2)
         .unwrap();
     set.primitives.remove(k);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let reduced = FreeSpaceTable::compute(&lattice, 4);
     assert_eq!(reduced.symmetry_count(), 1);
     assert_eq!(reduced.stored_goal_states(), lattice.local_count());
@@ -107,7 +108,7 @@ fn an_asymmetric_set_keeps_only_its_symmetries() {
         let left = (p.end.heading + 8 - p.start.heading) % 8 == 1;
         !(left && p.start.heading % 2 == 0)
     });
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let reduced = FreeSpaceTable::compute(&lattice, 4);
     let full = FreeSpaceTable::compute_unreduced(&lattice, 4);
     assert_eq!(reduced.symmetry_count(), 4);
@@ -152,9 +153,12 @@ polygon_m = [[0.4, 0.0], [0.2, 0.2], [-0.4, 0.2], [-0.4, -0.2], [0.2, -0.2]]
 fn generation_stores_a_table_that_survives_the_file_and_bounds_the_unreduced_one() {
     let set = generate(&small_spec(), &|_, _| {}).unwrap().set;
     let table = set.free_space.clone().expect("the spec asks for a table");
-    let lattice =
-        Lattice::with_swath_resolution(&set, &CostModel::default(), set.spec.swath_cell_size_m())
-            .unwrap();
+    let lattice = LatticeGraph::with_swath_resolution(
+        &set,
+        &CostModel::default(),
+        set.spec.swath_cell_size_m(),
+    )
+    .unwrap();
     table.check(&lattice).unwrap();
     assert_eq!(table.radius(), 6);
     assert!(table.stored_goal_states() < lattice.local_count());
@@ -188,17 +192,17 @@ fn generation_stores_a_table_that_survives_the_file_and_bounds_the_unreduced_one
 #[test]
 fn a_table_is_refused_by_another_lattice_and_damage_is_caught() {
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 3);
     let bytes = table.to_bytes();
     assert_eq!(FreeSpaceTable::from_bytes(&bytes, &lattice).unwrap(), table);
     // Another cost model, another spacing: refused.
-    let sbpl = Lattice::new(&set, &CostModel::sbpl(1.0, 1.0)).unwrap();
+    let sbpl = LatticeGraph::new(&set, &CostModel::sbpl(1.0, 1.0)).unwrap();
     assert!(matches!(
         table.check(&sbpl),
         Err(TableError::FingerprintMismatch { .. })
     ));
-    let curvy = Lattice::new(
+    let curvy = LatticeGraph::new(
         &set,
         &CostModel {
             curvature_weight: 1.0,
@@ -208,7 +212,7 @@ fn a_table_is_refused_by_another_lattice_and_damage_is_caught() {
     .unwrap();
     assert!(table.check(&curvy).is_err());
     let empty = GridObstacles::empty(8, 8, 1.0);
-    let planner = Planner::new(&sbpl, &empty).unwrap();
+    let planner = LatticeSearch::new(&sbpl, &empty).unwrap();
     assert!(planner.with_table(&table).is_err());
     // A permutation byte changed (checksum fixed up): the symmetry data no longer agree.
     let fix = |mut b: Vec<u8>| {
@@ -320,7 +324,8 @@ fn astar_with_the_table_is_optimal_and_expands_no_more() {
         ),
     ] {
         let res = set.spec.resolution_m / f64::from(m);
-        let lattice = Lattice::with_swath_resolution(&set, &CostModel::default(), res).unwrap();
+        let lattice =
+            LatticeGraph::with_swath_resolution(&set, &CostModel::default(), res).unwrap();
         let table = FreeSpaceTable::compute(&lattice, 6);
         let hs = set.spec.heading_set().unwrap();
         let nh = hs.len() as u64;
@@ -353,12 +358,12 @@ fn astar_with_the_table_is_optimal_and_expands_no_more() {
                 goal: GoalQuery::exact(pose(g)),
             };
             let truth = brute_force(&set, m, &map, s, g);
-            let without = Planner::new(&lattice, &map).unwrap().plan(
+            let without = LatticeSearch::new(&lattice, &map).unwrap().plan(
                 &query,
                 &SearchConfig::default(),
                 &mut HeuristicCache::default(),
             );
-            let with = Planner::new(&lattice, &map)
+            let with = LatticeSearch::new(&lattice, &map)
                 .unwrap()
                 .with_table(&table)
                 .unwrap()
@@ -427,7 +432,7 @@ fn astar_with_the_table_is_optimal_into_a_goal_region() {
     // looked up from each (the minimum bounds them all).
     let mut rng = Rng::new(0x0007_ab1e_5eed_0005);
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::with_swath_resolution(&set, &CostModel::default(), 1.0).unwrap();
+    let lattice = LatticeGraph::with_swath_resolution(&set, &CostModel::default(), 1.0).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
     let hs = set.spec.heading_set().unwrap();
     let (mut solved, mut with_total, mut without_total) = (0, 0u64, 0u64);
@@ -464,7 +469,7 @@ fn astar_with_the_table_is_optimal_into_a_goal_region() {
             },
         };
         let plan = |with_table: bool| {
-            let planner = Planner::new(&lattice, &map).unwrap();
+            let planner = LatticeSearch::new(&lattice, &map).unwrap();
             let planner = if with_table {
                 planner.with_table(&table).unwrap()
             } else {

@@ -4,9 +4,9 @@
 use std::collections::BTreeSet;
 use std::path::PathBuf;
 
+use usv_lattice::generate::generate;
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::primitive::PrimitiveSet;
-use usv_lattice::primitive::generate::generate;
 
 fn thesis_spec() -> LatticeSpec {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../primitives/thesis.toml");

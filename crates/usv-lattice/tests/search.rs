@@ -10,9 +10,9 @@ use std::time::{Duration, Instant};
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::synthetic::{synthetic_set, synthetic_set_with_swath};
 use usv_lattice::search::{
-    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, Lattice, LatticeState,
-    Obstacles, Plan, Planner, PoseQuery, Query, Relaxation, SearchConfig, SearchError, SearchMode,
-    TableError,
+    CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, LatticeGraph,
+    LatticeSearch, LatticeState, Obstacles, Plan, PoseQuery, Query, Relaxation, SearchConfig,
+    SearchError, SearchMode, TableError,
 };
 
 const TOL: f64 = 1e-9;
@@ -201,7 +201,7 @@ fn check_plan(set: &PrimitiveSet, map: &GridObstacles, plan: &Plan, s: [i32; 3],
 #[test]
 fn astar_is_optimal_against_brute_force_on_random_maps() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
     let mut rng = Rng(0x5eed_1234_abcd_0001);
     let (mut solved, mut unsolved) = (0, 0);
@@ -218,7 +218,7 @@ fn astar_is_optimal_against_brute_force_on_random_maps() {
             (Relaxation::Grid16, true),
         ] {
             let lattice = lattice.clone().with_relaxation(relaxation).unwrap();
-            let mut planner = Planner::new(&lattice, &map).unwrap();
+            let mut planner = LatticeSearch::new(&lattice, &map).unwrap();
             if with_table {
                 planner = planner.with_table(&table).unwrap();
             }
@@ -252,7 +252,7 @@ fn astar_is_optimal_against_brute_force_on_random_maps() {
 #[test]
 fn sixteen_headings_and_metric_resolution_are_optimal_too() {
     let set = synthetic_set("nonuniform16", 0.5, 2.0, 0.15, true);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let mut rng = Rng(77);
     for case in 0..30 {
         let base = random_map(&mut rng, 16, 14, 0.05);
@@ -260,7 +260,7 @@ fn sixteen_headings_and_metric_resolution_are_optimal_too() {
         let s = free_state(&mut rng, &map, 16);
         let g = free_state(&mut rng, &map, 16);
         let truth = brute_force(&set, &map, s, g);
-        let planner = Planner::new(&lattice, &map).unwrap();
+        let planner = LatticeSearch::new(&lattice, &map).unwrap();
         let res = planner.plan(
             &query(&set, s, g),
             &cfg(SearchMode::AStar),
@@ -285,11 +285,11 @@ fn sixteen_headings_and_metric_resolution_are_optimal_too() {
 fn swaths_finer_than_the_lattice_are_searched_in_map_cells() {
     // Lattice at 1 m, swaths and map at 0.5 m: lattice points are the even cells.
     let set = synthetic_set_with_swath("uniform8", 1.0, 0.5, 1.0, 0.3, false);
-    let lattice = Lattice::with_swath_resolution(&set, &CostModel::default(), 0.5).unwrap();
+    let lattice = LatticeGraph::with_swath_resolution(&set, &CostModel::default(), 0.5).unwrap();
     assert_eq!(lattice.cells_per_lattice_cell(), 2);
     assert_eq!(lattice.resolution_m(), 0.5);
     assert!(matches!(
-        Planner::new(&lattice, &GridObstacles::empty(10, 10, 1.0)),
+        LatticeSearch::new(&lattice, &GridObstacles::empty(10, 10, 1.0)),
         Err(SearchError::ResolutionMismatch { .. })
     ));
     // Brute force over map cells with end offsets doubled.
@@ -324,7 +324,7 @@ fn swaths_finer_than_the_lattice_are_searched_in_map_cells() {
             start: p(s),
             goal: GoalQuery::exact(p(g)),
         };
-        let r = Planner::new(&lattice, &map).unwrap().plan(
+        let r = LatticeSearch::new(&lattice, &map).unwrap().plan(
             &q,
             &cfg(SearchMode::AStar),
             &mut HeuristicCache::default(),
@@ -351,7 +351,7 @@ fn swaths_finer_than_the_lattice_are_searched_in_map_cells() {
 #[test]
 fn weighted_astar_is_within_epsilon() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
     let mut rng = Rng(99);
     let mut checked = 0;
@@ -362,7 +362,7 @@ fn weighted_astar_is_within_epsilon() {
         let Some(opt) = brute_force(&set, &map, s, g) else {
             continue;
         };
-        let planner = Planner::new(&lattice, &map)
+        let planner = LatticeSearch::new(&lattice, &map)
             .unwrap()
             .with_table(&table)
             .unwrap();
@@ -391,7 +391,7 @@ fn weighted_astar_is_within_epsilon() {
 #[test]
 fn anytime_ends_optimal_with_budget_and_bounded_without() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
     let mut rng = Rng(4242);
     let mut checked = 0;
@@ -402,7 +402,7 @@ fn anytime_ends_optimal_with_budget_and_bounded_without() {
         let Some(opt) = brute_force(&set, &map, s, g) else {
             continue;
         };
-        let planner = Planner::new(&lattice, &map)
+        let planner = LatticeSearch::new(&lattice, &map)
             .unwrap()
             .with_table(&table)
             .unwrap();
@@ -446,7 +446,7 @@ fn anytime_ends_optimal_with_budget_and_bounded_without() {
 #[test]
 fn walled_off_goal_is_no_path() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let (w, h) = (30, 20);
     let mut occ = vec![false; (w * h) as usize];
     // A box of thickness 2 around (22, 10).
@@ -458,7 +458,7 @@ fn walled_off_goal_is_no_path() {
         }
     }
     let map = GridObstacles::new(w, h, 1.0, occ);
-    let planner = Planner::new(&lattice, &map).unwrap();
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
     for mode in [
         SearchMode::AStar,
         SearchMode::Weighted { epsilon: 2.0 },
@@ -479,11 +479,11 @@ fn walled_off_goal_is_no_path() {
 #[test]
 fn start_and_goal_errors_carry_the_facts() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let mut occ = vec![false; 100];
     occ[5 * 10 + 5] = true;
     let map = GridObstacles::new(10, 10, 1.0, occ);
-    let planner = Planner::new(&lattice, &map).unwrap();
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
     let mut cache = HeuristicCache::default();
     let c = cfg(SearchMode::AStar);
     let r = planner.plan(&query(&set, [5, 5, 0], [1, 1, 0]), &c, &mut cache);
@@ -503,7 +503,7 @@ fn start_and_goal_errors_carry_the_facts() {
     // Resolution mismatch.
     let coarse = GridObstacles::empty(10, 10, 2.0);
     assert_eq!(
-        Planner::new(&lattice, &coarse).err(),
+        LatticeSearch::new(&lattice, &coarse).err(),
         Some(SearchError::ResolutionMismatch {
             lattice_m: 1.0,
             map_m: 2.0
@@ -512,15 +512,15 @@ fn start_and_goal_errors_carry_the_facts() {
     // No primitives for a heading.
     let mut partial = set.clone();
     partial.primitives.retain(|p| p.start.heading != 3);
-    let pl = Lattice::new(&partial, &CostModel::default()).unwrap();
-    let planner = Planner::new(&pl, &map).unwrap();
+    let pl = LatticeGraph::new(&partial, &CostModel::default()).unwrap();
+    let planner = LatticeSearch::new(&pl, &map).unwrap();
     let r = planner.plan(&query(&set, [1, 1, 3], [8, 8, 0]), &c, &mut cache);
     assert!(
         matches!(r, Err(SearchError::NoPrimitivesFor { state }) if state.heading == 3),
         "{r:?}"
     );
     // Bad ε.
-    let r = Planner::new(&lattice, &map).unwrap().plan(
+    let r = LatticeSearch::new(&lattice, &map).unwrap().plan(
         &query(&set, [1, 1, 0], [8, 8, 0]),
         &cfg(SearchMode::Weighted { epsilon: 0.5 }),
         &mut cache,
@@ -531,9 +531,9 @@ fn start_and_goal_errors_carry_the_facts() {
 #[test]
 fn start_at_goal_is_an_empty_plan() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let map = GridObstacles::empty(10, 10, 1.0);
-    let plan = Planner::new(&lattice, &map)
+    let plan = LatticeSearch::new(&lattice, &map)
         .unwrap()
         .plan(
             &query(&set, [4, 4, 2], [4, 4, 2]),
@@ -561,13 +561,13 @@ fn same_plan(a: &Plan, b: &Plan) -> bool {
 #[test]
 fn same_inputs_give_identical_plans() {
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 8);
     let mut rng = Rng(31337);
     let map = random_map(&mut rng, 60, 60, 0.08);
     let s = free_state(&mut rng, &map, 16);
     let g = free_state(&mut rng, &map, 16);
-    let planner = Planner::new(&lattice, &map)
+    let planner = LatticeSearch::new(&lattice, &map)
         .unwrap()
         .with_table(&table)
         .unwrap();
@@ -605,7 +605,7 @@ fn same_inputs_give_identical_plans() {
 #[test]
 fn cancellation_returns_promptly() {
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     // A comb of walls: the lattice has to weave through it.
     let (w, h) = (1200, 1200);
     let mut occ = vec![false; (w * h) as usize];
@@ -619,7 +619,7 @@ fn cancellation_returns_promptly() {
         }
     }
     let map = GridObstacles::new(w, h, 1.0, occ);
-    let planner = Planner::new(&lattice, &map).unwrap();
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
     let q = query(&set, [2, 600, 0], [1195, 600, 0]);
     // Raised before the start.
     let flag = Arc::new(AtomicBool::new(true));
@@ -656,9 +656,9 @@ fn cancellation_returns_promptly() {
 #[test]
 fn time_budget_is_honoured() {
     let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let map = GridObstacles::empty(3000, 3000, 1.0);
-    let planner = Planner::new(&lattice, &map).unwrap();
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
     let mut c = cfg(SearchMode::AStar);
     c.time_budget = Some(Duration::from_millis(1));
     c.check_interval = 64;
@@ -690,7 +690,7 @@ fn cost_to_go(set: &PrimitiveSet, map: &GridObstacles, goals: &[usize]) -> Vec<f
 #[test]
 fn heuristic_is_admissible() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 6);
     let mut rng = Rng(2718);
     let mut checked = 0;
@@ -715,11 +715,11 @@ fn heuristic_is_admissible() {
         }
         let truth = cost_to_go(&set, &map, &goals);
         let grid16 = lattice.clone().with_relaxation(Relaxation::Grid16).unwrap();
-        let planner = Planner::new(&lattice, &map)
+        let planner = LatticeSearch::new(&lattice, &map)
             .unwrap()
             .with_table(&table)
             .unwrap();
-        let planner16 = Planner::new(&grid16, &map)
+        let planner16 = LatticeSearch::new(&grid16, &map)
             .unwrap()
             .with_table(&table)
             .unwrap();
@@ -760,7 +760,7 @@ fn free_space_table_equals_dijkstra_on_an_empty_map() {
     for (preset, long) in [("uniform8", false), ("nonuniform16", true)] {
         let set = synthetic_set(preset, 1.0, 1.0, 0.3, long);
         let nh = n_headings(&set);
-        let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+        let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
         let radius = 8;
         let table = FreeSpaceTable::compute(&lattice, radius);
         let cap = lattice.rate_per_cell() * f64::from(3 * radius + 2);
@@ -773,7 +773,7 @@ fn free_space_table_equals_dijkstra_on_an_empty_map() {
             let goal_idx = (centre * size + centre) as usize * nh + goal_h;
             let truth = cost_to_go(&set, &map, &[goal_idx]);
             let goal_local = lattice
-                .local_index(usv_lattice::primitive::StartState {
+                .local_index(usv_lattice::primitive::MotionState {
                     heading: goal_h as u16,
                     curvature: 0,
                     speed: 0,
@@ -784,7 +784,7 @@ fn free_space_table_equals_dijkstra_on_an_empty_map() {
                     for h in 0..nh {
                         let idx = ((centre + dy) * size + centre + dx) as usize * nh + h;
                         let from = lattice
-                            .local_index(usv_lattice::primitive::StartState {
+                            .local_index(usv_lattice::primitive::MotionState {
                                 heading: h as u16,
                                 curvature: 0,
                                 speed: 0,
@@ -813,7 +813,7 @@ fn free_space_table_equals_dijkstra_on_an_empty_map() {
 #[test]
 fn free_space_table_round_trips_and_rejects_damage() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let table = FreeSpaceTable::compute(&lattice, 4);
     let bytes = table.to_bytes();
     assert_eq!(FreeSpaceTable::from_bytes(&bytes, &lattice).unwrap(), table);
@@ -832,7 +832,7 @@ fn free_space_table_round_trips_and_rejects_damage() {
         Err(TableError::BadMagic)
     );
     // Another cost model: another fingerprint.
-    let other = Lattice::new(&set, &CostModel::sbpl(1.0, 1.0)).unwrap();
+    let other = LatticeGraph::new(&set, &CostModel::sbpl(1.0, 1.0)).unwrap();
     assert!(matches!(
         FreeSpaceTable::from_bytes(&bytes, &other),
         Err(TableError::FingerprintMismatch { .. })
@@ -846,7 +846,7 @@ fn free_space_table_round_trips_and_rejects_damage() {
 #[test]
 fn sbpl_cost_follows_the_sbpl_rule() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::sbpl(0.5, 2.0)).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::sbpl(0.5, 2.0)).unwrap();
     for e in lattice.edges() {
         let p = &set.primitives[e.primitive as usize];
         let linear: f64 = p
@@ -875,7 +875,7 @@ fn sbpl_cost_follows_the_sbpl_rule() {
     if let Some(s) = costs.sbpl.as_mut() {
         s.multipliers = vec![3; set.primitives.len()];
     }
-    let tripled = Lattice::new(&set, &costs).unwrap();
+    let tripled = LatticeGraph::new(&set, &costs).unwrap();
     for (a, b) in lattice.edges().iter().zip(tripled.edges()) {
         assert_eq!(b.cost, 3.0 * a.cost);
     }
@@ -890,7 +890,7 @@ fn sbpl_cost_follows_the_sbpl_rule() {
         let s = free_state(&mut rng, &map, 8);
         let g = free_state(&mut rng, &map, 8);
         let truth = brute_force(&sbpl_set, &map, s, g);
-        let r = Planner::new(&lattice, &map).unwrap().plan(
+        let r = LatticeSearch::new(&lattice, &map).unwrap().plan(
             &query(&set, s, g),
             &cfg(SearchMode::AStar),
             &mut HeuristicCache::default(),
@@ -906,7 +906,7 @@ fn sbpl_cost_follows_the_sbpl_rule() {
 #[test]
 fn goal_tolerance_is_consistent_with_the_goal_test() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let mut rng = Rng(8080);
     let mut checked = 0;
     for _ in 0..30 {
@@ -932,7 +932,7 @@ fn goal_tolerance_is_consistent_with_the_goal_test() {
         }
         let truth = cost_to_go(&set, &map, &goals);
         let opt = truth[(s[1] * w + s[0]) as usize * 8 + s[2] as usize];
-        let planner = Planner::new(&lattice, &map).unwrap();
+        let planner = LatticeSearch::new(&lattice, &map).unwrap();
         let q = Query {
             start: pose(&set, s[0], s[1], s[2]),
             goal,
@@ -961,9 +961,9 @@ fn goal_tolerance_is_consistent_with_the_goal_test() {
 #[test]
 fn snapping_reports_offsets_and_samples_are_continuous() {
     let set = set8();
-    let lattice = Lattice::new(&set, &CostModel::default()).unwrap();
+    let lattice = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let map = GridObstacles::empty(30, 30, 1.0);
-    let planner = Planner::new(&lattice, &map).unwrap();
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
     let q = Query {
         start: PoseQuery::new(3.2, 4.9, 0.1, 0.8),
         goal: GoalQuery::exact(PoseQuery::new(20.4, 17.6, 1.5, 1.0)),
@@ -1007,21 +1007,21 @@ fn penalties_raise_cost_and_keep_paths_valid() {
     let map = random_map(&mut rng, 24, 24, 0.1);
     let s = free_state(&mut rng, &map, 8);
     let g = free_state(&mut rng, &map, 8);
-    let plain = Lattice::new(&set, &CostModel::default()).unwrap();
+    let plain = LatticeGraph::new(&set, &CostModel::default()).unwrap();
     let costs = CostModel {
         curvature_weight: 0.5,
         proximity_weight: 1.0,
         proximity_distance_m: 3.0,
         ..CostModel::default()
     };
-    let penal = Lattice::new(&set, &costs).unwrap();
+    let penal = LatticeGraph::new(&set, &costs).unwrap();
     let c = cfg(SearchMode::AStar);
-    let a = Planner::new(&plain, &map).unwrap().plan(
+    let a = LatticeSearch::new(&plain, &map).unwrap().plan(
         &query(&set, s, g),
         &c,
         &mut HeuristicCache::default(),
     );
-    let b = Planner::new(&penal, &map).unwrap().plan(
+    let b = LatticeSearch::new(&penal, &map).unwrap().plan(
         &query(&set, s, g),
         &c,
         &mut HeuristicCache::default(),
@@ -1036,7 +1036,7 @@ fn penalties_raise_cost_and_keep_paths_valid() {
         }
     }
     assert!(matches!(
-        Lattice::new(
+        LatticeGraph::new(
             &set,
             &CostModel {
                 reverse_weight: -1.0,

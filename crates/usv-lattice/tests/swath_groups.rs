@@ -4,15 +4,18 @@
 use std::path::PathBuf;
 
 use usv_lattice::format::read_usvp_file;
-use usv_lattice::search::{CostModel, GridObstacles, Lattice, Obstacles};
+use usv_lattice::search::{CostModel, GridObstacles, LatticeGraph, Obstacles};
 
 #[test]
 fn grouped_check_equals_the_full_walk() {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../primitives/gunnerus.usvp");
     let set = read_usvp_file(&path).unwrap();
-    let lattice =
-        Lattice::with_swath_resolution(&set, &CostModel::default(), set.spec.swath_cell_size_m())
-            .unwrap();
+    let lattice = LatticeGraph::with_swath_resolution(
+        &set,
+        &CostModel::default(),
+        set.spec.swath_cell_size_m(),
+    )
+    .unwrap();
     let (w, h) = (400, 400);
     // A seeded scatter of small obstacles: some swaths hit them, many pass close by.
     let mut state = 0x2545_f491_4f6c_dd1du64;

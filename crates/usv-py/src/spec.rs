@@ -5,8 +5,8 @@ use std::sync::Mutex;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use usv::lattice::generate::generate;
 use usv::lattice::lattice::LatticeSpec;
-use usv::lattice::primitive::generate::generate;
 
 use crate::errors::{file_error, invalid};
 use crate::primitives::PyPrimitiveSet;

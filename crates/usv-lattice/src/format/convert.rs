@@ -8,7 +8,7 @@ use crate::lattice::spec::FootprintSpec;
 use crate::lattice::{HeadingSet, LatticeSpec};
 use crate::primitive::footprint::Footprint;
 use crate::primitive::swath::try_swath;
-use crate::primitive::{EndState, Pose, Primitive, PrimitiveSet, StartState};
+use crate::primitive::{EndState, MotionState, Pose, Primitive, PrimitiveSet};
 
 /// A foreign primitive whose poses and footprint span more cells than this (its swath's
 /// bounding box) is rejected rather than swept.
@@ -253,7 +253,7 @@ pub(crate) fn build_set(
         let change = if 2 * change > n { change - n } else { change };
         changes.push(change as i32);
         primitives.push(Primitive {
-            start: StartState {
+            start: MotionState {
                 heading: raw.start_heading as u16,
                 curvature: 0,
                 speed: 0,

@@ -18,8 +18,8 @@ use std::sync::Arc;
 use super::FormatError;
 use crate::lattice::LatticeSpec;
 use crate::primitive::footprint::Footprint;
-use crate::primitive::{EndState, Pose, Primitive, PrimitiveSet, StartState};
-use crate::search::{FreeSpaceTable, TableError};
+use crate::primitive::free_space::{FreeSpaceTable, TableError};
+use crate::primitive::{EndState, MotionState, Pose, Primitive, PrimitiveSet};
 
 /// The file magic.
 pub const MAGIC: [u8; 4] = *b"USVP";
@@ -614,7 +614,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
     let mut cells_total: u64 = 0;
     for k in 0..count {
         c.primitive = Some(k);
-        let start = StartState {
+        let start = MotionState {
             heading: c.u16("start heading")?,
             curvature: c.u8("start curvature")?,
             speed: c.u8("start speed")?,

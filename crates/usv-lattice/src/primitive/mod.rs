@@ -6,7 +6,7 @@
 //! level. Its poses are relative to the start lattice point, in metres, map frame.
 
 pub mod footprint;
-pub mod generate;
+pub mod free_space;
 pub mod optimise;
 pub mod speed_profile;
 pub mod swath;
@@ -17,14 +17,18 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::lattice::LatticeSpec;
-use crate::search::FreeSpaceTable;
+use free_space::FreeSpaceTable;
 
-/// Where a primitive starts: indices into the lattice's heading set, into the curvature
-/// levels of its speed level, and into the speed levels.
+/// A local motion state: indices into the lattice's heading set, into the curvature levels
+/// of its speed level, and into the speed levels. Where a primitive starts (and, with its
+/// end cell, where one ends), and the non-positional part of every lattice state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub struct StartState {
+pub struct MotionState {
+    /// Index into the heading set.
     pub heading: u16,
+    /// Index into the curvature levels of the speed level.
     pub curvature: u8,
+    /// Index into the speed levels.
     pub speed: u8,
 }
 
@@ -79,7 +83,7 @@ impl Pose {
 /// A motion primitive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Primitive {
-    pub start: StartState,
+    pub start: MotionState,
     pub end: EndState,
     /// Curvature at equally spaced knots along the arc length (linear between knots);
     /// empty for a turn on the spot or a primitive read from a file without controls.
@@ -108,7 +112,7 @@ pub struct PrimitiveSet {
     pub primitives: Vec<Primitive>,
     /// The free-space cost-to-go table of the set's lattice under the default cost model
     /// (edges priced by `Primitive::cost`, swaths at the spec's swath resolution), as
-    /// [`generate`](generate::generate) computes it and the `.usvp` `HEUR` section stores
+    /// [`generate`](crate::generate::generate) computes it and the `.usvp` `HEUR` section stores
     /// it. Planners use it only where [`FreeSpaceTable::check`] accepts it for their lattice
     /// (so never under another cost model or after the primitives change); shared, since
     /// it can hold megabytes.

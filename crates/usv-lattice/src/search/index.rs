@@ -15,7 +15,7 @@
 
 use hashbrown::HashTable;
 
-use super::lattice::StateKey;
+use super::state::StateKey;
 
 /// Side of a page, in lattice points (a power of two). A slot row of a page (8 points of one
 /// local state) fills one cache line; 8 was 5-7 % faster than 4 or 16 on the 16-heading

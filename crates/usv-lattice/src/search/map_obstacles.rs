@@ -1,6 +1,6 @@
 //! The search's view of an [`OccupancyMap`]: its blocked cells and their distance field.
 
-use super::Obstacles;
+use super::obstacles::Obstacles;
 use std::sync::Arc;
 
 use crate::map::{DistanceField, OccupancyMap, Outside};

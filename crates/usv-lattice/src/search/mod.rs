@@ -15,11 +15,28 @@
 //!
 //! - [`Obstacles`]: what the search needs of a map (occupancy, clearance); [`GridObstacles`]
 //!   is a plain implementation (a `Vec<bool>` and an exact Euclidean distance transform).
-//! - [`Lattice`]: a [`crate::primitive::PrimitiveSet`] pre-indexed by start state, with
-//!   edge costs under a [`CostModel`], swath reaches and start/goal footprints.
-//! - [`FreeSpaceTable`]: the free-space lattice cost-to-go within a window (serialisable).
+//! - [`LatticeGraph`]: a [`crate::primitive::PrimitiveSet`] pre-indexed by local
+//!   (heading, curvature, speed) state ([`crate::primitive::MotionState`]), with edge costs
+//!   under a [`CostModel`], swath reaches and probe groups ([`SwathGroup`]) and start/goal
+//!   footprints; its states are [`LatticeState`]s, packed in [`StateKey`]s.
+//! - [`FreeSpaceTable`]: the free-space lattice cost-to-go within a window. Its data and byte
+//!   codec live with the primitive set ([`crate::primitive::free_space`]); computing it on a
+//!   [`LatticeGraph`] and checking it against one are here.
 //! - [`HeuristicCache`]: the obstacle-aware 2D heuristic per goal, reused across replans.
-//! - [`Planner::plan`]: runs a [`Query`] under a [`SearchConfig`] and returns a [`Plan`].
+//! - [`LatticeSearch::plan`]: runs a [`Query`] under a [`SearchConfig`] and returns a
+//!   [`Plan`].
+//!
+//! # Files
+//!
+//! `state` (states and keys), `cost` (the cost model), `swath_check` (swath reaches, boxes
+//! and probe groups), `relaxation` (what the 2D heuristic relaxes the lattice to), `graph`
+//! ([`LatticeGraph`]), `heuristic_2d` (the on-demand 2D Dijkstra), `heuristic_cache`,
+//! `free_space` (computing and checking the table), `query` (what a search is asked),
+//! `goal` (snapping, the goal region and its seeds), `plan` (what it returns), `run` (the
+//! search loop), `lattice_search` ([`LatticeSearch`]: set-up and the anytime iterations),
+//! `index`, `open` and `heap` (the state index and open list the loop runs on), `obstacles`
+//! and `map_obstacles` (what the search needs of a map) and `synthetic` (small synthetic
+//! primitive sets for tests and benches).
 //!
 //! # Heuristic
 //!
@@ -37,7 +54,8 @@
 //!   is. The Dijkstra runs on demand (a bucket queue; cells are settled when first asked
 //!   for) and is cached per goal in the [`HeuristicCache`].
 //! - `h_table`: the exact free-space lattice cost within a window (capped so that it stays a
-//!   lower bound for paths that leave the window); used only when the goal tolerance is zero.
+//!   lower bound for paths that leave the window), the least over the goal region's lattice
+//!   points; used when the region holds at most 16 of them.
 //! - `h_euclid`: the Euclidean distance (less the goal tolerance) times the smallest cost per
 //!   metre of displacement of any primitive (1 / top speed for time costs).
 //!
@@ -46,83 +64,41 @@
 //! heuristic); the anytime mode defers such states to INCONS as ARA* does, and its final
 //! ε = 1 iteration re-opens, so it ends optimal too.
 
-mod engine;
+#![warn(missing_docs)]
+
+mod cost;
+mod error;
+mod free_space;
+mod goal;
+mod graph;
 mod heap;
-mod heuristic;
+mod heuristic_2d;
+mod heuristic_cache;
 mod index;
-mod lattice;
+mod lattice_search;
 mod map_obstacles;
 mod obstacles;
 mod open;
+mod plan;
+mod query;
+mod relaxation;
+mod run;
+mod state;
+mod swath_check;
 pub mod synthetic;
 
-pub use engine::{
-    GoalQuery, PathSample, Plan, PlanEdge, Planner, PoseQuery, Query, SearchConfig, SearchMode,
-    SnapOffset,
-};
-pub use heuristic::{FreeSpaceTable, HeuristicCache, TableError};
-pub use lattice::{
-    CostModel, Edge, Lattice, LatticeState, Relaxation, SbplCost, StateKey, SwathGroup,
-};
+/// The free-space heuristic table and its errors (defined with the primitive set; see
+/// [`crate::primitive::free_space`]).
+pub use crate::primitive::free_space::{FreeSpaceTable, TableError};
+pub use cost::{CostModel, SbplCost};
+pub use error::SearchError;
+pub use graph::{Edge, LatticeGraph};
+pub use heuristic_cache::HeuristicCache;
+pub use lattice_search::LatticeSearch;
 pub use map_obstacles::MapObstacles;
 pub use obstacles::{GridObstacles, Obstacles};
-
-use thiserror::Error;
-
-use crate::primitive::StartState;
-
-/// Why a search failed. Each variant carries the facts needed to act on it.
-#[derive(Debug, Clone, PartialEq, Error)]
-pub enum SearchError {
-    /// The start state's footprint touches an occupied cell.
-    #[error("start state is in collision at cell ({}, {})", cell[0], cell[1])]
-    StartInCollision { cell: [i32; 2] },
-    /// The goal state's footprint touches an occupied cell.
-    #[error("goal state is in collision at cell ({}, {})", cell[0], cell[1])]
-    GoalInCollision { cell: [i32; 2] },
-    /// The start snaps to a cell outside the map.
-    #[error("start cell ({}, {}) is outside the {width}×{height} map", cell[0], cell[1])]
-    StartOffMap {
-        cell: [i64; 2],
-        width: i32,
-        height: i32,
-    },
-    /// The goal snaps to a cell outside the map.
-    #[error("goal cell ({}, {}) is outside the {width}×{height} map", cell[0], cell[1])]
-    GoalOffMap {
-        cell: [i64; 2],
-        width: i32,
-        height: i32,
-    },
-    /// The search space reachable from the start holds no goal state.
-    #[error("no path: the search ran out of states after {expansions} expansions")]
-    NoPath { expansions: u64 },
-    /// The time or expansion budget ran out before any solution was found.
-    #[error("budget exhausted after {expansions} expansions and {elapsed_s:.3} s, no solution yet")]
-    BudgetExhausted { expansions: u64, elapsed_s: f64 },
-    /// The cancellation flag was raised.
-    #[error("search cancelled after {expansions} expansions")]
-    Cancelled { expansions: u64 },
-    /// The map's cell size differs from the primitive set's swath resolution.
-    #[error("primitive set (swath) resolution {lattice_m} m differs from map resolution {map_m} m")]
-    ResolutionMismatch { lattice_m: f64, map_m: f64 },
-    /// No primitive starts at the (snapped) start state.
-    #[error(
-        "no primitive starts at heading {}, curvature {}, speed {}",
-        state.heading, state.curvature, state.speed
-    )]
-    NoPrimitivesFor { state: StartState },
-    /// No primitive ends at the (snapped) goal heading and speed.
-    #[error("no primitive ends at heading {heading}, speed {speed}")]
-    NoPrimitivesInto { heading: u16, speed: u8 },
-    /// The primitive set cannot be searched (the message names the offending primitive).
-    #[error("primitive set cannot be searched: {0}")]
-    InvalidSet(String),
-    /// A query or configuration value is out of range.
-    #[error("invalid search input `{field}` = {value}: {reason}")]
-    InvalidInput {
-        field: &'static str,
-        value: String,
-        reason: &'static str,
-    },
-}
+pub use plan::{PathSample, Plan, PlanEdge};
+pub use query::{GoalQuery, PoseQuery, Query, SearchConfig, SearchMode, SnapOffset};
+pub use relaxation::Relaxation;
+pub use state::{LatticeState, StateKey};
+pub use swath_check::SwathGroup;

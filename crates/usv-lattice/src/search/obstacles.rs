@@ -12,7 +12,8 @@ pub trait Obstacles {
     fn width(&self) -> i32;
     /// Number of rows (cells along y).
     fn height(&self) -> i32;
-    /// Cell size in metres (must equal the primitive set's `resolution_m`).
+    /// Cell size in metres (must equal the lattice's [`super::LatticeGraph::resolution_m`],
+    /// the primitive set's swath resolution).
     fn resolution_m(&self) -> f64;
     /// True if cell `(col, row)` is occupied; cells outside the map count as occupied.
     fn occupied(&self, col: i32, row: i32) -> bool;

@@ -6,7 +6,7 @@
 //! are the cells under a square of half-side `footprint_half_m` at every sample.
 
 use crate::lattice::{HeadingSet, LatticeSpec};
-use crate::primitive::{EndState, Pose, Primitive, PrimitiveSet, StartState};
+use crate::primitive::{EndState, MotionState, Pose, Primitive, PrimitiveSet};
 
 /// Builds the set. `headings` is a preset name (`"uniform8"`, `"nonuniform16"`, ...).
 ///
@@ -30,7 +30,7 @@ pub fn synthetic_set(
 }
 
 /// As [`synthetic_set`], with swaths at `swath_resolution_m` (a whole fraction of
-/// `resolution_m`; plan with [`super::Lattice::with_swath_resolution`]).
+/// `resolution_m`; plan with [`super::LatticeGraph::with_swath_resolution`]).
 pub fn synthetic_set_with_swath(
     headings: &str,
     resolution_m: f64,
@@ -168,7 +168,7 @@ fn turn_in_place(hs: &HeadingSet, s: usize, e: usize, t: f64, half_m: f64, r: f6
         }
     }
     Primitive {
-        start: StartState {
+        start: MotionState {
             heading: s as u16,
             curvature: 0,
             speed: 0,
@@ -257,7 +257,7 @@ fn hermite_primitive(
     let swath = swath_cells(&poses, half_m, r);
     let duration = s_acc / v;
     Primitive {
-        start: StartState {
+        start: MotionState {
             heading: start as u16,
             curvature: 0,
             speed: 0,

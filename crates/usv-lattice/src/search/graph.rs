@@ -1,169 +1,24 @@
-//! The searchable lattice: a primitive set pre-indexed by start state, with edge costs,
-//! swath reaches, footprints and the displacement relaxation the 2D heuristic runs on.
-
-use std::f64::consts::FRAC_PI_4;
+//! The searchable lattice: a primitive set pre-indexed by local (heading, curvature, speed)
+//! state, with edge costs under a [`CostModel`], swaths and their probe groups, start and
+//! goal footprints, and the relaxation the 2D heuristic runs on.
 
 use crate::lattice::HeadingSet;
-use crate::lattice::heading::angle_difference;
-use crate::primitive::{Primitive, PrimitiveSet, StartState};
+use crate::primitive::{MotionState, PrimitiveSet};
 
-use super::SearchError;
-
-/// A lattice state: a map cell (a lattice point: with `m` map cells per lattice cell, column
-/// and row are multiples of `m`) and indices into the heading set, the curvature levels of
-/// the speed level, and the speed levels.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct LatticeState {
-    pub col: i32,
-    pub row: i32,
-    pub heading: u16,
-    pub curvature: u8,
-    pub speed: u8,
-}
-
-/// A state packed in 64 bits: `row << 40 | col << 16 | local`, where `local` is the dense
-/// index of the (heading, curvature, speed) triple in the [`Lattice`]. Rows and columns must
-/// lie in `0 .. 2^24` (states outside the map are never made).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub struct StateKey(pub u64);
-
-impl StateKey {
-    /// Largest column or row a key holds, plus one.
-    pub const COORD_LIMIT: i32 = 1 << 24;
-
-    /// Packs a cell and a local (heading, curvature, speed) index.
-    #[inline]
-    pub fn pack(col: i32, row: i32, local: u16) -> Self {
-        debug_assert!((0..Self::COORD_LIMIT).contains(&col));
-        debug_assert!((0..Self::COORD_LIMIT).contains(&row));
-        Self((row as u64) << 40 | (col as u64) << 16 | u64::from(local))
-    }
-    /// The column.
-    #[inline]
-    pub fn col(self) -> i32 {
-        ((self.0 >> 16) & 0xff_ffff) as i32
-    }
-    /// The row.
-    #[inline]
-    pub fn row(self) -> i32 {
-        (self.0 >> 40) as i32
-    }
-    /// The local (heading, curvature, speed) index.
-    #[inline]
-    pub fn local(self) -> u16 {
-        self.0 as u16
-    }
-}
-
-/// SBPL's `EnvironmentNAVXYTHETALAT` action cost (integer, "milliseconds").
-///
-/// From `PrecomputeActionswithCompleteMotionPrimitive` in SBPL's
-/// `environment_navxythetalat.cpp`:
-///
-/// ```text
-/// linear_time  = linear_distance / nominalvel_mpersecs;   // sum of segment lengths of intermptV
-/// angular_time = angular_distance / ((PI_CONST / 4.0) / timetoturn45degsinplace_secs);
-///                // angular_distance = |computeMinUnsignedAngleDiff(endtheta, starttheta)|
-/// cost = (int)(ceil(NAVXYTHETALAT_COSTMULT_MTOMM * max(linear_time, angular_time)));  // × 1000
-/// cost *= additionalactioncostmult;
-/// ```
-///
-/// (SBPL's `GetActionCost` then multiplies by `max cell cost + 1`; on a binary map that is 1.)
-/// Here the angles are the lattice's heading angles (non-uniform sets included) and the
-/// linear distance is summed over the primitive's poses.
-#[derive(Debug, Clone, PartialEq)]
-pub struct SbplCost {
-    pub nominal_speed_m_s: f64,
-    pub time_to_turn_45_deg_s: f64,
-    /// `additionalactioncostmult` per primitive (index order of the set); empty means 1 for all.
-    pub multipliers: Vec<u32>,
-}
-
-/// How an edge is priced. Cost of an edge over primitive `p`:
-///
-/// ```text
-/// base(p)                                   p.cost (time in seconds by default) or SbplCost
-/// + curvature_weight · ∫κ² ds               (trapezoid over p.poses)
-/// + reverse_weight · p.duration_s           if p starts or ends at a negative speed level
-/// + proximity_weight · p.duration_s · max(0, 1 − c / proximity_distance_m)
-///       c = min(clearance at the start cell, clearance at the end cell) in metres
-/// ```
-///
-/// All penalties are ≥ 0, so the heuristics (built from the fixed part) stay admissible.
-/// They come on top of whatever the generator already folded into `p.cost` (the spec's
-/// [`crate::lattice::spec::CostSpec`]); leave them at 0 to search on `p.cost` alone.
-#[derive(Debug, Clone, PartialEq)]
-pub struct CostModel {
-    /// `None`: the primitive's own `cost`.
-    pub sbpl: Option<SbplCost>,
-    pub curvature_weight: f64,
-    pub reverse_weight: f64,
-    pub proximity_weight: f64,
-    pub proximity_distance_m: f64,
-}
-
-impl Default for CostModel {
-    fn default() -> Self {
-        Self {
-            sbpl: None,
-            curvature_weight: 0.0,
-            reverse_weight: 0.0,
-            proximity_weight: 0.0,
-            proximity_distance_m: 0.0,
-        }
-    }
-}
-
-impl CostModel {
-    /// SBPL's cost rule, without penalties.
-    pub fn sbpl(nominal_speed_m_s: f64, time_to_turn_45_deg_s: f64) -> Self {
-        Self {
-            sbpl: Some(SbplCost {
-                nominal_speed_m_s,
-                time_to_turn_45_deg_s,
-                multipliers: Vec::new(),
-            }),
-            ..Self::default()
-        }
-    }
-
-    fn validate(&self) -> Result<(), SearchError> {
-        let check = |field: &'static str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(SearchError::InvalidInput {
-                    field,
-                    value: format!("{v}"),
-                    reason: "must be finite and ≥ 0",
-                })
-            }
-        };
-        check("curvature_weight", self.curvature_weight)?;
-        check("reverse_weight", self.reverse_weight)?;
-        check("proximity_weight", self.proximity_weight)?;
-        check("proximity_distance_m", self.proximity_distance_m)?;
-        if let Some(s) = &self.sbpl
-            && !(s.nominal_speed_m_s.is_finite()
-                && s.nominal_speed_m_s > 0.0
-                && s.time_to_turn_45_deg_s.is_finite()
-                && s.time_to_turn_45_deg_s >= 0.0)
-        {
-            return Err(SearchError::InvalidInput {
-                field: "sbpl",
-                value: format!("{s:?}"),
-                reason: "nominal speed must be > 0 and the 45° turn time ≥ 0",
-            });
-        }
-        Ok(())
-    }
-}
+use super::cost::CostModel;
+use super::error::SearchError;
+use super::obstacles::Obstacles;
+use super::relaxation::{Relaxation, Relaxed, relaxed_displacements, swath_chain_length};
+use super::state::{LatticeState, StateKey};
+use super::swath_check::{SwathGroup, bbox_of, group_swath, reach_of, sorted_intersection};
 
 /// One outgoing edge of a local (heading, curvature, speed) state. Offsets are in map cells
-/// (see [`Lattice::cells_per_lattice_cell`]).
+/// (see [`LatticeGraph::cells_per_lattice_cell`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Edge {
+    /// Offset of the end cell along x (map cells).
     pub dx: i32,
+    /// Offset of the end cell along y (map cells).
     pub dy: i32,
     /// Local index of the start (heading, curvature, speed).
     pub start_local: u16,
@@ -176,126 +31,19 @@ pub struct Edge {
     /// The primitive's duration (for the proximity penalty).
     pub duration_s: f64,
     /// Largest distance (cells) of a swath cell centre from the start cell centre (padded
-    /// by 1e-6 relative + 1e-6, see [`super::Obstacles::clearance_cells`]).
+    /// by 1e-6 relative + 1e-6, see [`Obstacles::clearance_cells`]).
     pub reach: f64,
     /// Bounding box `[min dx, min dy, max dx, max dy]` of the swath and the end cell.
     pub bbox: [i32; 4],
+    /// The swath's cells: a range (offset, length) of the lattice's cells.
     swath: (u32, u32),
     /// The swath's probe groups (see [`SwathGroup`]).
     groups: (u32, u32),
 }
 
-/// A block of a swath's cells and the cell nearest the block's middle (its probe): if the
-/// distance field at the probe exceeds `radius_cells`, no cell of the block is occupied and
-/// the block is not walked. Blocks of 8 × 8 cells turn an open-water check of a ferry's
-/// thousand-cell swath into a few dozen look-ups.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SwathGroup {
-    pub probe: [i16; 2],
-    pub radius_cells: f64,
-    cells: (u32, u32),
-}
-
-/// Side of a swath group's block, in cells.
-const GROUP_BLOCK: i32 = 8;
-
-/// Splits a sorted swath into blocks; returns the groups (cell ranges into `out`).
-fn group_swath(swath: &[[i16; 2]], out: &mut Vec<[i16; 2]>) -> Vec<SwathGroup> {
-    let block = |c: &[i16; 2]| {
-        (
-            i32::from(c[0]).div_euclid(GROUP_BLOCK),
-            i32::from(c[1]).div_euclid(GROUP_BLOCK),
-        )
-    };
-    // Sorted by (block, cell) through one packed integer key per cell: the cells are
-    // distinct, so an unstable sort gives the same order, and planner set-up spends most of
-    // its time here (a comparison sort computing the block in every comparison took 3×).
-    let packed = |c: &[i16; 2]| {
-        let (bx, by) = block(c);
-        let biased = |v: i32| u64::from((v + 0x8000) as u16);
-        biased(bx) << 48
-            | biased(by) << 32
-            | biased(i32::from(c[0])) << 16
-            | biased(i32::from(c[1]))
-    };
-    let mut keys: Vec<u64> = swath.iter().map(packed).collect();
-    keys.sort_unstable();
-    let by_block: Vec<[i16; 2]> = keys
-        .iter()
-        .map(|k| {
-            let unbias = |v: u64| ((v & 0xffff) as i32 - 0x8000) as i16;
-            [unbias(k >> 16), unbias(*k)]
-        })
-        .collect();
-    let mut groups = Vec::new();
-    let mut start = 0;
-    while start < by_block.len() {
-        let b = block(&by_block[start]);
-        let end = start
-            + by_block[start..]
-                .iter()
-                .take_while(|c| block(c) == b)
-                .count();
-        let cells = &by_block[start..end];
-        let middle = [
-            f64::from(b.0 * GROUP_BLOCK) + f64::from(GROUP_BLOCK - 1) / 2.0,
-            f64::from(b.1 * GROUP_BLOCK) + f64::from(GROUP_BLOCK - 1) / 2.0,
-        ];
-        let d2 = |c: &[i16; 2], p: [f64; 2]| {
-            (f64::from(c[0]) - p[0]).powi(2) + (f64::from(c[1]) - p[1]).powi(2)
-        };
-        let probe = *cells
-            .iter()
-            .min_by(|a, b| d2(a, middle).total_cmp(&d2(b, middle)).then(a.cmp(b)))
-            .expect("a block holds a cell");
-        let p = [f64::from(probe[0]), f64::from(probe[1])];
-        let radius = cells.iter().map(|c| d2(c, p)).fold(0.0, f64::max).sqrt();
-        let offset = out.len() as u32;
-        out.extend_from_slice(cells);
-        groups.push(SwathGroup {
-            probe,
-            // Padded like `reach` against the f32 distance field's rounding.
-            radius_cells: radius * (1.0 + 1e-6) + 1e-6,
-            cells: (offset, cells.len() as u32),
-        });
-        start = end;
-    }
-    groups
-}
-
-/// Which relaxation of the lattice the obstacle-aware 2D heuristic runs on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Relaxation {
-    /// A 16-connected grid over free cells (the 8 neighbours and the 8 knight moves, step
-    /// costs `k·1`, `k·√2`, `k·√5`), where `k` is the smallest, over all moving primitives,
-    /// of the primitive's cost divided by the length of the shortest 16-connected chain of
-    /// its swath cells from its start cell to its end cell. Every lattice edge thus has a
-    /// grid path of no greater cost through its (free) swath: admissible and consistent.
-    /// Needs every moving primitive to have such a chain. (A knight step only needs its two
-    /// end cells free, so the grid can slip diagonally past a one-cell wall corner that the
-    /// lattice cannot: a weaker, still admissible bound there.)
-    Grid16,
-    /// Any displacement a primitive makes, from any cell, at the cheapest such primitive's
-    /// cost, allowed when the cells common to those primitives' swaths are free (so the
-    /// footprint's width counts). The default: much tighter than `Grid16` (on the bench's
-    /// 500×500 map, 8–170× fewer A* expansions), at one edge per distinct displacement.
-    Displacements,
-}
-
-/// A displacement of the relaxed (heading-free) lattice used by the 2D heuristic.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Relaxed {
-    pub dx: i32,
-    pub dy: i32,
-    pub cost: f64,
-    pub reach: f64,
-    pub bbox: [i32; 4],
-    pub cells: Vec<[i16; 2]>,
-}
-
 /// A primitive set pre-indexed for search under a cost model.
 #[derive(Debug, Clone)]
-pub struct Lattice {
+pub struct LatticeGraph {
     /// Map (swath) cell size.
     resolution_m: f64,
     lattice_resolution_m: f64,
@@ -305,7 +53,7 @@ pub struct Lattice {
     speeds: Vec<f64>,
     curvatures: Vec<Vec<f64>>,
     /// Dense local index → (heading, curvature, speed).
-    locals: Vec<StartState>,
+    locals: Vec<MotionState>,
     /// (heading, curvature, speed) → local index, `u16::MAX` if absent.
     local_lookup: Vec<u16>,
     max_curv: usize,
@@ -342,107 +90,7 @@ fn invalid_set(i: usize, what: &str) -> SearchError {
     SearchError::InvalidSet(format!("primitive {i}: {what}"))
 }
 
-fn sorted_intersection(a: &[[i16; 2]], b: &[[i16; 2]]) -> Vec<[i16; 2]> {
-    let (mut i, mut j, mut out) = (0, 0, Vec::new());
-    while i < a.len() && j < b.len() {
-        match a[i].cmp(&b[j]) {
-            std::cmp::Ordering::Less => i += 1,
-            std::cmp::Ordering::Greater => j += 1,
-            std::cmp::Ordering::Equal => {
-                out.push(a[i]);
-                i += 1;
-                j += 1;
-            }
-        }
-    }
-    out
-}
-
-/// Largest distance of a cell centre from the origin, padded (relative 1e-6 plus 1e-6) so
-/// that a clearance rounded up (e.g. through `f32`) can never skip a walk that is needed.
-fn reach_of(cells: &[[i16; 2]]) -> f64 {
-    let r = cells
-        .iter()
-        .map(|&[x, y]| f64::from(i32::from(x).pow(2) + i32::from(y).pow(2)))
-        .fold(0.0, f64::max)
-        .sqrt();
-    r * (1.0 + 1e-6) + 1e-6
-}
-
-fn bbox_of(cells: &[[i16; 2]], end: [i32; 2]) -> [i32; 4] {
-    let mut b = [end[0].min(0), end[1].min(0), end[0].max(0), end[1].max(0)];
-    for &[x, y] in cells {
-        let (x, y) = (i32::from(x), i32::from(y));
-        b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
-    }
-    b
-}
-
-/// Length of the shortest 16-connected chain of swath cells from (0, 0) to `end` (steps 1,
-/// √2 and √5), if there is one.
-fn swath_chain_length(swath: &[[i16; 2]], end: [i32; 2]) -> Option<f64> {
-    let pos = |c: [i32; 2]| {
-        let (Ok(x), Ok(y)) = (i16::try_from(c[0]), i16::try_from(c[1])) else {
-            return None;
-        };
-        swath.binary_search(&[x, y]).ok()
-    };
-    let (start, goal) = (pos([0, 0])?, pos(end)?);
-    // Dijkstra over the swath's cells with a heap (swaths hold thousands of cells).
-    let mut dist = vec![f64::INFINITY; swath.len()];
-    let mut heap = std::collections::BinaryHeap::new();
-    dist[start] = 0.0;
-    heap.push((std::cmp::Reverse(OrderedDistance(0.0)), start));
-    while let Some((std::cmp::Reverse(OrderedDistance(d)), u)) = heap.pop() {
-        if d > dist[u] {
-            continue;
-        }
-        if u == goal {
-            return Some(d);
-        }
-        let [x, y] = swath[u];
-        for (dx, dy, w) in super::heuristic::GRID_STEPS {
-            if let Some(v) = pos([i32::from(x) + dx, i32::from(y) + dy])
-                && d + w < dist[v]
-            {
-                dist[v] = d + w;
-                heap.push((std::cmp::Reverse(OrderedDistance(d + w)), v));
-            }
-        }
-    }
-    None
-}
-
-/// A finite distance ordered by `total_cmp`, for the heap above.
-#[derive(Debug, Clone, Copy, PartialEq)]
-struct OrderedDistance(f64);
-
-impl Eq for OrderedDistance {}
-
-impl PartialOrd for OrderedDistance {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for OrderedDistance {
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        self.0.total_cmp(&other.0)
-    }
-}
-
-/// ∫κ² ds over a primitive's poses (trapezoid rule on the segment lengths).
-fn curvature_integral(p: &Primitive) -> f64 {
-    p.poses
-        .windows(2)
-        .map(|w| {
-            let ds = (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m);
-            0.5 * (w[0].curvature_1_m.powi(2) + w[1].curvature_1_m.powi(2)) * ds
-        })
-        .sum()
-}
-
-impl Lattice {
+impl LatticeGraph {
     /// Indexes `set` for search, pricing edges with `costs`; swaths (and the map) at the
     /// lattice resolution.
     pub fn new(set: &PrimitiveSet, costs: &CostModel) -> Result<Self, SearchError> {
@@ -516,12 +164,12 @@ impl Lattice {
             Ok(())
         };
         // Local states: every (heading, curvature, speed) a primitive starts or ends at.
-        let mut locals: Vec<StartState> = Vec::new();
+        let mut locals: Vec<MotionState> = Vec::new();
         for (i, p) in set.primitives.iter().enumerate() {
             check_state(i, p.start.heading, p.start.curvature, p.start.speed)?;
             check_state(i, p.end.heading, p.end.curvature, p.end.speed)?;
             locals.push(p.start);
-            locals.push(StartState {
+            locals.push(MotionState {
                 heading: p.end.heading,
                 curvature: p.end.curvature,
                 speed: p.end.speed,
@@ -532,7 +180,7 @@ impl Lattice {
         if locals.len() >= usize::from(u16::MAX) {
             return Err(SearchError::InvalidSet("too many local states".into()));
         }
-        let lookup_index = |s: StartState| -> usize {
+        let lookup_index = |s: MotionState| -> usize {
             (usize::from(s.heading) * max_curv + usize::from(s.curvature)) * n_speeds
                 + usize::from(s.speed)
         };
@@ -561,42 +209,11 @@ impl Lattice {
             if i16::try_from(edx).is_err() || i16::try_from(edy).is_err() {
                 return Err(invalid_set(i, "end offset does not fit in 16 bits"));
             }
-            let base = match &costs.sbpl {
-                None => p.cost,
-                Some(s) => {
-                    let linear: f64 = p
-                        .poses
-                        .windows(2)
-                        .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
-                        .sum();
-                    let linear_time = linear / s.nominal_speed_m_s;
-                    let dtheta = angle_difference(
-                        headings.angle_rad(usize::from(p.end.heading)),
-                        headings.angle_rad(usize::from(p.start.heading)),
-                    )
-                    .abs();
-                    let angular_time = if s.time_to_turn_45_deg_s > 0.0 {
-                        dtheta / (FRAC_PI_4 / s.time_to_turn_45_deg_s)
-                    } else {
-                        0.0
-                    };
-                    let mult = s.multipliers.get(i).copied().unwrap_or(1);
-                    (1000.0 * linear_time.max(angular_time)).ceil() * f64::from(mult)
-                }
-            };
-            let reversing =
-                speeds[usize::from(p.start.speed)] < 0.0 || speeds[usize::from(p.end.speed)] < 0.0;
-            let mut cost = base;
-            if costs.curvature_weight > 0.0 {
-                cost += costs.curvature_weight * curvature_integral(p);
-            }
-            if reversing && costs.reverse_weight > 0.0 {
-                cost += costs.reverse_weight * p.duration_s;
-            }
+            let cost = costs.edge_cost(i, p, &headings, &speeds);
             if !(cost.is_finite() && cost >= 0.0) {
                 return Err(invalid_set(i, "cost must be finite and ≥ 0"));
             }
-            let end_local = local_lookup[lookup_index(StartState {
+            let end_local = local_lookup[lookup_index(MotionState {
                 heading: p.end.heading,
                 curvature: p.end.curvature,
                 speed: p.end.speed,
@@ -678,43 +295,8 @@ impl Lattice {
             }
             footprint.push(acc.unwrap_or_default());
         }
-        // Relaxed displacements for the 2D heuristic.
-        let mut disp: Vec<(i32, i32, f64, Vec<[i16; 2]>)> = Vec::new();
-        {
-            let mut order: Vec<usize> = (0..edges.len()).collect();
-            order.sort_by_key(|&k| (edges[k].dx, edges[k].dy, k));
-            for k in order {
-                let e = &edges[k];
-                if e.dx == 0 && e.dy == 0 {
-                    continue;
-                }
-                match disp.last_mut() {
-                    Some(d) if d.0 == e.dx && d.1 == e.dy => {
-                        d.2 = d.2.min(e.cost);
-                        d.3 = sorted_intersection(&d.3, &edge_swaths[k]);
-                    }
-                    _ => disp.push((e.dx, e.dy, e.cost, edge_swaths[k].clone())),
-                }
-            }
-        }
-        let relaxed: Vec<Relaxed> = disp
-            .into_iter()
-            .map(|(dx, dy, cost, mut cells)| {
-                // A relaxation may check fewer cells: keep at most 16, evenly spread.
-                if cells.len() > 16 {
-                    let n = cells.len();
-                    cells = (0..16).map(|i| cells[i * (n - 1) / 15]).collect();
-                }
-                Relaxed {
-                    dx,
-                    dy,
-                    cost,
-                    reach: reach_of(&cells),
-                    bbox: bbox_of(&cells, [dx, dy]),
-                    cells,
-                }
-            })
-            .collect();
+        let moves: Vec<(i32, i32, f64)> = edges.iter().map(|e| (e.dx, e.dy, e.cost)).collect();
+        let relaxed = relaxed_displacements(&moves, &edge_swaths);
         let rate_per_cell = relaxed
             .iter()
             .map(|r| r.cost / f64::from(r.dx * r.dx + r.dy * r.dy).sqrt())
@@ -848,11 +430,11 @@ impl Lattice {
         self.locals.len()
     }
     /// The (heading, curvature, speed) of local index `l`.
-    pub fn local_state(&self, l: u16) -> StartState {
+    pub fn local_state(&self, l: u16) -> MotionState {
         self.locals[usize::from(l)]
     }
     /// The local index of a (heading, curvature, speed) triple, if any primitive uses it.
-    pub fn local_index(&self, s: StartState) -> Option<u16> {
+    pub fn local_index(&self, s: MotionState) -> Option<u16> {
         if usize::from(s.heading) >= self.headings.len()
             || usize::from(s.curvature) >= self.max_curv
             || usize::from(s.speed) >= self.n_speeds
@@ -886,17 +468,10 @@ impl Lattice {
         let l = usize::from(l);
         &self.into[self.into_start[l] as usize..self.into_start[l + 1] as usize]
     }
-    /// The swath cells of an edge, relative to its start cell.
-    #[inline]
     /// True if no cell of `e`'s swath, placed at `(col, row)`, is occupied. Blocks whose
     /// probe clearance proves them free are not walked. The swath must lie inside the map.
-    pub fn swath_free<O: super::Obstacles>(
-        &self,
-        obstacles: &O,
-        col: i32,
-        row: i32,
-        e: &Edge,
-    ) -> bool {
+    #[inline]
+    pub fn swath_free<O: Obstacles>(&self, obstacles: &O, col: i32, row: i32, e: &Edge) -> bool {
         let groups = &self.groups[e.groups.0 as usize..(e.groups.0 + e.groups.1) as usize];
         groups.iter().all(|g| {
             let [px, py] = g.probe;
@@ -909,6 +484,7 @@ impl Lattice {
         })
     }
 
+    /// The swath cells of an edge, relative to its start cell.
     pub fn swath(&self, e: &Edge) -> &[[i16; 2]] {
         &self.cells[e.swath.0 as usize..(e.swath.0 + e.swath.1) as usize]
     }
@@ -988,7 +564,7 @@ impl Lattice {
         {
             return None;
         }
-        let l = self.local_index(StartState {
+        let l = self.local_index(MotionState {
             heading: s.heading,
             curvature: s.curvature,
             speed: s.speed,
@@ -1013,7 +589,7 @@ mod tests {
             assert_eq!((k.col(), k.row(), k.local()), (c, r, l));
         }
         let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
-        let lat = Lattice::new(&set, &CostModel::default()).unwrap();
+        let lat = LatticeGraph::new(&set, &CostModel::default()).unwrap();
         let s = LatticeState {
             col: 17,
             row: 4,
@@ -1027,20 +603,9 @@ mod tests {
     }
 
     #[test]
-    fn chains_follow_the_swath() {
-        let straight = [[0, 0], [1, 0], [2, 0], [3, 0]];
-        assert_eq!(swath_chain_length(&straight, [3, 0]), Some(3.0));
-        assert_eq!(swath_chain_length(&straight, [3, 1]), None);
-        // A knight step is one step of √5.
-        let k = swath_chain_length(&[[0, 0], [2, 1]], [2, 1]).unwrap();
-        assert!((k - 5f64.sqrt()).abs() < 1e-12);
-        assert_eq!(swath_chain_length(&[[0, 0], [3, 3]], [3, 3]), None);
-    }
-
-    #[test]
     fn footprints_lie_in_every_swath_of_their_state() {
         let set = synthetic_set("uniform8", 1.0, 1.0, 0.3, true);
-        let lat = Lattice::new(&set, &CostModel::default()).unwrap();
+        let lat = LatticeGraph::new(&set, &CostModel::default()).unwrap();
         for l in 0..lat.local_count() as u16 {
             let fp = lat.footprint(l);
             assert!(fp.contains(&[0, 0]));

@@ -11,6 +11,10 @@
 //!
 //! Only canonical start headings are solved; the others are images under the grid's
 //! symmetries ([`GridSymmetry`]), which map lattice cells to lattice cells exactly.
+//!
+//! The last step computes the set's free-space heuristic table with the search's lattice
+//! Dijkstra ([`FreeSpaceTable::compute`]): generation sits above both [`crate::primitive`]
+//! and [`crate::search`], so that neither depends on the other's caller.
 
 use std::f64::consts::{PI, TAU};
 use std::sync::{Arc, Mutex};
@@ -18,16 +22,16 @@ use std::sync::{Arc, Mutex};
 use rayon::prelude::*;
 use thiserror::Error;
 
-use super::footprint::Footprint;
-use super::optimise::{self, TrajectoryProblem};
-use super::speed_profile::SpeedProfile;
-use super::swath::swath;
-use super::symmetry::GridSymmetry;
-use super::{EndState, Pose, Primitive, PrimitiveSet, StartState};
 use crate::lattice::heading::angle_difference;
 use crate::lattice::spec::{EndCellRule, SpecError};
 use crate::lattice::{HeadingSet, LatticeSpec};
-use crate::search::{CostModel, FreeSpaceTable, Lattice};
+use crate::primitive::footprint::Footprint;
+use crate::primitive::optimise::{self, TrajectoryProblem};
+use crate::primitive::speed_profile::SpeedProfile;
+use crate::primitive::swath::swath;
+use crate::primitive::symmetry::GridSymmetry;
+use crate::primitive::{EndState, MotionState, Pose, Primitive, PrimitiveSet};
+use crate::search::{CostModel, FreeSpaceTable, LatticeGraph};
 
 /// Generation failed before any primitive was solved.
 #[derive(Debug, Error)]
@@ -49,9 +53,12 @@ fn free_space_table(set: &PrimitiveSet) -> Result<Option<FreeSpaceTable>, Genera
     if radius == 0 || set.primitives.is_empty() {
         return Ok(None);
     }
-    let lattice =
-        Lattice::with_swath_resolution(set, &CostModel::default(), set.spec.swath_cell_size_m())
-            .map_err(|e| GenerateError::Heuristic(e.to_string()))?;
+    let lattice = LatticeGraph::with_swath_resolution(
+        set,
+        &CostModel::default(),
+        set.spec.swath_cell_size_m(),
+    )
+    .map_err(|e| GenerateError::Heuristic(e.to_string()))?;
     Ok(Some(FreeSpaceTable::compute(&lattice, radius)))
 }
 
@@ -61,7 +68,7 @@ pub struct Generated {
     pub set: PrimitiveSet,
     /// (start, end heading, end curvature index, end speed index) with no feasible end cell
     /// within `max_ring`.
-    pub unreachable: Vec<(StartState, u16, u8, u8)>,
+    pub unreachable: Vec<(MotionState, u16, u8, u8)>,
     /// Trajectory problems solved (including rejected candidates).
     pub solves: usize,
 }
@@ -81,7 +88,7 @@ struct Target {
 ///
 /// ```no_run
 /// use usv_lattice::lattice::LatticeSpec;
-/// use usv_lattice::primitive::generate::generate;
+/// use usv_lattice::generate::generate;
 /// let spec = LatticeSpec::from_toml_file("primitives/thesis.toml".as_ref()).unwrap();
 /// let generated = generate(&spec, &|_, _| {}).unwrap();
 /// assert!(!generated.set.primitives.is_empty());
@@ -103,7 +110,7 @@ pub fn generate(
         }
         for (speed, level) in spec.speeds.iter().enumerate() {
             for curvature in 0..level.curvatures_1_m.len() {
-                let start = StartState {
+                let start = MotionState {
                     heading: heading as u16,
                     curvature: curvature as u8,
                     speed: speed as u8,
@@ -177,7 +184,7 @@ pub fn generate(
 }
 
 /// The end targets the spec asks of `start`.
-fn targets(spec: &LatticeSpec, start: StartState) -> Vec<Target> {
+fn targets(spec: &LatticeSpec, start: MotionState) -> Vec<Target> {
     let s0 = usize::from(start.speed);
     let v0 = spec.speeds[s0].speed_m_s;
     let mut out = Vec::new();
@@ -233,7 +240,7 @@ fn connect(
     spec: &LatticeSpec,
     headings: &HeadingSet,
     reach_m: f64,
-    start: StartState,
+    start: MotionState,
     target: Target,
 ) -> (Option<Primitive>, usize) {
     let (s0, s1) = (usize::from(start.speed), usize::from(target.speed));
@@ -551,7 +558,7 @@ fn integral_of_squared_curvature(knots: &[f64], length_m: f64) -> f64 {
 fn turn_on_the_spot(
     resolution_m: f64,
     reach_m: f64,
-    start: StartState,
+    start: MotionState,
     end: EndState,
     heading0: f64,
     turning: f64,
@@ -661,7 +668,7 @@ impl SymmetryMaps {
     fn apply(&self, p: &Primitive) -> Primitive {
         let s = self.symmetry;
         let [dx, dy] = s.apply_cell([p.end.dx_cells, p.end.dy_cells]);
-        let start = StartState {
+        let start = MotionState {
             heading: self.heading[usize::from(p.start.heading)] as u16,
             curvature: self.curvature[usize::from(p.start.speed)][usize::from(p.start.curvature)]
                 as u8,

@@ -1,0 +1,361 @@
+//! The obstacle-aware 2D heuristic `h_2d`: a backward Dijkstra from the goal cells over a
+//! relaxation of the lattice that forgets heading, curvature and speed ([`Relaxation`]), run
+//! on demand (a cell is settled the first time the search asks for it) and resumable, so
+//! that the [`super::HeuristicCache`] can keep it across replans.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Instant;
+
+use super::graph::LatticeGraph;
+use super::obstacles::Obstacles;
+use super::relaxation::{GRID_STEPS, Relaxation};
+
+/// The open set of the 2D Dijkstra: a bucket queue (Dial) for the grid relaxation, whose
+/// bucket width is at most the smallest step so that a bucket's cells cannot improve one
+/// another (exact), or a binary heap for the displacement relaxation.
+#[derive(Debug, Clone)]
+enum Queue {
+    Buckets {
+        width: f64,
+        ring: Vec<Vec<u32>>,
+        /// Absolute index of the bucket being drained.
+        current: u64,
+        live: usize,
+    },
+    Heap(BinaryHeap<Reverse<(u64, u32)>>),
+}
+
+impl Queue {
+    fn push(&mut self, d: f64, cell: u32) {
+        match self {
+            Queue::Buckets {
+                width, ring, live, ..
+            } => {
+                let b = (d / *width) as u64;
+                let n = ring.len() as u64;
+                ring[(b % n) as usize].push(cell);
+                *live += 1;
+            }
+            Queue::Heap(h) => h.push(Reverse((d.to_bits(), cell))),
+        }
+    }
+    /// A lower bound on the distance of every cell still queued (∞ if none).
+    fn min_bound(&mut self) -> f64 {
+        match self {
+            Queue::Buckets {
+                width,
+                ring,
+                current,
+                live,
+            } => {
+                if *live == 0 {
+                    return f64::INFINITY;
+                }
+                let n = ring.len() as u64;
+                while ring[(*current % n) as usize].is_empty() {
+                    *current += 1;
+                }
+                *current as f64 * *width
+            }
+            Queue::Heap(h) => h
+                .peek()
+                .map_or(f64::INFINITY, |Reverse((d, _))| f64::from_bits(*d)),
+        }
+    }
+    fn pop(&mut self) -> Option<u32> {
+        match self {
+            Queue::Buckets {
+                ring,
+                current,
+                live,
+                ..
+            } => {
+                if *live == 0 {
+                    return None;
+                }
+                let n = ring.len() as u64;
+                loop {
+                    if let Some(c) = ring[(*current % n) as usize].pop() {
+                        *live -= 1;
+                        return Some(c);
+                    }
+                    *current += 1;
+                }
+            }
+            Queue::Heap(h) => h.pop().map(|Reverse((_, c))| c),
+        }
+    }
+}
+
+/// Backward Dijkstra from the goal cells over a relaxation of the lattice (see
+/// [`Relaxation`]), run on demand: a cell's value is settled the first time it is
+/// asked for.
+#[derive(Debug, Clone)]
+pub(crate) struct Grid2d {
+    width: i32,
+    height: i32,
+    /// Settled: the distance (≥ 0). Tentative: `−(distance) − 1` (−∞ if none yet).
+    dist: Vec<f64>,
+    queue: Queue,
+    exhausted: bool,
+    pub(crate) settled_count: usize,
+    /// Checked every 4096 settled cells: stop settling when the deadline passes or the flag
+    /// is raised (values are then lower bounds, still admissible) and set `interrupted`.
+    pub(crate) deadline: Option<Instant>,
+    pub(crate) cancel: Option<Arc<AtomicBool>>,
+    pub(crate) interrupted: bool,
+}
+
+#[inline]
+fn tentative(x: f64) -> f64 {
+    -x - 1.0
+}
+
+impl Grid2d {
+    pub(crate) fn new<O: Obstacles>(
+        lattice: &LatticeGraph,
+        obstacles: &O,
+        seeds: &[[i32; 2]],
+    ) -> Self {
+        let (w, h) = (obstacles.width(), obstacles.height());
+        let n = w as usize * h as usize;
+        // Smallest and largest step of the relaxation.
+        let span = match (lattice.relaxation(), lattice.grid_scale()) {
+            (Relaxation::Grid16, Some(k)) => Some((k, k * GRID_STEPS[8].2)),
+            _ => {
+                let costs = lattice.relaxed().iter().map(|m| m.cost);
+                let lo = costs.clone().fold(f64::INFINITY, f64::min);
+                let hi = costs.fold(0.0, f64::max);
+                Some((lo, hi))
+            }
+        };
+        let queue = match span {
+            Some((lo, hi)) if lo > 0.0 && lo.is_finite() && hi / lo <= 4096.0 => {
+                // Width just under the smallest step: a bucket's cells cannot improve one
+                // another, so draining buckets in order settles cells exactly.
+                let width = lo * (1.0 - 1e-9);
+                let buckets = (hi / width).ceil() as usize + 2;
+                Queue::Buckets {
+                    width,
+                    ring: vec![Vec::new(); buckets],
+                    current: 0,
+                    live: 0,
+                }
+            }
+            _ => Queue::Heap(BinaryHeap::new()),
+        };
+        let mut g = Self {
+            width: w,
+            height: h,
+            dist: vec![f64::NEG_INFINITY; n],
+            queue,
+            exhausted: false,
+            settled_count: 0,
+            deadline: None,
+            cancel: None,
+            interrupted: false,
+        };
+        for &[c, r] in seeds {
+            if c >= 0 && r >= 0 && c < w && r < h {
+                let i = r as usize * w as usize + c as usize;
+                if g.dist[i] < -1.0 {
+                    g.dist[i] = tentative(0.0);
+                    g.queue.push(0.0, i as u32);
+                }
+            }
+        }
+        g
+    }
+
+    /// The relaxed cost-to-go from cell `(col, row)` (∞ if the relaxation cannot reach the
+    /// goal from it, or the cell is outside the map). The Dijkstra runs on until the cell is
+    /// settled or the smallest open distance exceeds `limit`; in the latter case the value
+    /// returned is a lower bound on the cell's (the smallest open distance).
+    #[inline]
+    pub(crate) fn value<O: Obstacles>(
+        &mut self,
+        lattice: &LatticeGraph,
+        obstacles: &O,
+        col: i32,
+        row: i32,
+        limit: f64,
+    ) -> f64 {
+        if col < 0 || row < 0 || col >= self.width || row >= self.height {
+            return f64::INFINITY;
+        }
+        let i = row as usize * self.width as usize + col as usize;
+        let x = self.dist[i];
+        if x >= 0.0 {
+            return x;
+        }
+        if self.exhausted {
+            return f64::INFINITY;
+        }
+        if !self.interrupted {
+            self.settle_until(lattice, obstacles, i, limit);
+            let x = self.dist[i];
+            if x >= 0.0 {
+                return x;
+            }
+            if self.exhausted {
+                return f64::INFINITY;
+            }
+        }
+        self.queue.min_bound()
+    }
+
+    #[cold]
+    fn settle_until<O: Obstacles>(
+        &mut self,
+        lattice: &LatticeGraph,
+        obstacles: &O,
+        target: usize,
+        limit: f64,
+    ) {
+        let w = self.width;
+        let relaxed = lattice.relaxed();
+        let grid = match lattice.relaxation() {
+            Relaxation::Grid16 => lattice.grid_scale(),
+            Relaxation::Displacements => None,
+        };
+        let steps = grid.map(|k| GRID_STEPS.map(|(dc, dr, l)| (dc, dr, k * l)));
+        loop {
+            if self.queue.min_bound() > limit {
+                return;
+            }
+            let Some(v) = self.queue.pop() else {
+                break;
+            };
+            let v = v as usize;
+            if self.dist[v] >= 0.0 {
+                continue;
+            }
+            let d = tentative(self.dist[v]);
+            self.dist[v] = d;
+            self.settled_count += 1;
+            if self.settled_count.is_multiple_of(4096) && self.should_stop() {
+                self.interrupted = true;
+            }
+            let (vc, vr) = ((v % w as usize) as i32, (v / w as usize) as i32);
+            if let Some(steps) = &steps {
+                for &(dc, dr, step) in steps {
+                    let (uc, ur) = (vc + dc, vr + dr);
+                    if uc < 0 || ur < 0 || uc >= w || ur >= self.height {
+                        continue;
+                    }
+                    let u = ur as usize * w as usize + uc as usize;
+                    let nd = d + step;
+                    let x = self.dist[u];
+                    // Settled (x ≥ 0) or no better: skip. Tentative nd' = −x − 1.
+                    if x >= 0.0 || nd >= tentative(x) || obstacles.occupied(uc, ur) {
+                        continue;
+                    }
+                    self.dist[u] = tentative(nd);
+                    self.queue.push(nd, u as u32);
+                }
+            } else {
+                for m in relaxed {
+                    // Predecessor u = v − d; the relaxed edge u → v must pass its checks at u.
+                    let (uc, ur) = (vc - m.dx, vr - m.dy);
+                    if uc + m.bbox[0] < 0
+                        || ur + m.bbox[1] < 0
+                        || uc + m.bbox[2] >= w
+                        || ur + m.bbox[3] >= self.height
+                    {
+                        continue;
+                    }
+                    let u = ur as usize * w as usize + uc as usize;
+                    let nd = d + m.cost;
+                    let x = self.dist[u];
+                    if x >= 0.0 || nd >= tentative(x) {
+                        continue;
+                    }
+                    let cl = obstacles.clearance_cells(uc, ur);
+                    if (cl.is_nan() || cl <= m.reach) && !obstacles.cells_free(uc, ur, &m.cells) {
+                        continue;
+                    }
+                    self.dist[u] = tentative(nd);
+                    self.queue.push(nd, u as u32);
+                }
+            }
+            if v == target || self.interrupted {
+                return;
+            }
+        }
+        self.exhausted = true;
+    }
+
+    fn should_stop(&self) -> bool {
+        self.cancel
+            .as_ref()
+            .is_some_and(|c| c.load(Ordering::Relaxed))
+            || self.deadline.is_some_and(|d| Instant::now() >= d)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::search::synthetic::synthetic_set;
+    use crate::search::{CostModel, GridObstacles, Relaxation};
+
+    fn map() -> GridObstacles {
+        let (w, h) = (40, 30);
+        let mut seed = 7u64;
+        let occ = (0..w * h)
+            .map(|_| {
+                seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1);
+                (seed >> 40).is_multiple_of(9)
+            })
+            .collect();
+        GridObstacles::new(w, h, 1.0, occ)
+    }
+
+    #[test]
+    fn bucket_queue_settles_exactly_like_a_heap() {
+        let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
+        let map = map();
+        for relaxation in [Relaxation::Displacements, Relaxation::Grid16] {
+            let lat = LatticeGraph::new(&set, &CostModel::default())
+                .unwrap()
+                .with_relaxation(relaxation)
+                .unwrap();
+            let seeds = [[20, 15], [21, 15]];
+            let mut buckets = Grid2d::new(&lat, &map, &seeds);
+            assert!(matches!(buckets.queue, Queue::Buckets { .. }));
+            let mut heap = Grid2d::new(&lat, &map, &seeds);
+            heap.queue = Queue::Heap(BinaryHeap::new());
+            for &[c, r] in &seeds {
+                heap.queue.push(0.0, (r * 40 + c) as u32);
+            }
+            for r in 0..30 {
+                for c in 0..40 {
+                    let a = buckets.value(&lat, &map, c, r, f64::INFINITY);
+                    let b = heap.value(&lat, &map, c, r, f64::INFINITY);
+                    assert!(
+                        a == b || (a - b).abs() < 1e-9,
+                        "{relaxation:?} ({c}, {r}): {a} vs {b}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn a_limited_settle_gives_a_lower_bound() {
+        let set = synthetic_set("uniform8", 1.0, 1.0, 0.3, false);
+        let lat = LatticeGraph::new(&set, &CostModel::default()).unwrap();
+        let map = map();
+        let mut full = Grid2d::new(&lat, &map, &[[5, 5]]);
+        let mut lim = Grid2d::new(&lat, &map, &[[5, 5]]);
+        for (c, r) in [(35, 25), (30, 5), (5, 28)] {
+            let exact = full.value(&lat, &map, c, r, f64::INFINITY);
+            let bound = lim.value(&lat, &map, c, r, 4.0);
+            assert!(bound <= exact, "({c}, {r}): {bound} > {exact}");
+            assert!(bound >= 4.0 || bound.is_infinite() || bound == exact);
+        }
+    }
+}
