@@ -35,8 +35,8 @@
 //! `goal` (snapping, the goal region and its seeds), `plan` (what it returns), `run` (the
 //! search loop), `lattice_search` ([`LatticeSearch`]: set-up and the anytime iterations),
 //! `index`, `open` and `heap` (the state index and open list the loop runs on), `obstacles`
-//! and `map_obstacles` (what the search needs of a map) and `synthetic` (small synthetic
-//! primitive sets for tests and benches).
+//! and `map_obstacles` (what the search needs of a map) and, with the `test-support`
+//! feature, `synthetic` (small synthetic primitive sets for tests and benches).
 //!
 //! # Heuristic
 //!
@@ -85,6 +85,7 @@ mod relaxation;
 mod run;
 mod state;
 mod swath_check;
+#[cfg(any(test, feature = "test-support"))]
 pub mod synthetic;
 
 /// The free-space heuristic table and its errors (defined with the primitive set; see
