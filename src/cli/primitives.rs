@@ -7,9 +7,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use usv_engine::files::{read_file, write_file};
 use usv_engine::inspect::{self, Summary};
+use usv_engine::lattice::generate::generate;
 use usv_engine::lattice::lattice::LatticeSpec;
 use usv_engine::lattice::primitive::PrimitiveSet;
-use usv_engine::lattice::primitive::generate::generate;
 use usv_engine::output::refuse_existing;
 
 use super::CliError;

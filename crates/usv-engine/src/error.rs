@@ -9,10 +9,10 @@ use thiserror::Error;
 
 use usv_dynamics::vessel::VesselError;
 use usv_lattice::format::FormatError;
+use usv_lattice::generate::GenerateError;
 use usv_lattice::lattice::spec::SpecError;
 use usv_lattice::map::MapError;
 use usv_lattice::primitive::footprint::FootprintError;
-use usv_lattice::primitive::generate::GenerateError;
 use usv_lattice::search::SearchError;
 
 /// A number or pose a user gives to an operation (the faces name it in their own words:

@@ -15,8 +15,8 @@ use usv_lattice::primitive::footprint::Footprint;
 use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
-    CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, Lattice, MapObstacles, Plan, PoseQuery,
-    Query, SearchConfig, SearchMode,
+    CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, LatticeGraph, MapObstacles, Plan,
+    PoseQuery, Query, SearchConfig, SearchMode,
 };
 
 use crate::cost::cost_model;
@@ -111,7 +111,7 @@ pub struct PlannedPath {
 /// ```
 pub struct Planner {
     set: PrimitiveSet,
-    lattice: Lattice,
+    lattice: LatticeGraph,
     obstacles: MapObstacles,
     cache: Mutex<HeuristicCache>,
     /// The set's free-space table, if it belongs to this lattice and cost model.
@@ -153,8 +153,8 @@ impl Planner {
                 swath(&[at], &footprint, swath_m)
             })
             .collect();
-        let lattice =
-            Lattice::with_swath_resolution(&set, costs, swath_m)?.with_footprints(&per_heading)?;
+        let lattice = LatticeGraph::with_swath_resolution(&set, costs, swath_m)?
+            .with_footprints(&per_heading)?;
         // The margin is a clearance: the footprint, in free cells only, keeps it from every
         // blocked cell's square (not only from cell centres).
         let map = if safety_margin_m > 0.0 {
@@ -271,7 +271,7 @@ impl Planner {
                 heading_tolerance_rad: options.goal_heading_tolerance_rad,
             },
         };
-        let mut planner = usv_lattice::search::Planner::new(&self.lattice, &self.obstacles)?;
+        let mut planner = usv_lattice::search::LatticeSearch::new(&self.lattice, &self.obstacles)?;
         if let Some(table) = &self.free_space {
             planner = planner.with_table(table)?;
         }

@@ -4,7 +4,7 @@ use std::sync::Mutex;
 
 use pyo3::prelude::*;
 
-use usv_engine::lattice::primitive::generate::generate;
+use usv_engine::lattice::generate::generate;
 
 use crate::errors::to_py;
 use crate::primitives::PyPrimitiveSet;

@@ -58,7 +58,7 @@
 //! every cell whose centre lies within the margin of a blocked cell centre as occupied.
 
 mod clearance;
-mod distance;
+pub(crate) mod distance;
 mod error;
 mod image;
 mod ros;
