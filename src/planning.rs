@@ -44,8 +44,7 @@ pub struct MapPose {
 
 /// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
 /// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
-/// set's first moving speed level, and each primitive's multiplier is read back from its
-/// cost (imported SBPL primitives cost multiplier × duration).
+/// set's first moving speed level, and each primitive's multiplier its `cost_multiplier`.
 pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
     let nominal = set
         .spec
@@ -56,17 +55,7 @@ pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
         .unwrap_or(1.0);
     let mut costs = CostModel::sbpl(nominal, time_to_turn_45_deg_s);
     if let Some(sbpl) = costs.sbpl.as_mut() {
-        sbpl.multipliers = set
-            .primitives
-            .iter()
-            .map(|p| {
-                if p.duration_s > 0.0 {
-                    (p.cost / p.duration_s).round().max(1.0) as u32
-                } else {
-                    1
-                }
-            })
-            .collect();
+        sbpl.multipliers = set.primitives.iter().map(|p| p.cost_multiplier).collect();
     }
     costs
 }

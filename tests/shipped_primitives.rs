@@ -2,7 +2,8 @@
 
 use std::path::PathBuf;
 
-use usv_lattice::format::write_usvp;
+use usv_lattice::format::usvp::VERSION;
+use usv_lattice::format::{read_usvp_contents, write_usvp};
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::primitive::generate::generate;
 
@@ -12,10 +13,15 @@ fn regenerate(name: &str) -> (Vec<u8>, Vec<u8>) {
     let generated = generate(&spec, &|_, _| {}).unwrap();
     let mut bytes = Vec::new();
     write_usvp(&generated.set, &mut bytes).unwrap();
-    (
-        bytes,
-        std::fs::read(dir.join(format!("{name}.usvp"))).unwrap(),
-    )
+    let mut shipped = std::fs::read(dir.join(format!("{name}.usvp"))).unwrap();
+    // A file of an older format version is compared in the current encoding (the reader
+    // reads old versions; the shipped files are rewritten when the sets next change).
+    let contents = read_usvp_contents(&shipped).unwrap();
+    if contents.version < VERSION {
+        shipped.clear();
+        write_usvp(&contents.set, &mut shipped).unwrap();
+    }
+    (bytes, shipped)
 }
 
 #[test]

@@ -158,16 +158,242 @@ fn primitive_set_round_trips_through_mprim() {
     opts.nominal_speed_m_s = 1.5;
     let again = mprim_to_primitive_set(&read_mprim(&text).unwrap(), &opts).unwrap();
     assert_eq!(set, again);
-    // The multiplier survives in the cost.
+    assert!(set.primitives.iter().all(|p| p.cost_multiplier == 1));
+    // The multiplier is kept as a field (and in the time cost), and written back.
     let tripled = THESIS.replace("additionalactioncostmult: 1", "additionalactioncostmult: 3");
     let set3 = mprim_to_primitive_set(&read_mprim(&tripled).unwrap(), &opts).unwrap();
-    assert!(
-        set3.primitives
-            .iter()
-            .all(|p| (p.cost - 3.0 * p.duration_s).abs() < 1e-12)
-    );
+    assert!(set3.primitives.iter().all(|p| p.cost_multiplier == 3));
+    assert!(set3.primitives.iter().all(|p| p.cost == 3.0 * p.duration_s));
     let m3 = primitive_set_to_mprim(&set3).unwrap();
     assert!(m3.primitives.iter().all(|p| p.cost_multiplier == 3));
+}
+
+#[test]
+fn cost_multipliers_are_written_back_exactly() {
+    // Different multipliers per primitive, large ones included, through .mprim and .usvp.
+    let mut m = read_mprim(THESIS).unwrap();
+    for (k, p) in m.primitives.iter_mut().enumerate() {
+        p.cost_multiplier = [1, 2, 7, 1000, u32::MAX][k % 5];
+    }
+    let set = mprim_to_primitive_set(&m, &ImportOptions::new(footprint())).unwrap();
+    let back = primitive_set_to_mprim(&set).unwrap();
+    let sorted = |s: &MprimSet| {
+        let mut v: Vec<_> = s
+            .primitives
+            .iter()
+            .map(|p| {
+                (
+                    p.start_angle,
+                    p.end_dx,
+                    p.end_dy,
+                    p.end_angle,
+                    p.cost_multiplier,
+                )
+            })
+            .collect();
+        v.sort_unstable();
+        v
+    };
+    assert_eq!(sorted(&back), sorted(&m));
+    let text = mprim_to_string(&back);
+    assert!(text.contains("additionalactioncostmult: 4294967295\n"));
+    assert_eq!(read_usvp(&usvp_bytes(&set)).unwrap(), set);
+    // A weighted cost is not mistaken for a multiplier (the old rounding of cost / duration
+    // made 2.6 × duration a multiplier of 3).
+    let mut weighted = thesis_set();
+    for p in &mut weighted.primitives {
+        p.cost = 2.6 * p.duration_s;
+    }
+    let m = primitive_set_to_mprim(&weighted).unwrap();
+    assert!(m.primitives.iter().all(|p| p.cost_multiplier == 1));
+    assert_eq!(read_usvp(&usvp_bytes(&weighted)).unwrap(), weighted);
+}
+
+#[test]
+fn a_zero_cost_multiplier_is_a_typed_error() {
+    let mut set = thesis_set();
+    set.primitives[4].cost_multiplier = 0;
+    let e = write_usvp(&set, &mut Vec::new()).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FormatError::Invalid {
+                primitive: Some(4),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    assert!(e.to_string().contains("cost multiplier 0"), "{e}");
+    let e = primitive_set_to_mprim(&set).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FormatError::Invalid {
+                primitive: Some(4),
+                ..
+            }
+        ),
+        "{e:?}"
+    );
+    // In a file: primitive 0's multiplier (after states, length, duration, cost) := 0.
+    let bytes = usvp_bytes(&thesis_set());
+    let (start, len) = sections(&bytes)[2];
+    let at = start + 4 + 40;
+    let mut bad = bytes.clone();
+    assert_eq!(bad[at..at + 4], 1u32.to_le_bytes());
+    bad[at..at + 4].copy_from_slice(&0u32.to_le_bytes());
+    let crc = crc32(&bad[start..start + len]);
+    bad[start - 4..start].copy_from_slice(&crc.to_le_bytes());
+    let msg = read_usvp(&bad).unwrap_err().to_string();
+    assert!(
+        msg.contains("PRIM") && msg.contains("primitive 0") && msg.contains("cost multiplier 0"),
+        "{msg}"
+    );
+    let e = read_mprim(&THESIS.replacen(
+        "additionalactioncostmult: 1",
+        "additionalactioncostmult: 0",
+        1,
+    ))
+    .unwrap_err();
+    assert!(e.to_string().contains("additionalactioncostmult"), "{e}");
+}
+
+/// The primitives of `tests/data/thesis_heading0_v1.usvp`, as the current importer makes them
+/// (see `tests/data/PROVENANCE-formats.md`).
+fn heading0_set() -> PrimitiveSet {
+    let mut m = read_mprim(THESIS).unwrap();
+    m.primitives.retain(|p| p.start_angle == 0);
+    for p in &mut m.primitives {
+        p.cost_multiplier = 1 + p.id % 3;
+    }
+    let mut opts = ImportOptions::new(footprint());
+    opts.name = "thesis-heading0".into();
+    opts.nominal_speed_m_s = 1.5;
+    mprim_to_primitive_set(&m, &opts).unwrap()
+}
+
+#[test]
+fn usvp_v1_files_still_read() {
+    let v1: &[u8] = include_bytes!("data/thesis_heading0_v1.usvp");
+    let c = read_usvp_contents(v1).unwrap();
+    assert_eq!(c.version, 1);
+    // The multipliers, which v1 kept only in the cost (multiplier × duration, no knots),
+    // are recovered exactly: the same primitives as an import today.
+    let expected = heading0_set();
+    assert_eq!(
+        c.set
+            .primitives
+            .iter()
+            .map(|p| p.cost_multiplier)
+            .collect::<Vec<_>>(),
+        expected
+            .primitives
+            .iter()
+            .map(|p| p.cost_multiplier)
+            .collect::<Vec<_>>()
+    );
+    assert!((1..=3).all(|m| c.set.primitives.iter().any(|p| p.cost_multiplier == m)));
+    assert_eq!(c.set, expected);
+    // Written again it is version 2, and reads back as the same set.
+    let v2 = usvp_bytes(&c.set);
+    assert_eq!(v2[4..6], 2u16.to_le_bytes());
+    assert_eq!(v2.len(), v1.len() + 4 * c.set.primitives.len());
+    assert_eq!(read_usvp(&v2).unwrap(), c.set);
+    // A v1 record whose cost is not an exact integer multiple of its duration, or that has
+    // curvature knots (a generated primitive), reads with multiplier 1.
+    let of = |m: u32| {
+        c.set
+            .primitives
+            .iter()
+            .position(|p| p.cost_multiplier == m)
+            .unwrap()
+    };
+    let (i, j) = (of(2), of(3));
+    let mut weighted = c.set.clone();
+    weighted.primitives[i].cost = 2.5 * weighted.primitives[i].duration_s;
+    weighted.primitives[j].curvature_knots_1_m = vec![0.0; 10];
+    let back = read_usvp_contents(&to_v1(&usvp_bytes(&weighted))).unwrap();
+    assert_eq!(back.version, 1);
+    for k in [i, j] {
+        assert_eq!(back.set.primitives[k].cost_multiplier, 1);
+        assert_eq!(back.set.primitives[k].cost, weighted.primitives[k].cost);
+    }
+}
+
+/// A version-2 file re-encoded as version 1 (each record's multiplier dropped), checksums
+/// fixed: the v1 writer's bytes for the same set.
+fn to_v1(v2: &[u8]) -> Vec<u8> {
+    let mut out = v2[..16].to_vec();
+    out[4..6].copy_from_slice(&1u16.to_le_bytes());
+    let crc = crc32(&out[..12]);
+    out[12..16].copy_from_slice(&crc.to_le_bytes());
+    for (start, len) in sections(v2) {
+        let mut payload = v2[start..start + len].to_vec();
+        if &v2[start - 20..start - 16] == b"PRIM" {
+            payload = prim_to_v1(&payload);
+        }
+        out.extend_from_slice(&v2[start - 20..start - 12]);
+        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+        out.extend_from_slice(&crc32(&payload).to_le_bytes());
+        out.extend_from_slice(&payload);
+    }
+    out
+}
+
+fn prim_to_v1(p: &[u8]) -> Vec<u8> {
+    let u32_at = |i: usize| u32::from_le_bytes(p[i..i + 4].try_into().unwrap()) as usize;
+    let mut out = p[..4].to_vec();
+    let mut pos = 4;
+    for _ in 0..u32_at(0) {
+        out.extend_from_slice(&p[pos..pos + 40]);
+        pos += 44; // the multiplier is left out
+        let knots = u32_at(pos);
+        let poses = u32_at(pos + 4 + 8 * knots);
+        let runs = u32_at(pos + 8 + 8 * knots + 48 * poses);
+        let end = pos + 12 + 8 * knots + 48 * poses + 6 * runs;
+        out.extend_from_slice(&p[pos..end]);
+        pos = end;
+    }
+    assert_eq!(pos, p.len());
+    out
+}
+
+#[test]
+fn v1_encoding_of_the_fixture_is_what_the_v1_writer_wrote() {
+    // The test's v1 encoder agrees with the real v1 file, so `to_v1` stands for it above.
+    let v1: &[u8] = include_bytes!("data/thesis_heading0_v1.usvp");
+    assert_eq!(to_v1(&usvp_bytes(&heading0_set())), v1);
+}
+
+#[test]
+fn shipped_v1_sets_read_and_round_trip_as_v2() {
+    // The shipped sets are written by the generator (multiplier 1 throughout); whichever
+    // version they are in, reading, writing (the current version) and reading back gives
+    // the same set, heuristic table included.
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../primitives");
+    for name in ["thesis", "gunnerus"] {
+        let bytes = std::fs::read(dir.join(format!("{name}.usvp"))).unwrap();
+        let c = read_usvp_contents(&bytes).unwrap();
+        assert!(c.set.free_space.is_some(), "{name}");
+        assert!(
+            c.set.primitives.iter().all(|p| p.cost_multiplier == 1),
+            "{name}"
+        );
+        let again = usvp_bytes(&c.set);
+        let back = read_usvp_contents(&again).unwrap();
+        assert_eq!(back.version, 2);
+        assert_eq!(back.set, c.set, "{name}");
+        assert_eq!(back.heuristic, c.heuristic, "{name}");
+        if c.version == 1 {
+            assert_eq!(
+                again.len(),
+                bytes.len() + 4 * c.set.primitives.len(),
+                "{name}"
+            );
+            assert_eq!(to_v1(&again), bytes, "{name}: v1 → v2 → v1 is the identity");
+        }
+    }
 }
 
 #[test]
@@ -289,7 +515,12 @@ fn usvp_round_trips_and_is_deterministic() {
     assert_eq!(bytes, usvp_bytes(&set.clone()), "same set, same bytes");
     assert_eq!(read_usvp(&bytes).unwrap(), set);
     let c = read_usvp_contents(&bytes).unwrap();
-    assert_eq!(c.version, 1);
+    assert_eq!(c.version, usv_lattice::format::usvp::VERSION);
+    assert_eq!(
+        u16::from_le_bytes([bytes[4], bytes[5]]),
+        2,
+        "writes version 2"
+    );
     assert!(c.heuristic.is_none());
     assert!(c.footprint_m.len() >= 5);
     // With a heuristic table.
@@ -394,16 +625,17 @@ fn usvp_sections_checksums_and_versions() {
     let mut bad = bytes.clone();
     bad[0] = b'X';
     assert!(read_usvp(&bad).unwrap_err().to_string().contains("magic"));
-    let mut bad = bytes.clone();
-    bad[4] = 2;
-    let crc = crc32(&bad[..12]);
-    bad[12..16].copy_from_slice(&crc.to_le_bytes());
-    assert!(
-        read_usvp(&bad)
-            .unwrap_err()
-            .to_string()
-            .contains("version 2")
-    );
+    for version in [0u8, 3] {
+        let mut bad = bytes.clone();
+        bad[4] = version;
+        let crc = crc32(&bad[..12]);
+        bad[12..16].copy_from_slice(&crc.to_le_bytes());
+        let msg = read_usvp(&bad).unwrap_err().to_string();
+        assert!(
+            msg.contains(&format!("version {version}")) && msg.contains("versions 1 to 2"),
+            "{msg}"
+        );
+    }
     // Trailing bytes and truncation.
     let mut bad = bytes.clone();
     bad.push(0);
@@ -440,7 +672,7 @@ fn usvp_reader_checks_indices_behind_valid_checksums() {
     );
     // A huge pose count is caught before allocating.
     let mut bad = bytes.clone();
-    let knots_at = start + 4 + 40;
+    let knots_at = start + 4 + 44; // states, length, duration, cost, multiplier
     let poses_at = knots_at + 4; // no knots in an SBPL import
     bad[poses_at..poses_at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
     let crc = crc32(&bad[start..start + len]);

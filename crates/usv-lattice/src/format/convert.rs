@@ -51,7 +51,8 @@ pub(crate) struct RawPrimitive {
     pub poses: Vec<[f64; 3]>,
     /// Path length if the file states it (else the polyline length is used).
     pub length_m: Option<f64>,
-    pub cost_multiplier: f64,
+    /// SBPL's `additionalactioncostmult` (1 for formats without one).
+    pub cost_multiplier: u32,
     /// The primitive's id in the file (for errors).
     pub id: usize,
 }
@@ -268,7 +269,10 @@ pub(crate) fn build_set(
             curvature_knots_1_m: Vec::new(),
             length_m,
             duration_s,
-            cost: raw.cost_multiplier * duration_s,
+            // The multiplier stays in the time cost too, so that planning an imported set
+            // on time weights its primitives as SBPL does.
+            cost: f64::from(raw.cost_multiplier) * duration_s,
+            cost_multiplier: raw.cost_multiplier,
             poses,
             swath: cells,
         });

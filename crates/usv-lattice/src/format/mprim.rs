@@ -27,8 +27,12 @@
 //! [`mprim_to_primitive_set`] turns a file into a [`PrimitiveSet`] (headings inferred from the
 //! primitives' start poses: uniform `k·2π/n` or integer directions; one speed level, zero
 //! curvature level, headings made continuous, first/last headings snapped to the lattice
-//! angles; cost = `additionalactioncostmult` × duration, so the SBPL multiplier is kept in
-//! the cost and recovered by [`primitive_set_to_mprim`] as `round(cost / duration)`).
+//! angles). Each primitive keeps `additionalactioncostmult` as its
+//! [`Primitive::cost_multiplier`], which [`primitive_set_to_mprim`] writes back unchanged;
+//! its time cost is the multiplier × duration, so that planning on time weights the
+//! primitives as SBPL does.
+//!
+//! [`Primitive::cost_multiplier`]: crate::primitive::Primitive::cost_multiplier
 
 use std::f64::consts::TAU;
 use std::io::Write;
@@ -426,7 +430,7 @@ pub fn mprim_to_primitive_set(
                 .map(|(q, &th)| [q[0], q[1], th])
                 .collect(),
             length_m: None,
-            cost_multiplier: f64::from(p.cost_multiplier),
+            cost_multiplier: p.cost_multiplier,
             id: p.id as usize,
         });
     }
@@ -434,8 +438,8 @@ pub fn mprim_to_primitive_set(
 }
 
 /// Converts a primitive set with one speed level and one curvature level into SBPL form
-/// (primitives numbered per start heading in the set's order; multiplier
-/// `round(cost / duration)`, at least 1).
+/// (primitives numbered per start heading in the set's order; each primitive's
+/// `cost_multiplier` as `additionalactioncostmult`).
 pub fn primitive_set_to_mprim(set: &PrimitiveSet) -> Result<MprimSet, FormatError> {
     let unsupported = |message: String| FormatError::Unsupported {
         format: ".mprim",
@@ -468,20 +472,20 @@ pub fn primitive_set_to_mprim(set: &PrimitiveSet) -> Result<MprimSet, FormatErro
                 message: "heading index or pose count out of range".into(),
             });
         }
-        let mult = if p.duration_s > 0.0 && (p.cost / p.duration_s).is_finite() {
-            (p.cost / p.duration_s)
-                .round()
-                .clamp(1.0, f64::from(u32::MAX)) as u32
-        } else {
-            1
-        };
+        if p.cost_multiplier == 0 {
+            return Err(FormatError::Invalid {
+                format: ".mprim",
+                primitive: Some(k),
+                message: "cost multiplier 0 (SBPL's additionalactioncostmult is ≥ 1)".into(),
+            });
+        }
         primitives.push(MprimPrimitive {
             id: next_id[s],
             start_angle: s,
             end_dx: p.end.dx_cells,
             end_dy: p.end.dy_cells,
             end_angle: e,
-            cost_multiplier: mult,
+            cost_multiplier: p.cost_multiplier,
             poses: p
                 .poses
                 .iter()

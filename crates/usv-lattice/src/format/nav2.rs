@@ -235,7 +235,7 @@ pub fn nav2_to_primitive_set(
             dy,
             poses,
             length_m: Some(p.trajectory_length),
-            cost_multiplier: 1.0,
+            cost_multiplier: 1,
             id,
         });
     }

@@ -1,6 +1,7 @@
 //! `.usvp`: the project's binary primitive-set format (spec: `docs/usvp-format.md`).
 //!
-//! Little-endian throughout. A 16-byte header (magic `USVP`, version, section count,
+//! Version 2 (written; version 1, without the primitives' cost multipliers, is still
+//! read, see [`OLDEST_VERSION`]). Little-endian throughout. A 16-byte header (magic `USVP`, version, section count,
 //! header CRC), then sections, each a 20-byte header (tag, flags, length, CRC-32 of the
 //! payload) and its payload: `SPEC` (the lattice spec as TOML text), `FOOT` (the grown
 //! footprint), `PRIM` (the primitives, with poses and run-length swaths), and optionally
@@ -23,8 +24,12 @@ use crate::search::{FreeSpaceTable, TableError};
 
 /// The file magic.
 pub const MAGIC: [u8; 4] = *b"USVP";
-/// The format version this crate writes and reads.
-pub const VERSION: u16 = 1;
+/// The format version this crate writes (2: each primitive record states its SBPL cost
+/// multiplier).
+pub const VERSION: u16 = 2;
+/// The oldest format version this crate reads (1: no cost multiplier in the records; see
+/// `docs/usvp-format.md` for how it is inferred).
+pub const OLDEST_VERSION: u16 = 1;
 /// Section flag bit: a reader that does not know the tag must reject the file.
 pub const FLAG_REQUIRED: u16 = 1;
 /// Reader limit: swath cells in one file (each becomes 8 bytes in memory).
@@ -44,15 +49,18 @@ const TAG_SPEC: [u8; 4] = *b"SPEC";
 const TAG_FOOT: [u8; 4] = *b"FOOT";
 const TAG_PRIM: [u8; 4] = *b"PRIM";
 const TAG_HEUR: [u8; 4] = *b"HEUR";
-/// Bytes of one primitive record before its knots.
-const PRIM_FIXED_LEN: usize = 4 + 12 + 24 + 4;
+/// Bytes of one version-1 primitive record before its knots (states, three `f64`, knot
+/// count); version 2 adds the `u32` cost multiplier after the cost.
+const PRIM_FIXED_LEN_V1: usize = 4 + 12 + 24 + 4;
 const POSE_LEN: usize = 48;
 const RUN_LEN: usize = 6;
 
 /// Everything a `.usvp` file holds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct UsvpContents {
+    /// The file's format version ([`OLDEST_VERSION`] to [`VERSION`]).
     pub version: u16,
+    /// The primitive set (and its free-space table, if the file holds one this crate reads).
     pub set: PrimitiveSet,
     /// The grown convex footprint the swaths were computed with (body frame, CCW).
     pub footprint_m: Vec<[f64; 2]>,
@@ -146,6 +154,7 @@ fn to_bytes(set: &PrimitiveSet, heuristic: Option<&[u8]>) -> Result<Vec<u8>, For
         put_f64(&mut prim, p.length_m);
         put_f64(&mut prim, p.duration_s);
         put_f64(&mut prim, p.cost);
+        put_u32(&mut prim, p.cost_multiplier);
         put_u32(&mut prim, p.curvature_knots_1_m.len() as u32);
         for &k in &p.curvature_knots_1_m {
             put_f64(&mut prim, k);
@@ -198,6 +207,23 @@ fn to_bytes(set: &PrimitiveSet, heuristic: Option<&[u8]>) -> Result<Vec<u8>, For
         out.extend_from_slice(payload);
     }
     Ok(out)
+}
+
+/// The SBPL cost multiplier of a version-1 record, which did not store it: the integer `m`
+/// if the primitive is an import (no curvature knots) whose cost is exactly `m × duration`
+/// (what the SBPL importer computed), else 1. So an SBPL set saved as v1 keeps its
+/// multipliers, and a generated primitive (it has knots, or is a turn on the spot costing
+/// its duration) gets 1 rather than a multiplier invented from a weighted cost.
+fn v1_cost_multiplier(p: &Primitive) -> u32 {
+    if !p.curvature_knots_1_m.is_empty() || p.duration_s <= 0.0 {
+        return 1;
+    }
+    let m = (p.cost / p.duration_s).round();
+    if (1.0..=f64::from(u32::MAX)).contains(&m) && m * p.duration_s == p.cost {
+        m as u32
+    } else {
+        1
+    }
 }
 
 /// Runs of consecutive `j` at one `i`: `(i, j_start, count)`. The swath must be sorted,
@@ -313,6 +339,9 @@ impl<'a> Checker<'a> {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(format!("{name} = {v} must be finite and ≥ 0"));
             }
+        }
+        if p.cost_multiplier == 0 {
+            return Err("cost multiplier 0 (it is ≥ 1; 1 for no weighting)".into());
         }
         if p.curvature_knots_1_m.len() > MAX_KNOTS as usize {
             return Err(format!(
@@ -495,9 +524,9 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
         return Err(head.err(format!("magic {magic:?} is not \"USVP\"")));
     }
     let version = head.u16("version")?;
-    if version != VERSION {
+    if !(OLDEST_VERSION..=VERSION).contains(&version) {
         return Err(head.err(format!(
-            "format version {version} (this reader knows version {VERSION})"
+            "format version {version} (this reader knows versions {OLDEST_VERSION} to {VERSION})"
         )));
     }
     if head.u16("reserved")? != 0 {
@@ -609,7 +638,9 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
     let (prim_bytes, prim_base) = prim.ok_or_else(|| missing("PRIM"))?;
     let checker = Checker::new(&spec, reach_m)?;
     let mut c = Cursor::new(prim_bytes, prim_base, "PRIM");
-    let count = c.count(PRIM_FIXED_LEN + 8, "primitive count")?;
+    let has_multiplier = version >= 2;
+    let fixed_len = PRIM_FIXED_LEN_V1 + if has_multiplier { 4 } else { 0 };
+    let count = c.count(fixed_len + 8, "primitive count")?;
     let mut primitives = Vec::with_capacity(count);
     let mut cells_total: u64 = 0;
     for k in 0..count {
@@ -629,6 +660,11 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
         let length_m = c.f64("length")?;
         let duration_s = c.f64("duration")?;
         let cost = c.f64("cost")?;
+        let cost_multiplier = if has_multiplier {
+            c.u32("cost multiplier")?
+        } else {
+            1
+        };
         let nk = c.count(8, "knot count")?;
         if nk > MAX_KNOTS as usize {
             return Err(c.err(format!("{nk} curvature knots (limit {MAX_KNOTS})")));
@@ -658,10 +694,14 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
             length_m,
             duration_s,
             cost,
+            cost_multiplier,
             poses,
             swath: Vec::new(),
         };
         let bbox = checker.check(&p).map_err(|m| c.err(m))?;
+        if !has_multiplier {
+            p.cost_multiplier = v1_cost_multiplier(&p);
+        }
         let nr = c.count(RUN_LEN, "swath run count")?;
         let runs = c.take(nr * RUN_LEN, "swath runs")?;
         // Validate at run level (sorted, disjoint, in range, near the poses), then expand.

@@ -457,6 +457,7 @@ fn connect(
             length_m: trajectory.length_m,
             duration_s: duration,
             cost,
+            cost_multiplier: 1,
             poses,
             swath: Vec::new(),
         };
@@ -580,6 +581,7 @@ fn turn_on_the_spot(
         length_m: 0.0,
         duration_s: duration,
         cost: duration,
+        cost_multiplier: 1,
         poses,
         swath: Vec::new(),
     }

@@ -88,8 +88,18 @@ pub struct Primitive {
     pub length_m: f64,
     /// Time to sail it under the speed profile.
     pub duration_s: f64,
-    /// Search cost (see [`crate::lattice::spec::CostSpec`]).
+    /// Search cost under the default cost model: the time in seconds plus the spec's
+    /// weighted terms (see [`crate::lattice::spec::CostSpec`]) for a generated primitive;
+    /// `cost_multiplier × duration_s` for one imported from SBPL (so that planning on time
+    /// keeps SBPL's weighting of the primitive).
     pub cost: f64,
+    /// SBPL's `additionalactioncostmult` (≥ 1): the factor SBPL's cost rule
+    /// ([`crate::search::SbplCost`]) multiplies this primitive's cost by. 1 for generated
+    /// and Nav2 primitives; an `.mprim` file's value for its primitives, written back
+    /// unchanged. Stated here rather than recovered from `cost / duration_s`, which would
+    /// invent multipliers for weighted sets.
+    #[serde(default = "one")]
+    pub cost_multiplier: u32,
     /// Dense samples from start to end, spacing ≤ resolution / 4; the first pose is the
     /// start state at the origin, the last one the end state.
     pub poses: Vec<Pose>,
@@ -98,6 +108,11 @@ pub struct Primitive {
     /// Lattice points are cell centres: cell `(i, j)` spans `i·r ± r/2`, `j·r ± r/2`, `r` the
     /// spec's swath cell size (see [`swath`](crate::primitive::swath)).
     pub swath: Vec<[i32; 2]>,
+}
+
+/// The multiplier of a primitive that states none (serde default).
+fn one() -> u32 {
+    1
 }
 
 /// A lattice spec and its primitives, ordered by start state, then end state, and the

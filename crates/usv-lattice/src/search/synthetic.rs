@@ -184,6 +184,7 @@ fn turn_in_place(hs: &HeadingSet, s: usize, e: usize, t: f64, half_m: f64, r: f6
         length_m: 0.0,
         duration_s: t,
         cost: t,
+        cost_multiplier: 1,
         poses,
         swath,
     }
@@ -273,6 +274,7 @@ fn hermite_primitive(
         length_m: s_acc,
         duration_s: duration,
         cost: duration,
+        cost_multiplier: 1,
         poses,
         swath,
     }
