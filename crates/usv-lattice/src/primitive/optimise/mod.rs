@@ -37,13 +37,15 @@
 mod clothoid;
 mod dubins;
 mod scp;
+mod spec;
 mod subproblem;
 
 pub use dubins::dubins_length;
 
 use thiserror::Error;
 
-use scp::{Options, Spec};
+use scp::Options;
+use spec::Spec;
 
 /// Tolerance on every bound at every knot of an accepted solution.
 pub const BOUND_TOLERANCE: f64 = 1e-9;

@@ -14,28 +14,8 @@
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::clothoid::EndDerivatives;
+use super::spec::Spec;
 use super::subproblem::{Linearisation, StepQp};
-
-/// The trajectory problem in the optimiser's variables (positions relative to the start).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Spec {
-    /// Number of knots (≥ 2).
-    pub n: usize,
-    /// Start heading.
-    pub theta0: f64,
-    /// Total turning θf − θ0 (unwrapped).
-    pub dtheta: f64,
-    /// End position minus start position.
-    pub target: [f64; 2],
-    /// Fixed start / end curvature (`None`: free).
-    pub k0: Option<f64>,
-    pub kf: Option<f64>,
-    pub kmax: f64,
-    pub sigma: Option<f64>,
-    /// Bounds on the segment length h (`h_max` may be infinite).
-    pub h_min: f64,
-    pub h_max: f64,
-}
 
 /// Settings of the iteration.
 #[derive(Debug, Clone, Copy)]

@@ -12,7 +12,7 @@ use clarabel::solver::{
     SupportedConeT::{self, NonnegativeConeT, ZeroConeT},
 };
 
-use super::scp::Spec;
+use super::spec::Spec;
 
 /// A CSC sparsity pattern built from triplets, and where each triplet's value goes.
 #[derive(Debug, Clone)]
