@@ -129,16 +129,17 @@ fn quarter_circle_and_semicircle() {
     assert_feasible(&p, &t);
     assert!(t.length_m > 15.708 + 1.0);
     // With the start curvature pinned to 0 the quarter circle is not representable (the
-    // arc needs κ = 0.2 at s = 0): any accepted path is longer.
+    // arc needs κ = 0.2 at s = 0), and no other path of that turning reaches (5, 5) near
+    // it: the solution swings out to the right first (about 47 m), but it must be found.
     let p = TrajectoryProblem {
         end_curvature_1_m: None,
         max_length_m: Some(100.0),
         ..TrajectoryProblem::new([0.0, 0.0, 0.0], [5.0, 5.0, FRAC_PI_2], 0.2)
     };
-    if let Ok(t) = solve(&p) {
-        assert_feasible(&p, &t);
-        assert!(t.length_m > 7.854 + 1e-3);
-    }
+    let t = solve(&p).unwrap_or_else(|e| panic!("pinned start curvature: {e}"));
+    assert_feasible(&p, &t);
+    assert!(t.length_m > 7.854 + 1e-3);
+    assert!(t.length_m < 100.0);
 }
 
 /// The thesis' 10 base primitives (start heading, end x, end y, end heading, length).
@@ -472,13 +473,66 @@ fn config(cases: u32) -> ProptestConfig {
     }
 }
 
+/// A random path: `knots` curvature knots `unit · scale` over a length of up to about four
+/// turning radii (or 22 m), as lattice primitives are.
+fn random_path(knots: usize, scale: f64, unit: &[f64], length_scale: f64) -> Trajectory {
+    Trajectory {
+        curvature_knots_1_m: unit[..knots].iter().map(|u| u * scale).collect(),
+        length_m: length_scale * (4.0 / scale).min(22.0),
+        iterations: 0,
+    }
+}
+
 proptest! {
     #![proptest_config(config(48))]
 
+    /// Random problems with slack, feasible by construction: the end pose of a random path,
+    /// each bound either dropped or loosened above the path's own value by a random factor,
+    /// end curvatures pinned to the path's or free. Every one must be solved (a failure of
+    /// the optimiser fails the test), no longer than the path that made it.
     #[test]
-    fn random_problems_never_panic_and_accepted_solutions_are_feasible(
-        x in -12.0f64..12.0,
-        y in -12.0f64..12.0,
+    fn random_problems_with_slack_are_solved(
+        knots in 3usize..14,
+        scale in 0.05f64..1.0,
+        unit_knots in prop::collection::vec(-1.0f64..1.0, 14),
+        length_scale in 0.1f64..1.0,
+        h0 in -PI..PI,
+        curvature_slack in prop::option::of(1.0f64..2.0),
+        pin_start in any::<bool>(),
+        pin_end in any::<bool>(),
+        rate_slack in prop::option::of(1.0f64..4.0),
+        length_slack in prop::option::of(1.0f64..4.0),
+    ) {
+        let made = random_path(knots, scale, &unit_knots, length_scale);
+        let k = &made.curvature_knots_1_m;
+        let length = made.length_m;
+        let h = length / (knots - 1) as f64;
+        let rate = k.windows(2).map(|w| (w[1] - w[0]).abs() / h).fold(0.0, f64::max);
+        let largest = k.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let start = [0.5, -0.5, h0];
+        let p = TrajectoryProblem {
+            start,
+            start_curvature_1_m: pin_start.then_some(k[0]),
+            end: made.end_pose(start),
+            end_curvature_1_m: pin_end.then_some(k[knots - 1]),
+            knots,
+            // Without slack: the scale, which every knot is within.
+            max_curvature_1_m: curvature_slack.map_or(scale, |f| f * largest.max(1e-3)),
+            max_curvature_rate_1_m2: rate_slack.map(|f| f * rate),
+            max_length_m: length_slack.map(|f| f * length * (1.0 + 1e-7)),
+        };
+        let t = solve(&p).unwrap_or_else(|e| panic!("{p:?}: {e}"));
+        assert_feasible(&p, &t);
+        assert!(t.length_m <= length * (1.0 + 1e-7), "{} > {length}", t.length_m);
+    }
+
+    /// Random problems made infeasible by a bound that a necessary condition rules out
+    /// (length below the Euclidean distance, the Dubins distance or |turning| / κmax, or an
+    /// end curvature beyond κmax): each must be reported as exactly that, `Infeasible`.
+    #[test]
+    fn random_infeasible_problems_are_reported_infeasible(
+        distance in 1.0f64..17.0,
+        bearing in -PI..PI,
         h0 in -PI..PI,
         turn in -1.2 * PI..1.2 * PI,
         kmax in 0.05f64..1.0,
@@ -486,22 +540,45 @@ proptest! {
         kf in prop::option::of(-1.0f64..1.0),
         knots in 3usize..14,
         rate in prop::option::of(0.01f64..1.0),
-        factor in prop::option::of(1.0f64..4.0),
+        certificate in 0..4u8,
+        shortfall in 0.3f64..0.999,
+        excess in 1.001f64..2.0,
     ) {
-        let p = TrajectoryProblem {
+        let end = [
+            0.5 + distance * bearing.cos(),
+            -0.5 + distance * bearing.sin(),
+            h0 + turn,
+        ];
+        let mut p = TrajectoryProblem {
             start: [0.5, -0.5, h0],
             start_curvature_1_m: k0.map(|k| k * kmax),
-            end: [0.5 + x, -0.5 + y, h0 + turn],
+            end,
             end_curvature_1_m: kf.map(|k| k * kmax),
             knots,
             max_curvature_1_m: kmax,
             max_curvature_rate_1_m2: rate,
-            max_length_m: factor.map(|f| f * x.hypot(y).max(1.0 / kmax)),
+            max_length_m: None,
         };
+        let turning = turn.abs().max(0.1) / kmax;
+        match certificate {
+            0 => p.max_length_m = Some(shortfall * distance),
+            1 => {
+                p.end[2] = h0 + turn.signum() * turn.abs().max(0.1);
+                p.max_length_m = Some(shortfall * turning);
+            }
+            2 => p.max_length_m = Some(shortfall * dubins_length(p.start, p.end, 1.0 / kmax)),
+            _ => {
+                let beyond = turn.signum() * excess * kmax;
+                if bearing > 0.0 {
+                    p.start_curvature_1_m = Some(beyond);
+                } else {
+                    p.end_curvature_1_m = Some(beyond);
+                }
+            }
+        }
         match solve(&p) {
-            Ok(t) => assert_feasible(&p, &t),
-            Err(OptimiseError::InvalidProblem { .. }) => panic!("valid problem rejected"),
-            Err(_) => {}
+            Err(OptimiseError::Infeasible { .. }) => {}
+            other => panic!("{p:?}: expected Infeasible, got {other:?}"),
         }
     }
 }
@@ -523,10 +600,8 @@ proptest! {
         rate_slack in prop::option::of(1.0f64..2.0),
         bound_length in any::<bool>(),
     ) {
-        let k: Vec<f64> = unit_knots[..knots].iter().map(|u| u * kmax).collect();
-        // Up to about 4 turning radii (or 22 m), as lattice primitives are.
-        let length = length_scale * (4.0 / kmax).min(22.0);
-        let made = Trajectory { curvature_knots_1_m: k.clone(), length_m: length, iterations: 0 };
+        let made = random_path(knots, kmax, &unit_knots, length_scale);
+        let (k, length) = (&made.curvature_knots_1_m, made.length_m);
         let start = [1.0, -2.0, h0];
         let h = length / (knots - 1) as f64;
         let rate = k.windows(2).map(|w| (w[1] - w[0]).abs() / h).fold(0.0, f64::max);
