@@ -1,11 +1,12 @@
 //! Writes the bundled maps of `maps/` (ROS map YAML + 8-bit grey PNG + scenario JSON).
 //!
 //! ```text
-//! cargo run -p usv-lattice --example make_maps --release [-- OUTPUT_DIR]
+//! cargo run -p usv-lattice --example make_maps --features test-support --release [-- OUTPUT_DIR]
 //! ```
 //!
-//! The generators live in `usv_lattice::map::scenes` (so tests can rebuild the maps in
-//! memory); they are deterministic, so running this again writes the same bytes.
+//! The generators live in `usv_lattice::map::scenes` (behind the crate's `test-support`
+//! feature, so tests can rebuild the maps in memory); they are deterministic, so running
+//! this again writes the same bytes.
 
 use std::path::PathBuf;
 use std::time::Instant;

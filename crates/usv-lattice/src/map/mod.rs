@@ -61,6 +61,8 @@ mod distance;
 mod error;
 mod image;
 mod ros;
+// Test and bench scaffolding (the bundled maps' generators), not part of the API.
+#[cfg(feature = "test-support")]
 pub mod scenes;
 
 use std::path::Path;
@@ -126,9 +128,13 @@ impl Origin {
 /// An axis-aligned box in the map frame, metres.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
+    /// West edge (smallest x).
     pub min_x_m: f64,
+    /// South edge (smallest y).
     pub min_y_m: f64,
+    /// East edge (largest x).
     pub max_x_m: f64,
+    /// North edge (largest y).
     pub max_y_m: f64,
 }
 
@@ -165,6 +171,7 @@ pub struct Interpretation {
     pub occupied_thresh: f64,
     /// `p < free_thresh` is free.
     pub free_thresh: f64,
+    /// How the grey level between the thresholds is read.
     pub mode: MapMode,
 }
 

@@ -1,6 +1,7 @@
 //! The bundled scenes of `maps/`: generators for the maps and their suggested start and
-//! goal. `cargo run -p usv-lattice --example make_maps --release` writes them; the tests
-//! rebuild them in memory and compare with the shipped files.
+//! goal. Test and bench scaffolding, compiled only with the crate's `test-support` feature:
+//! `cargo run -p usv-lattice --example make_maps --features test-support --release` writes
+//! them; the tests rebuild them in memory and compare with the shipped files.
 //!
 //! Every generator is deterministic: geometry uses only `+ − × ÷ sqrt` (correctly rounded
 //! in IEEE arithmetic, so the cells are the same on every platform) and a seeded SplitMix64
@@ -16,6 +17,7 @@ pub struct Scene {
     pub name: &'static str,
     /// One line on what the map is for.
     pub description: &'static str,
+    /// The map, cell for cell what `maps/<name>.yaml` and its image hold.
     pub map: OccupancyMap,
     /// Start pose `[x_m, y_m, heading_deg]` in the map frame.
     pub start: [f64; 3],
@@ -82,10 +84,12 @@ pub fn by_name(name: &str) -> Option<Scene> {
 pub struct SplitMix64(u64);
 
 impl SplitMix64 {
+    /// A generator with this seed (the same seed gives the same sequence everywhere).
     pub fn new(seed: u64) -> Self {
         SplitMix64(seed)
     }
 
+    /// The next 64 random bits.
     pub fn next_u64(&mut self) -> u64 {
         self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
         let mut z = self.0;
@@ -532,9 +536,10 @@ pub const THESIS_POLYGONS_IMAGE: [&[(f64, f64)]; 7] = [
     ],
 ];
 
-/// The thesis' APF start and goal in image coordinates (where its APF gets stuck in a
-/// local minimum): start (400, 350), goal (300, 50).
+/// The thesis' APF start in image coordinates (where its APF gets stuck in a local
+/// minimum): (400, 350).
 pub const THESIS_APF_START_IMAGE: (f64, f64) = (400.0, 350.0);
+/// The thesis' APF goal in image coordinates: (300, 50).
 pub const THESIS_APF_GOAL_IMAGE: (f64, f64) = (300.0, 50.0);
 
 /// Image (column, row-down) to map coordinates at 1 m per pixel: y_map = 500 − y_image.
