@@ -37,7 +37,9 @@ pub enum FormatError {
     /// The file itself could not be opened, read or written.
     #[error("{path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// What the operating system reported.
         source: std::io::Error,
     },
     /// Writing to a stream failed.
@@ -46,7 +48,9 @@ pub enum FormatError {
     /// An error inside a named file (added by the `*_file` helpers).
     #[error("{path}: {source}")]
     InFile {
+        /// The file.
         path: String,
+        /// What is wrong inside it.
         source: Box<FormatError>,
     },
     /// A `.usvp` file is malformed: where (`section` is `header` or the section tag,
@@ -56,9 +60,13 @@ pub enum FormatError {
         primitive.map(|p| format!(", primitive {p}")).unwrap_or_default()
     )]
     Usvp {
+        /// `header`, `section k header` or the section's tag (`SPEC`, `PRIM`, ...).
         section: String,
+        /// Byte offset in the file.
         offset: u64,
+        /// The primitive's position in the file, if one is at fault.
         primitive: Option<usize>,
+        /// What is wrong.
         message: String,
     },
     /// A text file (`.mprim`) is malformed at a line (1-based).
@@ -67,17 +75,25 @@ pub enum FormatError {
         primitive.map(|p| format!(" (primitive {p})")).unwrap_or_default()
     )]
     Line {
+        /// The format (`.mprim`).
         format: &'static str,
+        /// The line, 1-based.
         line: usize,
+        /// The primitive's id in the file, if one is at fault.
         primitive: Option<usize>,
+        /// What is wrong.
         message: String,
     },
     /// A JSON file is not valid JSON or does not have the expected shape.
     #[error("{format} JSON line {line} column {column}: {message}")]
     Json {
+        /// The format (`Nav2 lattice`).
         format: &'static str,
+        /// The line, 1-based.
         line: usize,
+        /// The column, 1-based.
         column: usize,
+        /// What is wrong.
         message: String,
     },
     /// The content is well-formed but inconsistent (e.g. an index out of range); names the
@@ -87,14 +103,19 @@ pub enum FormatError {
         primitive.map(|p| format!(" primitive {p}")).unwrap_or_default()
     )]
     Invalid {
+        /// The format (`.usvp`, `.mprim`, `Nav2 lattice`).
         format: &'static str,
+        /// The primitive's position, or its id in the file, if one is at fault.
         primitive: Option<usize>,
+        /// What is wrong.
         message: String,
     },
     /// The embedded or derived lattice spec is invalid.
     #[error("{format}: lattice spec: {source}")]
     Spec {
+        /// The format (or section) the spec came from or was derived for.
         format: &'static str,
+        /// What is wrong with the spec.
         source: crate::lattice::spec::SpecError,
     },
     /// The footprint given for swath computation is unusable.
@@ -103,7 +124,9 @@ pub enum FormatError {
     /// The set cannot be expressed in the target format (e.g. several speeds in `.mprim`).
     #[error("{format} cannot hold this set: {message}")]
     Unsupported {
+        /// The target format.
         format: &'static str,
+        /// What the set has that the format cannot hold.
         message: String,
     },
 }

@@ -56,7 +56,9 @@ pub const HEADING_TOLERANCE_RAD: f64 = 0.01;
 /// An SBPL primitive file, canonical (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MprimSet {
+    /// `resolution_m`: the cell size, metres.
     pub resolution_m: f64,
+    /// `numberofangles`: headings of the lattice (1 to [`MAX_ANGLES`]).
     pub number_of_angles: usize,
     /// In file order.
     pub primitives: Vec<MprimPrimitive>,
@@ -69,11 +71,15 @@ pub struct MprimPrimitive {
     pub id: u32,
     /// `startangle_c`.
     pub start_angle: usize,
-    /// `endpose_c`: end cell offset and end angle (reduced modulo the angle count).
+    /// `endpose_c` dx: end cell minus start cell along x.
     pub end_dx: i32,
+    /// `endpose_c` dy: end cell minus start cell along y.
     pub end_dy: i32,
+    /// `endpose_c` angle: the end angle index, reduced modulo the angle count.
     pub end_angle: usize,
-    /// `additionalactioncostmult` (≥ 1).
+    /// `additionalactioncostmult` (≥ 1): kept as [`Primitive::cost_multiplier`].
+    ///
+    /// [`Primitive::cost_multiplier`]: crate::primitive::Primitive::cost_multiplier
     pub cost_multiplier: u32,
     /// `intermediateposes`: (x m, y m, θ rad in [0, 2π)), first (0, 0), last on the end cell.
     pub poses: Vec<[f64; 3]>,

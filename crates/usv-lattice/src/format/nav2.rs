@@ -37,16 +37,23 @@ pub const END_CELL_TOLERANCE: f64 = 0.05;
 /// A Nav2 lattice file's metadata.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Nav2Metadata {
+    /// `motion_model` (`"ackermann"`, `"diff"`, `"omni"`); read, not used by the import.
     #[serde(default)]
     pub motion_model: Option<String>,
+    /// `turning_radius` (m) the file was generated with; read, not used by the import.
     #[serde(default)]
     pub turning_radius: Option<f64>,
+    /// `grid_resolution`: the cell size, metres (> 0).
     pub grid_resolution: f64,
+    /// `stopping_threshold`; read, not used by the import.
     #[serde(default)]
     pub stopping_threshold: Option<f64>,
+    /// `num_of_headings` (also read as `number_of_headings`).
     #[serde(alias = "number_of_headings")]
     pub num_of_headings: usize,
+    /// `heading_angles`: the angle of each heading index, radians.
     pub heading_angles: Vec<f64>,
+    /// `number_of_trajectories`; checked against the primitives if present.
     #[serde(default)]
     pub number_of_trajectories: Option<usize>,
 }
@@ -54,28 +61,40 @@ pub struct Nav2Metadata {
 /// One Nav2 primitive.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Nav2Primitive {
+    /// `trajectory_id`, if stated (errors name it).
     #[serde(default)]
     pub trajectory_id: Option<usize>,
+    /// `start_angle_index`: index into the metadata's `heading_angles`.
     pub start_angle_index: usize,
+    /// `end_angle_index`: index into the metadata's `heading_angles`.
     pub end_angle_index: usize,
+    /// `left_turn`; read, not used by the import.
     #[serde(default)]
     pub left_turn: Option<bool>,
+    /// `trajectory_radius` (m); read, not used by the import.
     #[serde(default)]
     pub trajectory_radius: Option<f64>,
+    /// `trajectory_length`: the path length, metres (0 for a turn on the spot).
     pub trajectory_length: f64,
+    /// `arc_length` (m); read, not used by the import.
     #[serde(default)]
     pub arc_length: Option<f64>,
+    /// `straight_length` (m); read, not used by the import.
     #[serde(default)]
     pub straight_length: Option<f64>,
+    /// `poses`: (x m, y m, θ rad) from the start cell, without the start pose.
     pub poses: Vec<[f64; 3]>,
 }
 
 /// A parsed and checked Nav2 lattice file.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct Nav2Lattice {
+    /// `version` of the file layout, if stated.
     #[serde(default)]
     pub version: Option<f64>,
+    /// `lattice_metadata`.
     pub lattice_metadata: Nav2Metadata,
+    /// `primitives`, in file order.
     pub primitives: Vec<Nav2Primitive>,
 }
 

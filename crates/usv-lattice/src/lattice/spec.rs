@@ -37,17 +37,30 @@ use super::HeadingSet;
 /// A lattice spec could not be read or is inconsistent. Each variant names the field.
 #[derive(Debug, Error)]
 pub enum SpecError {
+    /// The spec file could not be read.
     #[error("cannot read lattice spec {path}: {source}")]
     Io {
+        /// The file.
         path: String,
+        /// What the operating system reported.
         source: std::io::Error,
     },
+    /// The text is not TOML, or not the spec's shape (unknown key, wrong type, ...).
     #[error("lattice spec {path}: {message}")]
-    Toml { path: String, message: String },
+    Toml {
+        /// The file (`<string>` for text).
+        path: String,
+        /// The TOML parser's message (with line and column).
+        message: String,
+    },
+    /// A field's value is out of range or inconsistent with another field.
     #[error("lattice spec field `{field}` = {value}: {reason}")]
     InvalidField {
+        /// The field, as a TOML path (e.g. `speeds[1].max_curvature_1_m`).
         field: String,
+        /// Its value.
         value: String,
+        /// Why it is invalid.
         reason: String,
     },
 }
@@ -172,8 +185,11 @@ impl Default for GenerationSpec {
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CostSpec {
+    /// Weight of the curvature integral ∫κ² ds (seconds per 1/m); 0: none.
     #[serde(default)]
     pub curvature_weight: f64,
+    /// Extra cost per second spent reversing (a primitive at a negative speed level); 0:
+    /// none.
     #[serde(default)]
     pub reverse_weight: f64,
 }
@@ -213,7 +229,9 @@ impl HeuristicSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FootprintSpec {
+    /// Outline vertices (x forward, y to port), metres; its convex hull is used.
     pub polygon_m: Vec<[f64; 2]>,
+    /// Safety margin added all round, metres (≥ 0).
     #[serde(default)]
     pub margin_m: f64,
 }
@@ -222,23 +240,30 @@ pub struct FootprintSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LatticeSpec {
+    /// Name of the set (informative; written into the `.usvp` spec).
     pub name: String,
+    /// Lattice cell size, metres: lattice points are the centres of cells this large.
     pub resolution_m: f64,
     /// The cell size of the swaths: the resolution of the maps the set plans on. The lattice
     /// resolution must be a whole multiple of it. Default: the lattice resolution.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub swath_resolution_m: Option<f64>,
+    /// The heading set.
     pub headings: HeadingsSpec,
     /// Allowed end-heading index offsets relative to the start heading.
     pub heading_changes: Vec<i32>,
+    /// The speed levels (TOML array `[[speeds]]`); primitives' speed indices refer to it.
     pub speeds: Vec<SpeedLevel>,
+    /// How primitives are generated (TOML section `[generation]`).
     #[serde(default)]
     pub generation: GenerationSpec,
+    /// Cost weights folded into each primitive's cost (TOML section `[cost]`).
     #[serde(default)]
     pub cost: CostSpec,
     /// Heuristic tables to store with the set (TOML section `[heuristic]`).
     #[serde(default, skip_serializing_if = "HeuristicSpec::is_default")]
     pub heuristic: HeuristicSpec,
+    /// The vessel outline the swaths are computed with (TOML section `[footprint]`).
     pub footprint: FootprintSpec,
 }
 

@@ -11,72 +11,127 @@ pub enum MapError {
     /// The file could not be opened or read (or written).
     #[error("cannot read or write {path}: {source}")]
     Io {
+        /// The file.
         path: PathBuf,
+        /// What the operating system reported.
         source: std::io::Error,
     },
     /// The image named by a map YAML does not exist.
     #[error("map {yaml}: image {image} does not exist")]
-    MissingImage { yaml: PathBuf, image: PathBuf },
+    MissingImage {
+        /// The map YAML file.
+        yaml: PathBuf,
+        /// The image it names (resolved against the YAML file's folder).
+        image: PathBuf,
+    },
     /// The file is larger than a map file may be (checked before reading it).
     #[error("{path}: file is {bytes} bytes, more than the limit of {limit}")]
     FileTooLarge {
+        /// The file.
         path: PathBuf,
+        /// Its size.
         bytes: u64,
+        /// The largest size accepted.
         limit: u64,
     },
     /// The YAML text is not valid YAML (or not UTF-8).
     #[error("map YAML {path}: {message}")]
-    Yaml { path: PathBuf, message: String },
+    Yaml {
+        /// The YAML file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
     /// The YAML document is not a mapping of keys to values.
     #[error("map YAML {path}: the document is not a mapping of keys to values")]
-    NotAMapping { path: PathBuf },
+    NotAMapping {
+        /// The YAML file.
+        path: PathBuf,
+    },
     /// A required key is missing.
     #[error("map YAML {path}: missing key `{key}`")]
-    MissingKey { path: PathBuf, key: &'static str },
+    MissingKey {
+        /// The YAML file.
+        path: PathBuf,
+        /// The key.
+        key: &'static str,
+    },
     /// A key has a value of the wrong type or form.
     #[error("map YAML {path}: key `{key}` = {value}: {reason}")]
     BadValue {
+        /// The YAML file.
         path: PathBuf,
+        /// The key.
         key: &'static str,
+        /// Its value, as written.
         value: String,
+        /// What is wrong with it.
         reason: &'static str,
     },
     /// `mode` is not `trinary`, `scale` or `raw`.
     #[error("map YAML {path}: unknown mode `{mode}` (expected trinary, scale or raw)")]
-    UnknownMode { path: PathBuf, mode: String },
+    UnknownMode {
+        /// The YAML file.
+        path: PathBuf,
+        /// The mode given.
+        mode: String,
+    },
     /// The resolution is not a finite positive number.
     #[error("map {path}: resolution {value} m/cell is not a finite positive number")]
-    BadResolution { path: PathBuf, value: f64 },
+    BadResolution {
+        /// The map file.
+        path: PathBuf,
+        /// The resolution given, metres per cell.
+        value: f64,
+    },
     /// The origin is not finite.
     #[error("map {path}: origin [{x}, {y}, {yaw}] is not finite")]
     BadOrigin {
+        /// The map file.
         path: PathBuf,
+        /// The origin's x, metres.
         x: f64,
+        /// The origin's y, metres.
         y: f64,
+        /// The origin's yaw, radians.
         yaw: f64,
     },
     /// A threshold is outside [0, 1] (or NaN).
     #[error("map {path}: `{key}` = {value} is outside [0, 1]")]
     ThresholdOutOfRange {
+        /// The map file.
         path: PathBuf,
+        /// `occupied_thresh` or `free_thresh`.
         key: &'static str,
+        /// Its value.
         value: f64,
     },
     /// `free_thresh` is not below `occupied_thresh`.
     #[error("map {path}: free_thresh {free} must be below occupied_thresh {occupied}")]
     ThresholdOrder {
+        /// The map file.
         path: PathBuf,
+        /// `free_thresh`.
         free: f64,
+        /// `occupied_thresh`.
         occupied: f64,
     },
     /// The image is neither PNG nor PGM, or uses a variant this reader does not take.
     #[error("image {path}: {reason}")]
-    UnsupportedImage { path: PathBuf, reason: String },
+    UnsupportedImage {
+        /// The image file.
+        path: PathBuf,
+        /// What the reader does not take.
+        reason: String,
+    },
     /// The PGM header is malformed (`field` names the header field).
     #[error("PGM {path}: bad header field `{field}`: {reason}")]
     BadHeader {
+        /// The image file.
         path: PathBuf,
+        /// The header field: `magic`, `width`, `height`, `maxval` or `raster`.
         field: &'static str,
+        /// What is wrong with it.
         reason: String,
     },
     /// The pixel data is shorter than the header says.
@@ -84,16 +139,23 @@ pub enum MapError {
         "image {path}: truncated pixel data: {expected} expected, {actual} present (bytes; samples for a plain P2 PGM)"
     )]
     Truncated {
+        /// The image file.
         path: PathBuf,
+        /// Bytes (samples for a plain PGM) the header calls for.
         expected: usize,
+        /// Bytes (samples) present.
         actual: usize,
     },
     /// A PGM sample is above the stated maxval.
     #[error("PGM {path}: sample {value} at pixel {index} exceeds maxval {maxval}")]
     BadSample {
+        /// The image file.
         path: PathBuf,
+        /// The pixel, in file order.
         index: usize,
+        /// The sample.
         value: u32,
+        /// The header's maxval.
         maxval: u32,
     },
     /// The image is empty or larger than the reader accepts (checked before allocating).
@@ -101,27 +163,43 @@ pub enum MapError {
         "image {path}: size {width} x {height} is outside 1..={max_side} per side or above {max_cells} cells"
     )]
     BadImageSize {
+        /// The image file.
         path: PathBuf,
+        /// Its width, pixels.
         width: u64,
+        /// Its height, pixels.
         height: u64,
+        /// The largest side accepted, pixels.
         max_side: u32,
+        /// The most cells accepted.
         max_cells: usize,
     },
     /// The PNG decoder failed (corrupt or truncated data, bad CRC, ...).
     #[error("PNG {path}: {source}")]
     Png {
+        /// The image file.
         path: PathBuf,
+        /// The decoder's error.
         source: png::DecodingError,
     },
     /// The PNG encoder failed.
     #[error("PNG {path}: cannot encode: {source}")]
     PngEncode {
+        /// The image file.
         path: PathBuf,
+        /// The encoder's error.
         source: png::EncodingError,
     },
     /// `from_cells` got a cell vector whose length is not width × height.
     #[error("map cells: {len} cells given for a {width} x {height} map")]
-    CellCount { width: u32, height: u32, len: usize },
+    CellCount {
+        /// The map's width, cells.
+        width: u32,
+        /// The map's height, cells.
+        height: u32,
+        /// The cells given.
+        len: usize,
+    },
 }
 
 impl MapError {

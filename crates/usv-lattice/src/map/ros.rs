@@ -26,6 +26,7 @@ pub struct RosMapYaml {
     pub image: PathBuf,
     /// Metres per cell (finite, > 0).
     pub resolution: f64,
+    /// `origin`: the pose of the lower-left cell's outer corner in the map frame.
     pub origin: Origin,
     /// `negate`, thresholds (in [0, 1], free < occupied) and `mode`.
     pub interpretation: Interpretation,

@@ -27,10 +27,18 @@ use crate::primitive::Pose;
 /// A footprint outline that cannot be used.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum FootprintError {
+    /// A vertex of `polygon_m` is NaN or infinite.
     #[error("footprint vertex {index} = {vertex:?} is not finite")]
-    NonFinite { index: usize, vertex: [f64; 2] },
+    NonFinite {
+        /// Its position in `polygon_m`.
+        index: usize,
+        /// The vertex.
+        vertex: [f64; 2],
+    },
+    /// `margin_m` is negative, NaN or infinite.
     #[error("footprint margin {0} m must be finite and ≥ 0")]
     BadMargin(f64),
+    /// The outline has fewer than three vertices off one line.
     #[error("footprint outline {0:?} has no area (needs 3 vertices not on one line)")]
     Degenerate(Vec<[f64; 2]>),
 }

@@ -32,8 +32,10 @@ use crate::search::{CostModel, FreeSpaceTable, Lattice};
 /// Generation failed before any primitive was solved.
 #[derive(Debug, Error)]
 pub enum GenerateError {
+    /// The spec is invalid.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// The spec's footprint is unusable (the footprint error's message).
     #[error("footprint: {0}")]
     Footprint(String),
     /// The generated set could not be indexed for its free-space heuristic table.
@@ -58,6 +60,7 @@ fn free_space_table(set: &PrimitiveSet) -> Result<Option<FreeSpaceTable>, Genera
 /// What generation made, and which requested connections no end cell could serve.
 #[derive(Debug, Clone)]
 pub struct Generated {
+    /// The primitives (and, if the spec asks for one, the free-space heuristic table).
     pub set: PrimitiveSet,
     /// (start, end heading, end curvature index, end speed index) with no feasible end cell
     /// within `max_ring`.

@@ -23,29 +23,43 @@ use crate::search::FreeSpaceTable;
 /// levels of its speed level, and into the speed levels.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct StartState {
+    /// Index into the lattice's heading set.
     pub heading: u16,
+    /// Index into the curvature levels (`curvatures_1_m`) of speed level `speed`.
     pub curvature: u8,
+    /// Index into the spec's speed levels.
     pub speed: u8,
 }
 
 /// Where a primitive ends, relative to its start cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct EndState {
+    /// End lattice point minus start lattice point along x, in lattice cells.
     pub dx_cells: i32,
+    /// End lattice point minus start lattice point along y, in lattice cells.
     pub dy_cells: i32,
+    /// Index into the lattice's heading set.
     pub heading: u16,
+    /// Index into the curvature levels of speed level `speed`.
     pub curvature: u8,
+    /// Index into the spec's speed levels.
     pub speed: u8,
 }
 
 /// One sampled pose along a primitive or a path (map frame, metres, radians, seconds).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// x (east), metres.
     pub x_m: f64,
+    /// y (north), metres.
     pub y_m: f64,
+    /// Heading, counter-clockwise from east (continuous along a primitive, not wrapped).
     pub heading_rad: f64,
+    /// Path curvature, 1/m (positive turning left).
     pub curvature_1_m: f64,
+    /// Speed along the path, m/s (negative when reversing, 0 turning on the spot).
     pub speed_m_s: f64,
+    /// Time since the start of the primitive or path, seconds.
     pub t_s: f64,
 }
 
@@ -79,7 +93,9 @@ impl Pose {
 /// A motion primitive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Primitive {
+    /// The state it starts at (on the origin of its start cell).
     pub start: StartState,
+    /// The state it ends at, relative to its start cell.
     pub end: EndState,
     /// Curvature at equally spaced knots along the arc length (linear between knots);
     /// empty for a turn on the spot or a primitive read from a file without controls.
@@ -119,7 +135,9 @@ fn one() -> u32 {
 /// free-space heuristic table computed for them (if any).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrimitiveSet {
+    /// The lattice the primitives connect (their state indices refer to its sets).
     pub spec: LatticeSpec,
+    /// The primitives, by start state, then end state for generated sets.
     pub primitives: Vec<Primitive>,
     /// The free-space cost-to-go table of the set's lattice under the default cost model
     /// (edges priced by `Primitive::cost`, swaths at the spec's swath resolution), as

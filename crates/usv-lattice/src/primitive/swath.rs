@@ -60,7 +60,9 @@ pub fn swath(poses: &[Pose], footprint: &Footprint, resolution_m: f64) -> Vec<[i
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("the swath's region spans {area_cells:.3e} cells (limit {limit_cells:.3e})")]
 pub struct SwathTooLarge {
+    /// Cells of the region the poses and footprint span (its bounding box).
     pub area_cells: f64,
+    /// The limit it was checked against.
     pub limit_cells: f64,
 }
 

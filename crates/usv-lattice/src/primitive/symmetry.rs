@@ -10,7 +10,9 @@ use std::f64::consts::FRAC_PI_2;
 /// One of the eight grid symmetries.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct GridSymmetry {
+    /// Mirror across the x axis first (y → −y).
     pub mirror: bool,
+    /// Then rotate by this many quarter turns counter-clockwise (taken modulo 4).
     pub quarter_turns: u8,
 }
 

@@ -140,18 +140,29 @@ impl Trajectory {
 pub enum OptimiseError {
     /// A field is NaN, infinite, negative or otherwise out of range.
     #[error("trajectory problem field `{field}` = {value} is invalid")]
-    InvalidProblem { field: &'static str, value: f64 },
+    InvalidProblem {
+        /// The field (`max_curvature_1_m`, `end.x`, ...).
+        field: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// No path satisfies the constraints (a necessary condition fails).
     #[error("trajectory problem is infeasible: {reason}")]
-    Infeasible { reason: &'static str },
+    Infeasible {
+        /// The condition that fails.
+        reason: &'static str,
+    },
     /// No start converged to a solution meeting every constraint.
     #[error(
         "trajectory optimisation did not converge after {iterations} iterations \
          (best end position error {position_error_m} m, heading error {heading_error_rad} rad)"
     )]
     NotConverged {
+        /// SCP iterations spent over all initial guesses.
         iterations: usize,
+        /// The smallest end position error a run reached, metres (infinite if none ran).
         position_error_m: f64,
+        /// The end heading error (radians; the iterates meet the heading exactly, so 0).
         heading_error_rad: f64,
     },
 }
