@@ -14,6 +14,19 @@ fn usv(args: &[&std::ffi::OsStr]) -> std::process::Output {
         .unwrap()
 }
 
+/// A `.usvp` file's bytes as the current writer writes its set (a shipped file may be of an
+/// older format version until the sets are next regenerated).
+fn in_current_encoding(bytes: Vec<u8>) -> Vec<u8> {
+    use usv_lattice::format::{read_usvp_contents, usvp::VERSION, write_usvp};
+    let contents = read_usvp_contents(&bytes).unwrap();
+    if contents.version == VERSION {
+        return bytes;
+    }
+    let mut out = Vec::new();
+    write_usvp(&contents.set, &mut out).unwrap();
+    out
+}
+
 #[test]
 fn convert_inspect_and_generate_round_trip_the_thesis_set() {
     let dir = std::env::temp_dir().join(format!("usv-primitives-cli-{}", std::process::id()));
@@ -123,7 +136,7 @@ fn convert_inspect_and_generate_round_trip_the_thesis_set() {
     );
     assert_eq!(
         std::fs::read(&generated).unwrap(),
-        std::fs::read(data("primitives/thesis.usvp")).unwrap()
+        in_current_encoding(std::fs::read(data("primitives/thesis.usvp")).unwrap())
     );
 
     // A bad spec is bad input, and the message names the field.

@@ -1,12 +1,13 @@
 //! `.usvp`: the project's binary primitive-set format (spec: `docs/usvp-format.md`).
 //!
 //! Version 2 (written; version 1, without the primitives' cost multipliers, is still
-//! read, see [`OLDEST_VERSION`]). Little-endian throughout. A 16-byte header (magic `USVP`, version, section count,
-//! header CRC), then sections, each a 20-byte header (tag, flags, length, CRC-32 of the
-//! payload) and its payload: `SPEC` (the lattice spec as TOML text), `FOOT` (the grown
-//! footprint), `PRIM` (the primitives, with poses and run-length swaths), and optionally
-//! `HEUR` (the set's free-space heuristic table, [`crate::search::FreeSpaceTable`], or
-//! opaque bytes). Readers skip unknown optional sections and reject unknown required ones.
+//! read, see [`OLDEST_VERSION`]). Little-endian throughout. A 16-byte header (magic
+//! `USVP`, version, section count, header CRC), then sections, each a 20-byte header (tag,
+//! flags, length, CRC-32 of the payload) and its payload: `SPEC` (the lattice spec as TOML
+//! text), `FOOT` (the grown footprint), `PRIM` (the primitives, with poses and run-length
+//! swaths), and optionally `HEUR` (the set's free-space heuristic table,
+//! [`crate::search::FreeSpaceTable`], or opaque bytes). Readers skip unknown optional
+//! sections and reject unknown required ones.
 //!
 //! The reader checks every count against the bytes that remain before allocating, every
 //! index against the spec's sets, every float for finiteness and every checksum; it never
