@@ -122,7 +122,7 @@ pub struct Primitive {
     /// Cells (relative to the start cell) that the footprint touches along the primitive,
     /// sorted, without duplicates.
     /// Lattice points are cell centres: cell `(i, j)` spans `i·r ± r/2`, `j·r ± r/2`, `r` the
-    /// spec's swath cell size (see [`swath`](crate::primitive::swath)).
+    /// spec's swath cell size (see the [`swath`] module).
     pub swath: Vec<[i32; 2]>,
 }
 
