@@ -36,8 +36,10 @@ use crate::search::{CostModel, FreeSpaceTable, LatticeGraph};
 /// Generation failed before any primitive was solved.
 #[derive(Debug, Error)]
 pub enum GenerateError {
+    /// The spec is invalid.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// The spec's footprint is unusable (the footprint error's message).
     #[error("footprint: {0}")]
     Footprint(String),
     /// The generated set could not be indexed for its free-space heuristic table.
@@ -65,6 +67,7 @@ fn free_space_table(set: &PrimitiveSet) -> Result<Option<FreeSpaceTable>, Genera
 /// What generation made, and which requested connections no end cell could serve.
 #[derive(Debug, Clone)]
 pub struct Generated {
+    /// The primitives (and, if the spec asks for one, the free-space heuristic table).
     pub set: PrimitiveSet,
     /// (start, end heading, end curvature index, end speed index) with no feasible end cell
     /// within `max_ring`.
@@ -464,6 +467,7 @@ fn connect(
             length_m: trajectory.length_m,
             duration_s: duration,
             cost,
+            cost_multiplier: 1,
             poses,
             swath: Vec::new(),
         };
@@ -587,6 +591,7 @@ fn turn_on_the_spot(
         length_m: 0.0,
         duration_s: duration,
         cost: duration,
+        cost_multiplier: 1,
         poses,
         swath: Vec::new(),
     }

@@ -27,8 +27,12 @@
 //! [`mprim_to_primitive_set`] turns a file into a [`PrimitiveSet`] (headings inferred from the
 //! primitives' start poses: uniform `k·2π/n` or integer directions; one speed level, zero
 //! curvature level, headings made continuous, first/last headings snapped to the lattice
-//! angles; cost = `additionalactioncostmult` × duration, so the SBPL multiplier is kept in
-//! the cost and recovered by [`primitive_set_to_mprim`] as `round(cost / duration)`).
+//! angles). Each primitive keeps `additionalactioncostmult` as its
+//! [`Primitive::cost_multiplier`], which [`primitive_set_to_mprim`] writes back unchanged;
+//! its time cost is the multiplier × duration, so that planning on time weights the
+//! primitives as SBPL does.
+//!
+//! [`Primitive::cost_multiplier`]: crate::primitive::Primitive::cost_multiplier
 
 use std::f64::consts::TAU;
 use std::io::Write;
@@ -52,7 +56,9 @@ pub const HEADING_TOLERANCE_RAD: f64 = 0.01;
 /// An SBPL primitive file, canonical (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
 pub struct MprimSet {
+    /// `resolution_m`: the cell size, metres.
     pub resolution_m: f64,
+    /// `numberofangles`: headings of the lattice (1 to [`MAX_ANGLES`]).
     pub number_of_angles: usize,
     /// In file order.
     pub primitives: Vec<MprimPrimitive>,
@@ -65,11 +71,15 @@ pub struct MprimPrimitive {
     pub id: u32,
     /// `startangle_c`.
     pub start_angle: usize,
-    /// `endpose_c`: end cell offset and end angle (reduced modulo the angle count).
+    /// `endpose_c` dx: end cell minus start cell along x.
     pub end_dx: i32,
+    /// `endpose_c` dy: end cell minus start cell along y.
     pub end_dy: i32,
+    /// `endpose_c` angle: the end angle index, reduced modulo the angle count.
     pub end_angle: usize,
-    /// `additionalactioncostmult` (≥ 1).
+    /// `additionalactioncostmult` (≥ 1): kept as [`Primitive::cost_multiplier`].
+    ///
+    /// [`Primitive::cost_multiplier`]: crate::primitive::Primitive::cost_multiplier
     pub cost_multiplier: u32,
     /// `intermediateposes`: (x m, y m, θ rad in [0, 2π)), first (0, 0), last on the end cell.
     pub poses: Vec<[f64; 3]>,
@@ -426,7 +436,7 @@ pub fn mprim_to_primitive_set(
                 .map(|(q, &th)| [q[0], q[1], th])
                 .collect(),
             length_m: None,
-            cost_multiplier: f64::from(p.cost_multiplier),
+            cost_multiplier: p.cost_multiplier,
             id: p.id as usize,
         });
     }
@@ -434,8 +444,8 @@ pub fn mprim_to_primitive_set(
 }
 
 /// Converts a primitive set with one speed level and one curvature level into SBPL form
-/// (primitives numbered per start heading in the set's order; multiplier
-/// `round(cost / duration)`, at least 1).
+/// (primitives numbered per start heading in the set's order; each primitive's
+/// `cost_multiplier` as `additionalactioncostmult`).
 pub fn primitive_set_to_mprim(set: &PrimitiveSet) -> Result<MprimSet, FormatError> {
     let unsupported = |message: String| FormatError::Unsupported {
         format: ".mprim",
@@ -468,20 +478,20 @@ pub fn primitive_set_to_mprim(set: &PrimitiveSet) -> Result<MprimSet, FormatErro
                 message: "heading index or pose count out of range".into(),
             });
         }
-        let mult = if p.duration_s > 0.0 && (p.cost / p.duration_s).is_finite() {
-            (p.cost / p.duration_s)
-                .round()
-                .clamp(1.0, f64::from(u32::MAX)) as u32
-        } else {
-            1
-        };
+        if p.cost_multiplier == 0 {
+            return Err(FormatError::Invalid {
+                format: ".mprim",
+                primitive: Some(k),
+                message: "cost multiplier 0 (SBPL's additionalactioncostmult is ≥ 1)".into(),
+            });
+        }
         primitives.push(MprimPrimitive {
             id: next_id[s],
             start_angle: s,
             end_dx: p.end.dx_cells,
             end_dy: p.end.dy_cells,
             end_angle: e,
-            cost_multiplier: mult,
+            cost_multiplier: p.cost_multiplier,
             poses: p
                 .poses
                 .iter()

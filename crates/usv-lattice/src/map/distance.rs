@@ -61,18 +61,22 @@ impl DistanceField {
         }
     }
 
+    /// Cells across (east).
     pub fn width(&self) -> u32 {
         self.width
     }
 
+    /// Cells up (north).
     pub fn height(&self) -> u32 {
         self.height
     }
 
+    /// Cell size (m).
     pub fn resolution(&self) -> f64 {
         self.resolution
     }
 
+    /// The map origin the field was computed for.
     pub fn origin(&self) -> Origin {
         self.origin
     }

@@ -24,32 +24,43 @@ use free_space::FreeSpaceTable;
 /// end cell, where one ends), and the non-positional part of every lattice state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct MotionState {
-    /// Index into the heading set.
+    /// Index into the lattice's heading set.
     pub heading: u16,
-    /// Index into the curvature levels of the speed level.
+    /// Index into the curvature levels (`curvatures_1_m`) of speed level `speed`.
     pub curvature: u8,
-    /// Index into the speed levels.
+    /// Index into the spec's speed levels.
     pub speed: u8,
 }
 
 /// Where a primitive ends, relative to its start cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 pub struct EndState {
+    /// End lattice point minus start lattice point along x, in lattice cells.
     pub dx_cells: i32,
+    /// End lattice point minus start lattice point along y, in lattice cells.
     pub dy_cells: i32,
+    /// Index into the lattice's heading set.
     pub heading: u16,
+    /// Index into the curvature levels of speed level `speed`.
     pub curvature: u8,
+    /// Index into the spec's speed levels.
     pub speed: u8,
 }
 
 /// One sampled pose along a primitive or a path (map frame, metres, radians, seconds).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Pose {
+    /// x (east), metres.
     pub x_m: f64,
+    /// y (north), metres.
     pub y_m: f64,
+    /// Heading, counter-clockwise from east (continuous along a primitive, not wrapped).
     pub heading_rad: f64,
+    /// Path curvature, 1/m (positive turning left).
     pub curvature_1_m: f64,
+    /// Speed along the path, m/s (negative when reversing, 0 turning on the spot).
     pub speed_m_s: f64,
+    /// Time since the start of the primitive or path, seconds.
     pub t_s: f64,
 }
 
@@ -83,7 +94,9 @@ impl Pose {
 /// A motion primitive.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Primitive {
+    /// The state it starts at (on the origin of its start cell).
     pub start: MotionState,
+    /// The state it ends at, relative to its start cell.
     pub end: EndState,
     /// Curvature at equally spaced knots along the arc length (linear between knots);
     /// empty for a turn on the spot or a primitive read from a file without controls.
@@ -92,23 +105,40 @@ pub struct Primitive {
     pub length_m: f64,
     /// Time to sail it under the speed profile.
     pub duration_s: f64,
-    /// Search cost (see [`crate::lattice::spec::CostSpec`]).
+    /// Search cost under the default cost model: the time in seconds plus the spec's
+    /// weighted terms (see [`crate::lattice::spec::CostSpec`]) for a generated primitive;
+    /// `cost_multiplier × duration_s` for one imported from SBPL (so that planning on time
+    /// keeps SBPL's weighting of the primitive).
     pub cost: f64,
+    /// SBPL's `additionalactioncostmult` (≥ 1): the factor SBPL's cost rule
+    /// ([`crate::search::SbplCost`]) multiplies this primitive's cost by. 1 for generated
+    /// and Nav2 primitives; an `.mprim` file's value for its primitives, written back
+    /// unchanged. Stated here rather than recovered from `cost / duration_s`, which would
+    /// invent multipliers for weighted sets.
+    #[serde(default = "one")]
+    pub cost_multiplier: u32,
     /// Dense samples from start to end, spacing ≤ resolution / 4; the first pose is the
     /// start state at the origin, the last one the end state.
     pub poses: Vec<Pose>,
     /// Cells (relative to the start cell) that the footprint touches along the primitive,
     /// sorted, without duplicates.
     /// Lattice points are cell centres: cell `(i, j)` spans `i·r ± r/2`, `j·r ± r/2`, `r` the
-    /// spec's swath cell size (see [`swath`](crate::primitive::swath)).
+    /// spec's swath cell size (see the [`swath`] module).
     pub swath: Vec<[i32; 2]>,
+}
+
+/// The multiplier of a primitive that states none (serde default).
+fn one() -> u32 {
+    1
 }
 
 /// A lattice spec and its primitives, ordered by start state, then end state, and the
 /// free-space heuristic table computed for them (if any).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PrimitiveSet {
+    /// The lattice the primitives connect (their state indices refer to its sets).
     pub spec: LatticeSpec,
+    /// The primitives, by start state, then end state for generated sets.
     pub primitives: Vec<Primitive>,
     /// The free-space cost-to-go table of the set's lattice under the default cost model
     /// (edges priced by `Primitive::cost`, swaths at the spec's swath resolution), as
