@@ -7,7 +7,7 @@ use clap::Args;
 
 use usv_dynamics::analysis::{Analysis, AnalysisConfig, M_S_PER_KNOT, analyse};
 use usv_dynamics::model::Model;
-use usv_dynamics::vessel::{PRESETS, Vessel};
+use usv_dynamics::vessel::{Vessel, VesselError};
 
 use super::{CliError, exit};
 use crate::svg::{Anchor, Axes, Style, Svg, TextStyle};
@@ -25,21 +25,15 @@ pub struct AnalyseArgs {
     pub svg: Option<PathBuf>,
 }
 
-/// A preset name, else a TOML file; errors name the file and the field (exit code 4).
+/// A preset name, else a TOML file ([`Vessel::load`]); errors name the file and the field
+/// (exit code 4).
 pub fn load_vessel(spec: Option<&str>) -> Result<Vessel, CliError> {
     let spec = spec.unwrap_or("gunnerus");
-    if PRESETS.contains(&spec) {
-        return Vessel::preset(spec).map_err(CliError::bad_input);
-    }
-    let path = Path::new(spec);
-    if path.exists() || spec.ends_with(".toml") {
-        return Vessel::from_toml_file(path)
-            .map_err(|e| CliError::bad_input(format!("{}: {e}", path.display())));
-    }
-    Err(CliError::bad_input(format!(
-        "--vessel {spec}: neither a preset ({}) nor an existing TOML file",
-        PRESETS.join(", ")
-    )))
+    Vessel::load(spec).map_err(|e| match e {
+        VesselError::UnknownVessel { .. } => CliError::bad_input(format!("--vessel {e}")),
+        VesselError::UnknownPreset { .. } => CliError::bad_input(e),
+        other => CliError::bad_input(format!("{spec}: {other}")),
+    })
 }
 
 pub fn run(args: &AnalyseArgs) -> Result<u8, CliError> {

@@ -38,6 +38,10 @@ use crate::simulate::rk4_step;
 use crate::thruster::ThrusterState;
 use crate::vessel::MAX_THRUSTERS;
 
+mod on_the_spot;
+
+pub use on_the_spot::{TurnOnTheSpot, turn_on_the_spot};
+
 /// m/s per knot.
 pub const M_S_PER_KNOT: f64 = 1852.0 / 3600.0;
 
@@ -179,6 +183,8 @@ pub struct Analysis {
     pub zigzag: ZigZag,
     pub acceleration: Acceleration,
     pub stopping: Stopping,
+    /// Turning on the spot with differential thrust ([`turn_on_the_spot`]).
+    pub turn_on_the_spot: TurnOnTheSpot,
     pub course_stability: CourseStability,
     pub lattice_limits: LatticeLimits,
 }
@@ -212,7 +218,15 @@ struct Runner<'a> {
     dt: f64,
 }
 
-impl Runner<'_> {
+impl<'a> Runner<'a> {
+    fn new(model: &'a Model, config: &AnalysisConfig) -> Self {
+        Self {
+            model,
+            env: EnvironmentSchedule::constant(Environment::CALM),
+            dt: config.dt_s,
+        }
+    }
+
     fn step(&self, t: f64, s: &State, cmd: &Command) -> State {
         rk4_step(self.model, t, s, cmd, &self.env, self.dt)
     }
@@ -286,19 +300,22 @@ fn course_frame(s: &State, start: &State) -> (f64, f64) {
     (dx * cp + dy * sp, -dx * sp + dy * cp)
 }
 
-/// Runs the full model analysis of `model` (calm water).
-///
-/// ```no_run
-/// use usv_dynamics::{analysis::{analyse, AnalysisConfig}, model::Model, vessel::Vessel};
-/// let a = analyse(&Model::new(Vessel::gunnerus()).unwrap(), &AnalysisConfig::default());
-/// assert!((a.top_speed_kn - 12.6).abs() < 0.4);
-/// ```
-pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
-    let runner = Runner {
-        model,
-        env: EnvironmentSchedule::constant(Environment::CALM),
-        dt: config.dt_s,
-    };
+/// What the lattice limits need of the analysis: the straight run to top speed (and the
+/// acceleration curve on the way), the steady-turn sweep and its turn table, the limits per
+/// speed and the turn on the spot. [`analyse`] runs this and then the IMO manoeuvres from
+/// its top-speed state; [`lattice_limits`] runs only this (a spec that takes its limits from
+/// the model needs no more, and loading it stays fast).
+struct LimitsRun {
+    top_state: State,
+    max_accel: f64,
+    sweep: Vec<SteadyTurn>,
+    turn_rate: Vec<TurnRateRow>,
+    max_turn_rate: f64,
+    on_the_spot: TurnOnTheSpot,
+    limits: LatticeLimits,
+}
+
+fn limits_run(model: &Model, config: &AnalysisConfig, runner: &Runner<'_>) -> LimitsRun {
     let dt = config.dt_s;
 
     // --- top speed and the acceleration curve: from rest, thrusters pre-set to full ahead.
@@ -321,19 +338,6 @@ pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
     // continue the curve to the top (sampled from a fresh run is not needed: u' → 0 there)
     accel_curve.push((top_state.nu[0], 0.0));
     let top_speed = top_state.speed_m_s();
-
-    // --- from rest with idle thrusters: time and distance to 90 % of top speed
-    let mut s = State::default();
-    let mut t = 0.0;
-    while s.nu[0] < 0.9 * top_speed && t < config.max_run_s {
-        s = runner.step(t, &s, &full);
-        t += dt;
-    }
-    let acceleration = Acceleration {
-        max_accel_m_s2: max_accel,
-        time_to_90_percent_s: t,
-        distance_to_90_percent_m: s.eta[0],
-    };
 
     // --- the steady-turn sweep: full thrust at growing azimuth, then less thrust at 90°
     let mut sweep = vec![SteadyTurn {
@@ -430,6 +434,135 @@ pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
         .iter()
         .map(|r| r.max_turn_rate_rad_s)
         .fold(0.0, f64::max);
+
+    // --- deceleration curve: at top speed with the thrusters already at full astern
+    let decel_curve: Vec<(f64, f64)> = {
+        let cmd = reverse_command(model);
+        let mut s = top_state;
+        s.thrusters = cmd.thrusters;
+        let mut out = Vec::new();
+        let mut t = 0.0;
+        while s.nu[0] > 0.0 && t < config.max_run_s {
+            let d = model.derivative(&s, &cmd, &Environment::CALM);
+            out.push((s.nu[0], -d.nu[0]));
+            s = runner.step(t, &s, &cmd);
+            t += dt;
+        }
+        out.push((0.0, out.last().map_or(0.0, |p| p.1)));
+        out.reverse(); // ascending speed
+        out
+    };
+
+    // --- curvature-rate bound: at each speed, straight and steady, step to the turn that
+    // realises r_max(v) and take the largest yaw acceleration
+    let mut per_speed = Vec::with_capacity(turn_rate.len());
+    for row in &turn_rate {
+        let v = row.speed_m_s;
+        let curvature_rate = if v > 1e-9 {
+            // thrust that holds v straight ahead: the model's surge resistance at u = v
+            let probe = State {
+                nu: nalgebra::Vector6::new(v, 0.0, 0.0, 0.0, 0.0, 0.0),
+                ..State::default()
+            };
+            let f = model.forces(&probe, &Environment::CALM);
+            let hold = ((f.damping[0] - f.wind[0]) / model.max_total_thrust_n()).clamp(0.0, 1.0);
+            let mut s = State {
+                thrusters: full_thrusters(model, hold, 0.0),
+                ..probe
+            };
+            let cmd = command(model, row.thrust_fraction.max(hold), -row.azimuth_rad);
+            let mut t = 0.0;
+            let mut max_rdot: f64 = 0.0;
+            while t < 60.0 {
+                let prev = s;
+                s = runner.step(t, &s, &cmd);
+                t += dt;
+                max_rdot = max_rdot.max(((s.nu[5] - prev.nu[5]) / dt).abs());
+            }
+            Some(max_rdot / (v * v))
+        } else {
+            None
+        };
+        let kappa = if v > 1e-9 {
+            row.max_turn_rate_rad_s / v
+        } else {
+            kappa_at_rest
+        };
+        per_speed.push(SpeedLimits {
+            speed_m_s: v,
+            max_turn_rate_rad_s: row.max_turn_rate_rad_s,
+            max_curvature_1_m: kappa,
+            max_curvature_rate_1_m2: curvature_rate,
+            max_accel_m_s2: interpolate_curve(&accel_curve, v).max(0.0),
+            max_decel_m_s2: interpolate_curve(&decel_curve, v).max(0.0),
+        });
+    }
+
+    let on_the_spot = turn_on_the_spot(model, config);
+    LimitsRun {
+        top_state,
+        max_accel,
+        sweep,
+        turn_rate,
+        max_turn_rate,
+        on_the_spot,
+        limits: LatticeLimits {
+            vessel: model.vessel().name.clone(),
+            top_speed_m_s: top_speed,
+            per_speed,
+            turn_on_the_spot_rad_s: on_the_spot.turn_rate_rad_s,
+        },
+    }
+}
+
+/// The lattice limits of `model` alone: the part of [`analyse`] they need (top speed,
+/// acceleration, the steady-turn sweep, curvature rates and the turn on the spot), without
+/// the turning circle, zig-zag, crash stop and course stability. Equal to
+/// `analyse(model, config).lattice_limits`.
+///
+/// ```no_run
+/// use usv_dynamics::{analysis::{lattice_limits, AnalysisConfig}, model::Model, vessel::Vessel};
+/// let l = lattice_limits(&Model::new(Vessel::gunnerus()).unwrap(), &AnalysisConfig::default());
+/// assert!(l.max_curvature_at(2.0) > 0.02 && l.turn_on_the_spot_rad_s > 0.01);
+/// ```
+pub fn lattice_limits(model: &Model, config: &AnalysisConfig) -> LatticeLimits {
+    limits_run(model, config, &Runner::new(model, config)).limits
+}
+
+/// Runs the full model analysis of `model` (calm water).
+///
+/// ```no_run
+/// use usv_dynamics::{analysis::{analyse, AnalysisConfig}, model::Model, vessel::Vessel};
+/// let a = analyse(&Model::new(Vessel::gunnerus()).unwrap(), &AnalysisConfig::default());
+/// assert!((a.top_speed_kn - 12.6).abs() < 0.4);
+/// ```
+pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
+    let runner = Runner::new(model, config);
+    let dt = config.dt_s;
+    let LimitsRun {
+        top_state,
+        max_accel,
+        sweep,
+        turn_rate,
+        max_turn_rate,
+        on_the_spot,
+        limits,
+    } = limits_run(model, config, &runner);
+    let top_speed = limits.top_speed_m_s;
+    let full = command(model, 1.0, 0.0);
+
+    // --- from rest with idle thrusters: time and distance to 90 % of top speed
+    let mut s = State::default();
+    let mut t = 0.0;
+    while s.nu[0] < 0.9 * top_speed && t < config.max_run_s {
+        s = runner.step(t, &s, &full);
+        t += dt;
+    }
+    let acceleration = Acceleration {
+        max_accel_m_s2: max_accel,
+        time_to_90_percent_s: t,
+        distance_to_90_percent_m: s.eta[0],
+    };
 
     // --- turning circle from top speed
     let turning_circle = {
@@ -566,69 +699,6 @@ pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
         }
     };
 
-    // --- deceleration curve: at top speed with the thrusters already at full astern
-    let decel_curve: Vec<(f64, f64)> = {
-        let cmd = reverse_command(model);
-        let mut s = top_state;
-        s.thrusters = cmd.thrusters;
-        let mut out = Vec::new();
-        let mut t = 0.0;
-        while s.nu[0] > 0.0 && t < config.max_run_s {
-            let d = model.derivative(&s, &cmd, &Environment::CALM);
-            out.push((s.nu[0], -d.nu[0]));
-            s = runner.step(t, &s, &cmd);
-            t += dt;
-        }
-        out.push((0.0, out.last().map_or(0.0, |p| p.1)));
-        out.reverse(); // ascending speed
-        out
-    };
-
-    // --- curvature-rate bound: at each speed, straight and steady, step to the turn that
-    // realises r_max(v) and take the largest yaw acceleration
-    let mut per_speed = Vec::with_capacity(turn_rate.len());
-    for row in &turn_rate {
-        let v = row.speed_m_s;
-        let curvature_rate = if v > 1e-9 {
-            // thrust that holds v straight ahead: the model's surge resistance at u = v
-            let probe = State {
-                nu: nalgebra::Vector6::new(v, 0.0, 0.0, 0.0, 0.0, 0.0),
-                ..State::default()
-            };
-            let f = model.forces(&probe, &Environment::CALM);
-            let hold = ((f.damping[0] - f.wind[0]) / model.max_total_thrust_n()).clamp(0.0, 1.0);
-            let mut s = State {
-                thrusters: full_thrusters(model, hold, 0.0),
-                ..probe
-            };
-            let cmd = command(model, row.thrust_fraction.max(hold), -row.azimuth_rad);
-            let mut t = 0.0;
-            let mut max_rdot: f64 = 0.0;
-            while t < 60.0 {
-                let prev = s;
-                s = runner.step(t, &s, &cmd);
-                t += dt;
-                max_rdot = max_rdot.max(((s.nu[5] - prev.nu[5]) / dt).abs());
-            }
-            Some(max_rdot / (v * v))
-        } else {
-            None
-        };
-        let kappa = if v > 1e-9 {
-            row.max_turn_rate_rad_s / v
-        } else {
-            kappa_at_rest
-        };
-        per_speed.push(SpeedLimits {
-            speed_m_s: v,
-            max_turn_rate_rad_s: row.max_turn_rate_rad_s,
-            max_curvature_1_m: kappa,
-            max_curvature_rate_1_m2: curvature_rate,
-            max_accel_m_s2: interpolate_curve(&accel_curve, v).max(0.0),
-            max_decel_m_s2: interpolate_curve(&decel_curve, v).max(0.0),
-        });
-    }
-
     Analysis {
         vessel: model.vessel().name.clone(),
         config: *config,
@@ -641,12 +711,9 @@ pub fn analyse(model: &Model, config: &AnalysisConfig) -> Analysis {
         zigzag,
         acceleration,
         stopping,
+        turn_on_the_spot: on_the_spot,
         course_stability: course_stability(model, &top_state, &full),
-        lattice_limits: LatticeLimits {
-            vessel: model.vessel().name.clone(),
-            top_speed_m_s: top_speed,
-            per_speed,
-        },
+        lattice_limits: limits,
     }
 }
 

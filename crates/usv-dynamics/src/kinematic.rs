@@ -73,6 +73,10 @@ pub struct LatticeLimits {
     pub top_speed_m_s: f64,
     /// Ascending in speed, from 0 to the top speed.
     pub per_speed: Vec<SpeedLimits>,
+    /// The steady yaw rate turning on the spot with differential thrust (rad/s; see
+    /// [`crate::analysis::turn_on_the_spot`]); 0 if the vessel cannot.
+    #[serde(default)]
+    pub turn_on_the_spot_rad_s: f64,
 }
 
 impl LatticeLimits {
@@ -82,7 +86,8 @@ impl LatticeLimits {
     /// use usv_dynamics::kinematic::{LatticeLimits, SpeedLimits};
     /// let row = |v: f64, k: f64| SpeedLimits { speed_m_s: v, max_turn_rate_rad_s: k * v,
     ///     max_curvature_1_m: k, max_curvature_rate_1_m2: None, max_accel_m_s2: 0.1, max_decel_m_s2: 0.1 };
-    /// let l = LatticeLimits { vessel: "x".into(), top_speed_m_s: 2.0, per_speed: vec![row(0.0, 0.2), row(2.0, 0.0)] };
+    /// let l = LatticeLimits { vessel: "x".into(), top_speed_m_s: 2.0,
+    ///     per_speed: vec![row(0.0, 0.2), row(2.0, 0.0)], turn_on_the_spot_rad_s: 0.0 };
     /// assert!((l.max_curvature_at(1.0) - 0.1).abs() < 1e-12);
     /// ```
     pub fn max_curvature_at(&self, speed_m_s: f64) -> f64 {
@@ -92,6 +97,40 @@ impl LatticeLimits {
     /// r_max at speed v, interpolated.
     pub fn max_turn_rate_at(&self, speed_m_s: f64) -> f64 {
         self.interpolate(speed_m_s, |r| r.max_turn_rate_rad_s)
+    }
+
+    /// The |dκ/ds| bound at speed v (1/m²), interpolated between the table speeds that have
+    /// one. Below the lowest such speed (the table has none at v = 0, where ṙ/v² grows
+    /// without bound) it is that speed's value, the smaller one; `None` above the top speed
+    /// or if the table has none.
+    pub fn max_curvature_rate_at(&self, speed_m_s: f64) -> Option<f64> {
+        let rows: Vec<(f64, f64)> = self
+            .per_speed
+            .iter()
+            .filter_map(|r| r.max_curvature_rate_1_m2.map(|k| (r.speed_m_s, k)))
+            .collect();
+        let last = rows.last()?;
+        if speed_m_s > last.0 {
+            return None;
+        }
+        let i = rows.partition_point(|r| r.0 < speed_m_s);
+        if i == 0 {
+            return Some(rows[0].1);
+        }
+        let (a, b) = (rows[i - 1], rows[i]);
+        Some(a.1 + (speed_m_s - a.0) / (b.0 - a.0) * (b.1 - a.1))
+    }
+
+    /// The largest forward acceleration at speed v (m/s², interpolated; 0 above the top
+    /// speed).
+    pub fn max_accel_at(&self, speed_m_s: f64) -> f64 {
+        self.interpolate(speed_m_s, |r| r.max_accel_m_s2)
+    }
+
+    /// The largest deceleration at speed v (m/s², positive, interpolated; 0 above the top
+    /// speed).
+    pub fn max_decel_at(&self, speed_m_s: f64) -> f64 {
+        self.interpolate(speed_m_s, |r| r.max_decel_m_s2)
     }
 
     /// Whether a constant-curvature motion at speed v and curvature κ is within the limits.

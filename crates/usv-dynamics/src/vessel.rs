@@ -57,6 +57,9 @@ pub enum VesselError {
     TooManyThrusters { count: usize, max: usize },
     #[error("unknown vessel preset `{name}` (known: {known})")]
     UnknownPreset { name: String, known: String },
+    /// [`Vessel::load`]: the name is no preset and no vessel file exists there.
+    #[error("vessel `{name}` is neither a preset ({known}) nor an existing TOML file")]
+    UnknownVessel { name: String, known: String },
 }
 
 /// Main dimensions and form coefficients.
@@ -377,6 +380,30 @@ impl Vessel {
         })?;
         v.validate()?;
         Ok(v)
+    }
+
+    /// A preset by name, else a vessel TOML file at that path: the one way the CLI, the
+    /// Python package and lattice specs name a vessel. A name that is no preset, whose file
+    /// does not exist and that does not end in `.toml` is [`VesselError::UnknownVessel`];
+    /// a `.toml` path that does not exist is [`VesselError::Io`].
+    ///
+    /// ```
+    /// use usv_dynamics::vessel::{Vessel, VesselError};
+    /// assert_eq!(Vessel::load("gunnerus").unwrap(), Vessel::gunnerus());
+    /// assert!(matches!(Vessel::load("dinghy"), Err(VesselError::UnknownVessel { .. })));
+    /// ```
+    pub fn load(preset_or_path: &str) -> Result<Self, VesselError> {
+        if PRESETS.contains(&preset_or_path) {
+            return Self::preset(preset_or_path);
+        }
+        let path = Path::new(preset_or_path);
+        if path.exists() || preset_or_path.ends_with(".toml") {
+            return Self::from_toml_file(path);
+        }
+        Err(VesselError::UnknownVessel {
+            name: preset_or_path.to_string(),
+            known: PRESETS.join(", "),
+        })
     }
 
     /// Reads and validates a vessel TOML file.

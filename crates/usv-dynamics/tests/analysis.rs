@@ -159,3 +159,74 @@ fn analysis_at_dt_0_05_matches_dt_0_01() {
     );
     assert!((coarse.stopping.stopping_distance_m - fine.stopping.stopping_distance_m).abs() < 0.5);
 }
+
+#[test]
+fn lattice_limits_alone_equal_the_full_analysis() {
+    let model = Model::new(Vessel::gunnerus()).unwrap();
+    let config = AnalysisConfig::default();
+    let full = analyse(&model, &config);
+    let alone = usv_dynamics::analysis::lattice_limits(&model, &config);
+    assert_eq!(alone, full.lattice_limits);
+    assert_eq!(
+        alone.turn_on_the_spot_rad_s,
+        full.turn_on_the_spot.turn_rate_rad_s
+    );
+}
+
+#[test]
+fn turn_on_the_spot_matches_a_plain_simulation() {
+    // independently: port azimuth full ahead, starboard full astern, 20 simulated minutes
+    // (the computation `examples/turn_on_the_spot.rs` did before it moved into the library)
+    use usv_dynamics::environment::EnvironmentSchedule;
+    use usv_dynamics::simulate::{SimOptions, simulate};
+    let model = Model::new(Vessel::gunnerus()).unwrap();
+    let f = model.vessel().thrusters[0].max_thrust_n;
+    let mut command = usv_dynamics::Command::uniform(f, 0.0);
+    command.thrusters[1].thrust_n = -f;
+    let trajectory = simulate(
+        &model,
+        State::at_rest(model.equilibrium()),
+        1200.0,
+        SimOptions {
+            dt_s: 0.05,
+            record_every: 100,
+        },
+        &EnvironmentSchedule::constant(Environment::CALM),
+        |_, _| command,
+    );
+    let r = trajectory.samples.last().unwrap().nu[5];
+    let t = usv_dynamics::analysis::turn_on_the_spot(&model, &AnalysisConfig::default());
+    assert!(t.converged && r > 0.0, "a starboard turn: {r}");
+    assert!((t.turn_rate_rad_s - r).abs() < 1e-5, "{t:?} vs {r}");
+    assert_eq!(t.thrust_n, f);
+    assert!((t.turn_rate_rad_s - 0.0141).abs() < 5e-4);
+}
+
+#[test]
+fn interpolated_limits_between_table_rows() {
+    let model = Model::new(Vessel::gunnerus()).unwrap();
+    let l = usv_dynamics::analysis::lattice_limits(&model, &AnalysisConfig::default());
+    let (a, b) = (&l.per_speed[3], &l.per_speed[4]);
+    let v = 0.25 * a.speed_m_s + 0.75 * b.speed_m_s;
+    let mix = |x: f64, y: f64| 0.25 * x + 0.75 * y;
+    let close = |x: f64, y: f64| (x - y).abs() < 1e-12 * y.abs().max(1.0);
+    assert!(close(
+        l.max_accel_at(v),
+        mix(a.max_accel_m_s2, b.max_accel_m_s2)
+    ));
+    assert!(close(
+        l.max_decel_at(v),
+        mix(a.max_decel_m_s2, b.max_decel_m_s2)
+    ));
+    assert!(close(
+        l.max_curvature_rate_at(v).unwrap(),
+        mix(
+            a.max_curvature_rate_1_m2.unwrap(),
+            b.max_curvature_rate_1_m2.unwrap()
+        )
+    ));
+    // below the first row with a rate: that row's value; above the top speed: none
+    let first = l.per_speed[1].max_curvature_rate_1_m2.unwrap();
+    assert_eq!(l.max_curvature_rate_at(0.1), Some(first));
+    assert_eq!(l.max_curvature_rate_at(l.top_speed_m_s + 0.1), None);
+}
