@@ -146,3 +146,125 @@ fn convert_inspect_and_generate_round_trip_the_thesis_set() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("resolution_m"));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+fn check(args: &[&std::ffi::OsStr]) -> (Option<i32>, String, String) {
+    let mut all: Vec<&std::ffi::OsStr> = vec!["primitives".as_ref(), "check".as_ref()];
+    all.extend_from_slice(args);
+    let out = usv(&all);
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn check_passes_the_gunnerus_spec_and_flags_the_thesis_curvature() {
+    let gunnerus = data("primitives/gunnerus.toml");
+    let (code, stdout, stderr) = check(&[gunnerus.as_os_str()]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(
+        stdout.contains("Every limit is within the model"),
+        "{stdout}"
+    );
+
+    // the thesis' small vessel turns far tighter than the Gunnerus: exit 5, named limits
+    let thesis = data("primitives/thesis.toml");
+    let (code, stdout, _) = check(&[thesis.as_os_str(), "--vessel".as_ref(), "gunnerus".as_ref()]);
+    assert_eq!(code, Some(5), "{stdout}");
+    assert!(stdout.contains("EXCEEDS") && stdout.contains("speeds[0].max_curvature_1_m"));
+
+    let (code, stdout, _) = check(&[thesis.as_os_str(), "--json".as_ref()]);
+    assert_eq!(code, Some(5));
+    let json: serde_json::Value = serde_json::from_str(&stdout).unwrap();
+    assert_eq!(json["vessel"], "gunnerus");
+    let flagged: Vec<&str> = json["checks"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["exceeds"] == true)
+        .map(|c| c["field"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        flagged,
+        [
+            "speeds[0].max_curvature_1_m",
+            "speeds[0].max_curvature_rate_1_m2"
+        ]
+    );
+    let curvature = &json["checks"][1];
+    assert_eq!(curvature["limit"], "curvature");
+    assert_eq!(curvature["spec"], 0.2);
+    assert!(curvature["ratio"].as_f64().unwrap() > 5.0);
+
+    // the spec a shipped set stores
+    let set = data("primitives/gunnerus.usvp");
+    let (code, stdout, stderr) = check(&[set.as_os_str()]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+}
+
+#[test]
+fn check_and_generate_reject_bad_limits_with_exit_4() {
+    let dir = std::env::temp_dir().join(format!("usv-check-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let base = std::fs::read_to_string(data("primitives/thesis.toml"))
+        .unwrap()
+        .replace("max_curvature_1_m = 0.2\n", "");
+    let with_limits = |limits: &str| format!("{base}\n[limits]\n{limits}\n");
+    let cases = [
+        (
+            "nan.toml",
+            with_limits("vessel = \"gunnerus\"\nfraction = nan"),
+            "limits.fraction",
+        ),
+        (
+            "zero.toml",
+            with_limits("vessel = \"gunnerus\"\nfraction = 0.0"),
+            "limits.fraction",
+        ),
+        (
+            "big.toml",
+            with_limits("vessel = \"gunnerus\"\nfraction = 1.5"),
+            "limits.fraction",
+        ),
+        (
+            "unknown.toml",
+            with_limits("vessel = \"dinghy\"\nfraction = 0.8"),
+            "limits.vessel",
+        ),
+        (
+            "broken.toml",
+            with_limits("vessel = \"broken_vessel.toml\"\nfraction = 0.8"),
+            "limits.vessel",
+        ),
+    ];
+    std::fs::write(dir.join("broken_vessel.toml"), "this is [not a vessel").unwrap();
+    for (file, text, field) in &cases {
+        let path = dir.join(file);
+        std::fs::write(&path, text).unwrap();
+        let (code, stdout, stderr) = check(&[path.as_os_str()]);
+        assert_eq!(code, Some(4), "{file}: {stdout}{stderr}");
+        assert!(stderr.contains(field), "{file}: {stderr}");
+        let out = usv(&[
+            "primitives".as_ref(),
+            "generate".as_ref(),
+            path.as_os_str(),
+            "-o".as_ref(),
+            dir.join("never.usvp").as_os_str(),
+        ]);
+        assert_eq!(out.status.code(), Some(4), "{file}");
+    }
+    // an unknown --vessel
+    let thesis = data("primitives/thesis.toml");
+    let (code, _, stderr) = check(&[thesis.as_os_str(), "--vessel".as_ref(), "dinghy".as_ref()]);
+    assert_eq!(code, Some(4));
+    assert!(stderr.contains("dinghy"), "{stderr}");
+
+    // a spec that takes its limits from the model at 0.8 is within it
+    let ok = dir.join("ok.toml");
+    std::fs::write(&ok, with_limits("vessel = \"gunnerus\"\nfraction = 0.8")).unwrap();
+    let (code, stdout, stderr) = check(&[ok.as_os_str()]);
+    assert_eq!(code, Some(0), "{stdout}{stderr}");
+    assert!(stdout.contains("80.0 %"), "{stdout}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -20,6 +20,9 @@ pub mod exit {
     pub const BUDGET_EXHAUSTED: u8 = 3;
     /// The input was invalid (a file, an argument).
     pub const BAD_INPUT: u8 = 4;
+    /// `usv primitives check`: some limit of the spec exceeds what the vessel's model
+    /// sustains (the check ran; its report names the limits).
+    pub const SPEC_EXCEEDS_MODEL: u8 = 5;
     /// An output could not be written or another unexpected failure.
     pub const FAILURE: u8 = 1;
 }
@@ -64,7 +67,7 @@ enum Command {
     Analyse(analyse::AnalyseArgs),
     /// Plan a path on a map with a primitive set.
     Plan(Box<plan::PlanArgs>),
-    /// Generate, inspect and convert motion-primitive files.
+    /// Generate, inspect, convert and check motion-primitive files and specs.
     #[command(subcommand)]
     Primitives(primitives::PrimitivesCommand),
 }

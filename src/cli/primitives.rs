@@ -1,4 +1,4 @@
-//! `usv primitives generate|inspect|convert`.
+//! `usv primitives generate|inspect|convert|check`.
 
 use std::path::{Path, PathBuf};
 
@@ -21,6 +21,10 @@ pub enum PrimitivesCommand {
     Inspect(InspectArgs),
     /// Convert between primitive formats, by extension: .mprim ↔ .usvp, Nav2 .json → .usvp.
     Convert(ConvertArgs),
+    /// Check a spec's limits (or those a .usvp set stores) against a vessel's model: per
+    /// speed level the spec's value, the model's sustained figure and the ratio. Exits 5 if
+    /// some limit exceeds the model.
+    Check(CheckArgs),
 }
 
 #[derive(Args, Debug)]
@@ -66,11 +70,25 @@ pub struct ConvertArgs {
     pub force: bool,
 }
 
+#[derive(Args, Debug)]
+pub struct CheckArgs {
+    /// The lattice spec (TOML), or a .usvp set whose stored spec to check.
+    pub spec: PathBuf,
+    /// A vessel preset name or a vessel TOML file (default: the vessel the spec's [limits]
+    /// names, else the calibrated R/V Gunnerus).
+    #[arg(long)]
+    pub vessel: Option<String>,
+    /// Print the check as JSON.
+    #[arg(long)]
+    pub json: bool,
+}
+
 pub fn run(command: &PrimitivesCommand) -> Result<u8, CliError> {
     match command {
         PrimitivesCommand::Generate(args) => run_generate(args),
         PrimitivesCommand::Inspect(args) => run_inspect(args),
         PrimitivesCommand::Convert(args) => run_convert(args),
+        PrimitivesCommand::Check(args) => run_check(args),
     }
 }
 
@@ -157,4 +175,32 @@ fn run_convert(args: &ConvertArgs) -> Result<u8, CliError> {
         args.output.display()
     );
     Ok(super::exit::OK)
+}
+
+fn run_check(args: &CheckArgs) -> Result<u8, CliError> {
+    let spec = if args.spec.extension().is_some_and(|e| e == "usvp") {
+        load(&args.spec, None)?.spec
+    } else {
+        LatticeSpec::from_toml_file(&args.spec).map_err(CliError::bad_input)?
+    };
+    let base_dir = args.spec.parent().unwrap_or(Path::new(""));
+    let vessel = spec
+        .check_vessel(args.vessel.as_deref(), base_dir)
+        .map_err(CliError::bad_input)?;
+    let check = spec
+        .check_limits_against(&vessel)
+        .map_err(CliError::bad_input)?;
+    if args.json {
+        println!(
+            "{}",
+            serde_json::to_string_pretty(&check).map_err(CliError::failure)?
+        );
+    } else {
+        print!("{check}");
+    }
+    Ok(if check.exceeds() {
+        super::exit::SPEC_EXCEEDS_MODEL
+    } else {
+        super::exit::OK
+    })
 }

@@ -19,6 +19,10 @@
 //! length_factor = 2.0              # primitive length ≤ factor × Euclidean distance
 //! max_ring = 12                    # largest L∞ ring searched for an end cell
 //!
+//! # [limits]                      # take the limits from a vessel's model instead (see
+//! # vessel = "gunnerus"            # `lattice::limits`): every limit a level leaves out is
+//! # fraction = 0.8                 # this fraction of what the model sustains at its speed
+//!
 //! [heuristic]
 //! free_space_radius_cells = 24     # free-space cost-to-go table window (lattice cells; 0: none)
 //!
@@ -33,6 +37,7 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::HeadingSet;
+use super::limits::LimitsSpec;
 
 /// A lattice spec could not be read or is inconsistent. Each variant names the field.
 #[derive(Debug, Error)]
@@ -50,9 +55,21 @@ pub enum SpecError {
         value: String,
         reason: String,
     },
+    /// The vessel a spec's limits come from (or are checked against) cannot be loaded: an
+    /// unknown preset, a missing file, a file that does not parse or an invalid model.
+    #[error("lattice spec field `{field}` = {vessel:?}: {source}")]
+    Vessel {
+        field: String,
+        vessel: String,
+        source: usv_dynamics::vessel::VesselError,
+    },
 }
 
-fn invalid(field: impl Into<String>, value: impl std::fmt::Debug, reason: &str) -> SpecError {
+pub(super) fn invalid(
+    field: impl Into<String>,
+    value: impl std::fmt::Debug,
+    reason: &str,
+) -> SpecError {
     SpecError::InvalidField {
         field: field.into(),
         value: format!("{value:?}"),
@@ -91,6 +108,10 @@ pub struct SpeedLevel {
     /// Turn rate on the spot (only for speed 0).
     #[serde(default)]
     pub turn_rate_rad_s: Option<f64>,
+    /// The fraction of the model's figures this level's limits take, in place of
+    /// [`LimitsSpec::fraction`] (only with a `[limits]` section).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits_fraction: Option<f64>,
 }
 
 fn zero_curvature() -> Vec<f64> {
@@ -232,6 +253,11 @@ pub struct LatticeSpec {
     /// Allowed end-heading index offsets relative to the start heading.
     pub heading_changes: Vec<i32>,
     pub speeds: Vec<SpeedLevel>,
+    /// Where the levels' limits come from (TOML section `[limits]`): a vessel's model at a
+    /// fraction. Loading resolves it: the levels then hold the numbers, and this stays as the
+    /// record of where they came from (see [`super::limits`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub limits: Option<LimitsSpec>,
     #[serde(default)]
     pub generation: GenerationSpec,
     #[serde(default)]
@@ -243,29 +269,39 @@ pub struct LatticeSpec {
 }
 
 impl LatticeSpec {
-    /// Reads and validates a spec from a TOML file.
+    /// Reads a spec from a TOML file, resolves its `[limits]` (a vessel file named there is
+    /// relative to the spec file's folder) and validates it.
     pub fn from_toml_file(path: &Path) -> Result<Self, SpecError> {
         let text = std::fs::read_to_string(path).map_err(|source| SpecError::Io {
             path: path.display().to_string(),
             source,
         })?;
-        Self::from_toml_str(&text).map_err(|e| match e {
+        let mut spec = Self::parse(&text).map_err(|e| match e {
             SpecError::Toml { message, .. } => SpecError::Toml {
                 path: path.display().to_string(),
                 message,
             },
             other => other,
-        })
-    }
-
-    /// Parses and validates a spec from TOML text.
-    pub fn from_toml_str(text: &str) -> Result<Self, SpecError> {
-        let spec: Self = toml::from_str(text).map_err(|e| SpecError::Toml {
-            path: "<string>".into(),
-            message: e.to_string(),
         })?;
+        spec.resolve_limits(path.parent().unwrap_or(Path::new("")))?;
         spec.validate()?;
         Ok(spec)
+    }
+
+    /// Parses a spec from TOML text, resolves its `[limits]` (a vessel file named there is
+    /// relative to the current directory) and validates it.
+    pub fn from_toml_str(text: &str) -> Result<Self, SpecError> {
+        let mut spec = Self::parse(text)?;
+        spec.resolve_limits(Path::new(""))?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    fn parse(text: &str) -> Result<Self, SpecError> {
+        toml::from_str(text).map_err(|e| SpecError::Toml {
+            path: "<string>".into(),
+            message: e.to_string(),
+        })
     }
 
     /// The spec as TOML text.
@@ -320,6 +356,14 @@ impl LatticeSpec {
             }
         };
         finite_pos("resolution_m", self.resolution_m)?;
+        self.validate_limits()?;
+        if let Some(limits) = self.limits.as_ref().filter(|_| self.limits_unresolved()) {
+            return Err(invalid(
+                "limits",
+                &limits.vessel,
+                "not resolved: some level leaves out a limit (LatticeSpec::resolve_limits fills it)",
+            ));
+        }
         if self.heuristic.free_space_radius() > HeuristicSpec::MAX_FREE_SPACE_RADIUS_CELLS {
             return Err(invalid(
                 "heuristic.free_space_radius_cells",
