@@ -11,6 +11,14 @@ use usv::lattice::primitive::generate::generate;
 use crate::errors::{file_error, invalid};
 use crate::primitives::PyPrimitiveSet;
 use crate::run::without_gil;
+use crate::vessel::PyVessel;
+
+/// The vessel a check runs against: a `Vessel`, or a preset name or TOML file path.
+#[derive(FromPyObject)]
+enum VesselArg<'py> {
+    Vessel(Bound<'py, PyVessel>),
+    Name(std::path::PathBuf),
+}
 
 /// A lattice specification: resolution, headings, speeds, footprint, costs.
 ///
@@ -40,8 +48,12 @@ impl PyLatticeSpec {
     fn new(py: Python<'_>, fields: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
         let empty = PyDict::new(py);
         let text = to_json_text(py, fields.unwrap_or(&empty))?;
-        let spec: LatticeSpec =
+        let mut spec: LatticeSpec =
             serde_json::from_str(&text).map_err(|e| invalid(format!("LatticeSpec: {e}")))?;
+        // `limits` takes the levels' limits from a vessel (a file relative to the current
+        // directory): resolve them before the levels are checked.
+        without_gil(py, || spec.resolve_limits(std::path::Path::new("")))?
+            .map_err(|e| invalid(format!("LatticeSpec: {e}")))?;
         spec.validate()
             .map_err(|e| invalid(format!("LatticeSpec: {e}")))?;
         Ok(Self { spec })
@@ -70,6 +82,32 @@ impl PyLatticeSpec {
     /// The spec as nested dicts (the keywords `LatticeSpec(**d)` takes).
     fn to_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let text = serde_json::to_string(&self.spec).map_err(invalid)?;
+        from_json_text(py, &text)
+    }
+
+    /// Checks every speed level's limits against a vessel's model: one dict per level and
+    /// limit with `level`, `speed_m_s`, `limit`, `field`, `spec`, `model`, `ratio` and
+    /// `exceeds` (see `usv primitives check`). `vessel`: a `Vessel`, a preset name or a TOML
+    /// file; default: the vessel the spec's `limits` names (a file relative to the current
+    /// directory), else the calibrated Gunnerus.
+    #[pyo3(signature = (vessel = None))]
+    fn check<'py>(
+        &self,
+        py: Python<'py>,
+        vessel: Option<VesselArg<'_>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let here = std::path::Path::new("");
+        let vessel = match vessel {
+            Some(VesselArg::Vessel(v)) => v.get().vessel.clone(),
+            Some(VesselArg::Name(name)) => self
+                .spec
+                .check_vessel(Some(&name.to_string_lossy()), here)
+                .map_err(invalid)?,
+            None => self.spec.check_vessel(None, here).map_err(invalid)?,
+        };
+        let check =
+            without_gil(py, || self.spec.check_limits_against(&vessel))?.map_err(invalid)?;
+        let text = serde_json::to_string(&check.checks).map_err(invalid)?;
         from_json_text(py, &text)
     }
 

@@ -60,7 +60,7 @@ def test_classes_expose_what_the_stub_promises():
     expected = {
         "Vessel": ["presets", "preset", "from_toml", "from_toml_str", "to_toml", "name",
                    "thruster_count", "simulate", "analyse"],
-        "LatticeSpec": ["from_toml", "from_toml_str", "to_toml", "to_dict", "name",
+        "LatticeSpec": ["from_toml", "from_toml_str", "to_toml", "to_dict", "check", "name",
                         "resolution_m", "heading_count"],
         "Primitive": ["index", "start", "end", "length_m", "duration_s", "cost", "poses", "swath"],
         "PrimitiveSet": ["load", "from_mprim", "from_nav2_json", "from_bytes", "to_bytes",

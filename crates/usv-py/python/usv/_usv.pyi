@@ -113,6 +113,14 @@ class LatticeSpec:
         """The spec as TOML text."""
     def to_dict(self) -> dict[str, Any]:
         """The spec as nested dicts (the keywords `LatticeSpec(**d)` takes)."""
+    def check(self, vessel: Vessel | _StrPath | None = None) -> list[dict[str, Any]]:
+        """Checks every speed level's limits against a vessel's model.
+
+        One dict per level and limit: `level`, `speed_m_s`, `limit` ("speed", "turn_rate",
+        "curvature", "curvature_rate", "accel"), `field`, `spec`, `model`, `ratio` and
+        `exceeds`. `vessel`: a `Vessel`, a preset name or a TOML file; default: the vessel
+        the spec's `limits` names, else the calibrated Gunnerus.
+        """
     @property
     def name(self) -> str: ...
     @property
