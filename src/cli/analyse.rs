@@ -119,6 +119,15 @@ pub fn report(a: &Analysis) -> String {
         a.max_turn_rate_rad_s,
         a.max_turn_rate_rad_s.to_degrees()
     );
+    let spot = &a.turn_on_the_spot;
+    let _ = writeln!(
+        s,
+        "  turn on the spot (differential thrust ±{:.0} N): {:.4} rad/s ({:.2}°/s), drift {:.3} m/s",
+        spot.thrust_n,
+        spot.turn_rate_rad_s,
+        spot.turn_rate_rad_s.to_degrees(),
+        spot.drift_speed_m_s
+    );
     let tc = &a.turning_circle;
     let _ = writeln!(s);
     let _ = writeln!(
