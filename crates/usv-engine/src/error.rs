@@ -205,7 +205,7 @@ impl Error {
             | Self::OutputExists { .. }
             | Self::Footprint(_)
             | Self::Spec(SpecError::InvalidField { .. })
-            | Self::Vessel(VesselError::UnknownPreset { .. })
+            | Self::Vessel(VesselError::UnknownPreset { .. } | VesselError::UnknownVessel { .. })
             | Self::Generate(_) => ErrorKind::InvalidInput,
             Self::Scenario { .. }
             | Self::Format(_)

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use usv_dynamics::analysis::{Analysis, AnalysisConfig, analyse};
 use usv_dynamics::model::Model;
-use usv_dynamics::vessel::{PRESETS, Vessel, VesselError};
+use usv_dynamics::vessel::{Vessel, VesselError};
 
 use crate::error::{Error, Result};
 
@@ -19,21 +19,15 @@ use crate::error::{Error, Result};
 /// ```
 pub fn load_vessel(name_or_path: Option<&str>) -> Result<Vessel> {
     let name = name_or_path.unwrap_or("gunnerus");
-    if PRESETS.contains(&name) {
-        return Ok(Vessel::preset(name)?);
-    }
-    let path = Path::new(name);
-    if path.exists() || name.ends_with(".toml") {
-        return Vessel::from_toml_file(path).map_err(|source| Error::VesselFile {
-            path: path.to_path_buf(),
+    Vessel::load(name).map_err(|source| match source {
+        VesselError::UnknownVessel { .. } | VesselError::UnknownPreset { .. } => {
+            Error::Vessel(source)
+        }
+        source => Error::VesselFile {
+            path: Path::new(name).to_path_buf(),
             source,
-        });
-    }
-    Err(VesselError::UnknownPreset {
-        name: format!("{name} (and no such TOML file)"),
-        known: PRESETS.join(", "),
-    }
-    .into())
+        },
+    })
 }
 
 /// The model analysis of `vessel` with the default settings (what `usv analyse` reports).
