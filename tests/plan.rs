@@ -27,20 +27,7 @@ fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Foo
         (r / 2.0 - 1e-4) as f32,
         (r / 2.0 - 1e-4) as f32,
     ));
-    let mut placements = Vec::new();
-    for w in path.poses.windows(2) {
-        for k in 0..8 {
-            let f = f64::from(k) / 8.0;
-            placements.push((
-                w[0].x_m + f * (w[1].x_m - w[0].x_m),
-                w[0].y_m + f * (w[1].y_m - w[0].y_m),
-                w[0].heading_rad + f * (w[1].heading_rad - w[0].heading_rad),
-            ));
-        }
-    }
-    let last = path.poses.last().unwrap();
-    placements.push((last.x_m, last.y_m, last.heading_rad));
-    for (x, y, h) in placements {
+    for (x, y, h) in support::placements(path) {
         let placed = footprint.placed(x, y, h);
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for v in &placed {

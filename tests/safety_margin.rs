@@ -26,19 +26,8 @@ fn min_clearance_m(
 ) -> f64 {
     let r = map.resolution();
     let cell = Cuboid::new(Vector::new((r / 2.0) as f32, (r / 2.0) as f32));
-    let mut placements = Vec::new();
-    for w in path.poses.windows(2) {
-        for k in 0..8 {
-            let f = f64::from(k) / 8.0;
-            placements.push((
-                w[0].x_m + f * (w[1].x_m - w[0].x_m),
-                w[0].y_m + f * (w[1].y_m - w[0].y_m),
-                w[0].heading_rad + f * (w[1].heading_rad - w[0].heading_rad),
-            ));
-        }
-    }
     let mut least = f64::INFINITY;
-    for (x, y, h) in placements {
+    for (x, y, h) in support::placements(path) {
         let placed = footprint.placed(x, y, h);
         let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
         for v in &placed {

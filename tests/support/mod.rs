@@ -3,7 +3,7 @@
 
 use std::path::PathBuf;
 
-use usv_engine::MapPose;
+use usv_engine::{MapPose, PlannedPath};
 
 /// A path inside the repository.
 pub fn data(path: &str) -> PathBuf {
@@ -18,4 +18,24 @@ pub fn pose(x: f64, y: f64, heading_deg: f64) -> MapPose {
         heading_rad: heading_deg.to_radians(),
         speed_m_s: 0.0,
     }
+}
+
+/// Where a dense re-check places the footprint along a path: every sample and 8 linear
+/// sub-steps between each pair, as (x_m, y_m, heading_rad).
+pub fn placements(path: &PlannedPath) -> Vec<(f64, f64, f64)> {
+    let mut placements = Vec::new();
+    for w in path.poses.windows(2) {
+        for k in 0..8 {
+            let f = f64::from(k) / 8.0;
+            placements.push((
+                w[0].x_m + f * (w[1].x_m - w[0].x_m),
+                w[0].y_m + f * (w[1].y_m - w[0].y_m),
+                w[0].heading_rad + f * (w[1].heading_rad - w[0].heading_rad),
+            ));
+        }
+    }
+    if let Some(last) = path.poses.last() {
+        placements.push((last.x_m, last.y_m, last.heading_rad));
+    }
+    placements
 }

@@ -217,6 +217,19 @@ impl PyMap {
         Ok(Self::new(py.detach(|| map.inflate(margin_m))))
     }
 
+    /// A copy with every cell blocked whose square comes within `margin_m` of an obstacle
+    /// cell's square: what `Planner(..., safety_margin_m=m)` plans on, so that a footprint in
+    /// free cells keeps at least `m` from every obstacle.
+    fn inflate_clearance(&self, py: Python<'_>, margin_m: f64) -> PyResult<Self> {
+        if !margin_m.is_finite() || margin_m < 0.0 {
+            return Err(invalid(format!(
+                "margin_m = {margin_m}: must be finite and ≥ 0"
+            )));
+        }
+        let map = self.map.clone();
+        Ok(Self::new(py.detach(|| map.inflate_clearance(margin_m))))
+    }
+
     /// (height, width) exact Euclidean distance (m) from each cell to the nearest obstacle.
     fn distance_field<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
         let map = self.map.clone();

@@ -180,7 +180,9 @@ def test_planner_properties(crossing_map, gunnerus_set, crossing_planner):
     assert crossing_planner.map == crossing_map
     assert crossing_planner.primitives == gunnerus_set
     inflated = usv.Planner(crossing_map, gunnerus_set, safety_margin_m=5.0)
-    assert inflated.map == crossing_map.inflate(5.0)
+    assert inflated.map == crossing_map.inflate_clearance(5.0)
+    # The clearance inflation blocks at least what the centre-distance one does.
+    assert (inflated.map.to_array() >= crossing_map.inflate(5.0).to_array()).all()
     assert inflated.map != crossing_map
 
 

@@ -239,6 +239,10 @@ class Map:
         """Whether the point lies in a free cell of the map."""
     def inflate(self, margin_m: float) -> Map:
         """A copy with every obstacle grown by `margin_m` (Euclidean)."""
+    def inflate_clearance(self, margin_m: float) -> Map:
+        """A copy with every cell blocked whose square comes within `margin_m` of an obstacle
+        cell's square: what `Planner(..., safety_margin_m=m)` plans on, so that a footprint in
+        free cells keeps at least `m` from every obstacle."""
     def distance_field(self) -> npt.NDArray[np.float32]:
         """(height, width) exact Euclidean distance (m) from each cell to the nearest obstacle."""
     def save_yaml(self, path: _StrPath, overwrite: bool = False) -> None:
