@@ -2,7 +2,7 @@
 //!
 //! Every function maps to one library call; the logic lives in the crates. Long calls
 //! (planning, generation, simulation) release the GIL; errors become the typed exceptions
-//! of [`errors`]; a Rust panic becomes a `usv.UsvError`, never an abort.
+//! of `errors`; a Rust panic becomes a `usv.UsvError`, never an abort.
 
 use pyo3::prelude::*;
 
