@@ -29,31 +29,19 @@ fn assert_collision_free(path: &PlannedPath, map: &OccupancyMap, footprint: &Foo
     ));
     for (x, y, h) in support::placements(path) {
         let placed = footprint.placed(x, y, h);
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for v in &placed {
-            lo = [lo[0].min(v[0]), lo[1].min(v[1])];
-            hi = [hi[0].max(v[0]), hi[1].max(v[1])];
-        }
-        let (c0, r0) = map
-            .cell_of_point(lo[0], lo[1])
-            .expect("footprint inside the map");
-        let (c1, r1) = map
-            .cell_of_point(hi[0], hi[1])
-            .expect("footprint inside the map");
-        for col in c0..=c1 {
-            for row in r0..=r1 {
-                if !map.occupied(col, row) {
-                    continue;
-                }
-                let (cx, cy) = map.cell_center(col, row);
-                let at = ParryPose::new(Vector::new((x - cx) as f32, (y - cy) as f32), h as f32);
-                let hit =
-                    intersection_test(&at, footprint.shape(), &ParryPose::IDENTITY, &half).unwrap();
-                assert!(
-                    !hit.intersecting,
-                    "footprint at ({x:.2}, {y:.2}, {h:.3}) touches occupied cell ({col}, {row})"
-                );
-            }
+        assert!(
+            placed.iter().all(|v| map.contains_point(v[0], v[1])),
+            "footprint at ({x:.2}, {y:.2}, {h:.3}) leaves the map"
+        );
+        for (col, row) in support::occupied_cells_near(map, &placed, 0.0) {
+            let (cx, cy) = map.cell_center(col, row);
+            let at = ParryPose::new(Vector::new((x - cx) as f32, (y - cy) as f32), h as f32);
+            let hit =
+                intersection_test(&at, footprint.shape(), &ParryPose::IDENTITY, &half).unwrap();
+            assert!(
+                !hit.intersecting,
+                "footprint at ({x:.2}, {y:.2}, {h:.3}) touches occupied cell ({col}, {row})"
+            );
         }
     }
 }

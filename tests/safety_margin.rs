@@ -29,26 +29,11 @@ fn min_clearance_m(
     let mut least = f64::INFINITY;
     for (x, y, h) in support::placements(path) {
         let placed = footprint.placed(x, y, h);
-        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
-        for v in &placed {
-            lo = [lo[0].min(v[0] - reach_m), lo[1].min(v[1] - reach_m)];
-            hi = [hi[0].max(v[0] + reach_m), hi[1].max(v[1] + reach_m)];
-        }
-        let ((c0, r0), (c1, r1)) = (
-            map.cell_of_point(lo[0], lo[1]).unwrap_or((0, 0)),
-            map.cell_of_point(hi[0], hi[1])
-                .unwrap_or((map.width() as i32 - 1, map.height() as i32 - 1)),
-        );
-        for col in c0..=c1 {
-            for row in r0..=r1 {
-                if !map.occupied(col, row) {
-                    continue;
-                }
-                let (cx, cy) = map.cell_center(col, row);
-                let at = ParryPose::new(Vector::new((x - cx) as f32, (y - cy) as f32), h as f32);
-                let d = distance(&at, footprint.shape(), &ParryPose::IDENTITY, &cell).unwrap();
-                least = least.min(f64::from(d.distance));
-            }
+        for (col, row) in support::occupied_cells_near(map, &placed, reach_m) {
+            let (cx, cy) = map.cell_center(col, row);
+            let at = ParryPose::new(Vector::new((x - cx) as f32, (y - cy) as f32), h as f32);
+            let d = distance(&at, footprint.shape(), &ParryPose::IDENTITY, &cell).unwrap();
+            least = least.min(f64::from(d.distance));
         }
     }
     least

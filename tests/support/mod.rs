@@ -3,6 +3,7 @@
 
 use std::path::PathBuf;
 
+use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::{MapPose, PlannedPath};
 
 /// A path inside the repository.
@@ -38,4 +39,25 @@ pub fn placements(path: &PlannedPath) -> Vec<(f64, f64, f64)> {
         placements.push((last.x_m, last.y_m, last.heading_rad));
     }
     placements
+}
+
+/// The occupied cells of `map` within `reach_m` of the bounding box of a placed footprint
+/// (`vertices` in the map frame), clamped to the map.
+pub fn occupied_cells_near(
+    map: &OccupancyMap,
+    vertices: &[[f64; 2]],
+    reach_m: f64,
+) -> Vec<(i32, i32)> {
+    let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+    for v in vertices {
+        lo = [lo[0].min(v[0] - reach_m), lo[1].min(v[1] - reach_m)];
+        hi = [hi[0].max(v[0] + reach_m), hi[1].max(v[1] + reach_m)];
+    }
+    let last = (map.width() as i32 - 1, map.height() as i32 - 1);
+    let (c0, r0) = map.cell_of_point(lo[0], lo[1]).unwrap_or((0, 0));
+    let (c1, r1) = map.cell_of_point(hi[0], hi[1]).unwrap_or(last);
+    (c0..=c1)
+        .flat_map(|col| (r0..=r1).map(move |row| (col, row)))
+        .filter(|&(col, row)| map.occupied(col, row))
+        .collect()
 }
