@@ -10,7 +10,7 @@ use usv_lattice::primitive::PrimitiveSet;
 
 use crate::error::Result;
 use crate::files::Scenario;
-use crate::planner::MapPose;
+use crate::pose::MapPose;
 
 /// The names the bundled files had in the source tree (shown in messages and outputs).
 pub const CROSSING_MAP: &str = "maps/limfjord_crossing.yaml";

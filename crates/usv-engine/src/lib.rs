@@ -9,6 +9,7 @@ pub mod inspect;
 pub mod options;
 pub mod output;
 pub mod planner;
+pub mod pose;
 pub mod vessel;
 
 pub use error::{Error, ErrorKind, Field, Result};

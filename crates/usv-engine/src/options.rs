@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
 use crate::error::{Error, Field, Result};
-use crate::planner::MapPose;
+use crate::pose::MapPose;
 
 /// How a [`Planner`](crate::Planner) prepares a map and prices edges.
 #[derive(Debug, Clone, Default, PartialEq)]

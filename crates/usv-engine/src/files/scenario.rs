@@ -6,7 +6,7 @@ use std::path::Path;
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::planner::MapPose;
+use crate::pose::MapPose;
 
 /// A scenario: the map file it belongs to (relative to the scenario's folder), a start and
 /// a goal at rest. Other keys of the file (descriptions, provenance) are ignored.

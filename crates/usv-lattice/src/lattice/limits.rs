@@ -30,7 +30,7 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use usv_dynamics::analysis::{AnalysisConfig, lattice_limits};
 use usv_dynamics::kinematic::LatticeLimits;
 use usv_dynamics::model::Model;
@@ -38,19 +38,6 @@ use usv_dynamics::vessel::Vessel;
 
 use super::LatticeSpec;
 use super::spec::{SpecError, SpeedLevel, invalid};
-
-/// The TOML section `[limits]`: the vessel whose model the levels' limits come from, and at
-/// which fraction of its figures.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct LimitsSpec {
-    /// A vessel preset name (`usv_dynamics::vessel::PRESETS`) or a vessel TOML file, relative
-    /// to the spec file's folder.
-    pub vessel: String,
-    /// The fraction of the model's sustained figures the limits take (0 < fraction ≤ 1): less
-    /// than 1 leaves the path follower authority to correct.
-    pub fraction: f64,
-}
 
 /// What the model sustains at one speed: the figures a level's limits are a fraction of, and
 /// that `usv primitives check` compares them with.

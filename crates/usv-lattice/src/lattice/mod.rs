@@ -7,5 +7,5 @@ pub mod spec;
 
 pub use check::{Limit, LimitCheck, LimitsCheck};
 pub use heading::HeadingSet;
-pub use limits::LimitsSpec;
+pub use spec::LimitsSpec;
 pub use spec::{EndCellRule, LatticeSpec, SpecError, SpeedLevel};

@@ -37,7 +37,6 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use super::HeadingSet;
-use super::limits::LimitsSpec;
 
 /// A lattice spec could not be read or is inconsistent. Each variant names the field.
 #[derive(Debug, Error)]
@@ -258,6 +257,19 @@ pub struct FootprintSpec {
     /// Safety margin added all round, metres (≥ 0).
     #[serde(default)]
     pub margin_m: f64,
+}
+
+/// The TOML section `[limits]`: the vessel whose model the levels' limits come from, and at
+/// which fraction of its figures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LimitsSpec {
+    /// A vessel preset name (`usv_dynamics::vessel::PRESETS`) or a vessel TOML file, relative
+    /// to the spec file's folder.
+    pub vessel: String,
+    /// The fraction of the model's sustained figures the limits take (0 < fraction ≤ 1): less
+    /// than 1 leaves the path follower authority to correct.
+    pub fraction: f64,
 }
 
 /// A full lattice spec (see the module doc for the TOML form).
