@@ -1,7 +1,9 @@
-//! The RK4 step allocates nothing: counted with a global allocator wrapper.
+//! The RK4 step allocates nothing: counted with a global allocator wrapper, on the measuring
+//! thread only (the test harness's own threads allocate when they like, e.g. to report a
+//! slow test on a busy machine).
 
 use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::cell::Cell;
 
 use usv_dynamics::ballast::BallastTank;
 use usv_dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
@@ -11,14 +13,22 @@ use usv_dynamics::vessel::Vessel;
 
 struct Counting;
 
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+thread_local! {
+    // Const-initialised and without destructors: touching them never allocates.
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
 
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        if COUNTING.try_with(Cell::get).unwrap_or(false) {
+            let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        }
+        // SAFETY: forwards the caller's layout to the system allocator unchanged.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above, i.e. from the system allocator, with `layout`.
         unsafe { System.dealloc(ptr, layout) }
     }
 }
@@ -55,11 +65,15 @@ fn rk4_step_does_not_allocate() {
     let cmd = Command::uniform(3.0e4, -0.3);
     let mut s = State::default();
     s.nu[0] = 3.0;
-    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(true));
     for k in 0..10_000 {
         s = rk4_step(&model, k as f64 * 0.01, &s, &cmd, &env, 0.01);
     }
-    let after = ALLOCATIONS.load(Ordering::Relaxed);
+    COUNTING.with(|c| c.set(false));
     assert!(s.nu[0].is_finite());
-    assert_eq!(after - before, 0, "allocations in 10 000 RK4 steps");
+    assert_eq!(
+        ALLOCATIONS.with(Cell::get),
+        0,
+        "allocations in 10 000 RK4 steps"
+    );
 }
