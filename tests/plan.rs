@@ -387,3 +387,31 @@ fn a_bad_sbpl_turn_time_is_bad_input() {
     assert_eq!(out.status.code(), Some(4));
     assert!(String::from_utf8_lossy(&out.stderr).contains("45°"));
 }
+
+#[test]
+fn a_plan_stopped_by_its_budget_exits_3_and_reports_its_work() {
+    let dir = std::env::temp_dir().join(format!("usv-plan-budget-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("plan.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+        .args(["plan", "--map"])
+        .arg(data("maps/limfjord_crossing.yaml"))
+        .arg("--primitives")
+        .arg(data("primitives/gunnerus.usvp"))
+        .args(["--start", "300,140,90", "--goal", "520,560,90"])
+        .args(["--max-expansions", "10", "--force", "--json"])
+        .arg(&json)
+        .output()
+        .unwrap();
+    assert_eq!(
+        out.status.code(),
+        Some(3),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let report: serde_json::Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_eq!(report["found"], false);
+    assert_eq!(report["expansions"], 10);
+    assert!(report["planning_time_s"].as_f64().is_some_and(|t| t >= 0.0));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

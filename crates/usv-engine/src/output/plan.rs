@@ -12,6 +12,8 @@ use usv_lattice::primitive::footprint::Footprint;
 
 use super::mcap::{GridLayer, write_plan_mcap};
 use super::svg::{Axes, Style, Svg, TextStyle};
+use usv_lattice::search::SearchError;
+
 use crate::error::{Error, Result};
 use crate::planner::{MapPose, PathStep, PlannedPath};
 
@@ -89,7 +91,13 @@ impl PlanReport {
                 duration_s: None,
                 length_m: None,
                 expansions: e.expansions(),
-                planning_time_s: None,
+                // A search stopped by its budget says how long it ran.
+                planning_time_s: match e {
+                    Error::Search(SearchError::BudgetExhausted { elapsed_s, .. }) => {
+                        Some(*elapsed_s)
+                    }
+                    _ => None,
+                },
                 states_stored: None,
                 search_memory_bytes: None,
                 epsilon_bound: None,
