@@ -149,8 +149,7 @@ fn run_inspect(args: &InspectArgs) -> Result<u8, CliError> {
         print!("{}", summary.table());
     }
     if let Some(svg) = &args.svg {
-        let drawing =
-            inspect::draw_start_heading(&set, args.heading).map_err(CliError::bad_input)?;
+        let drawing = inspect::draw_start_heading(&set, args.heading)?;
         std::fs::write(svg, drawing).map_err(|source| usv_engine::Error::Write {
             path: svg.clone(),
             source,
