@@ -57,7 +57,6 @@ fn flag(field: Field) -> &'static str {
         Field::SafetyMargin => "--safety-margin",
         Field::SbplTurnTime => "--sbpl-cost",
         Field::MapResolution => "--resolution",
-        Field::MapOrigin => "--origin",
         Field::Heading => "--heading",
     }
 }

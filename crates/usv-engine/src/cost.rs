@@ -4,7 +4,8 @@
 use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::CostModel;
 
-use crate::error::{Error, Field, Result};
+use crate::error::{Field, Result};
+use crate::options::non_negative;
 
 /// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
 /// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
@@ -38,11 +39,9 @@ pub fn cost_model(
 ) -> Result<CostModel> {
     match sbpl_time_to_turn_45_deg_s {
         None => Ok(CostModel::default()),
-        Some(t45) if t45.is_finite() && t45 >= 0.0 => Ok(sbpl_costs(set, t45)),
-        Some(t45) => Err(Error::InvalidValue {
-            field: Field::SbplTurnTime,
-            value: t45.to_string(),
-            reason: "must be finite and ≥ 0",
-        }),
+        Some(t45) => {
+            non_negative(Field::SbplTurnTime, t45)?;
+            Ok(sbpl_costs(set, t45))
+        }
     }
 }

@@ -37,8 +37,6 @@ pub enum Field {
     SbplTurnTime,
     /// The cell size of a plain image map (metres).
     MapResolution,
-    /// The origin of a plain image map (metres, radians).
-    MapOrigin,
     /// A start heading index of a primitive set.
     Heading,
 }
@@ -56,7 +54,6 @@ impl Field {
             Self::SafetyMargin => "safety margin (m)",
             Self::SbplTurnTime => "SBPL time to turn 45° on the spot (s)",
             Self::MapResolution => "map resolution (m per cell)",
-            Self::MapOrigin => "map origin",
             Self::Heading => "start heading index",
         }
     }

@@ -98,7 +98,8 @@ impl Planner {
     /// Prepares planning with `set` on `map`, inflated by the options' safety margin (on top
     /// of the footprint's own margin), edges priced as the options say.
     pub fn new(map: OccupancyMap, set: PrimitiveSet, options: &PlannerOptions) -> Result<Self> {
-        options.validate()?;
+        // `cost_model` checks the turn time and `with_cost_model` the margin, as
+        // `PlannerOptions::validate` does for a face that checks before loading files.
         let costs = cost_model(&set, options.sbpl_time_to_turn_45_deg_s)?;
         Self::with_cost_model(map, set, options.safety_margin_m, &costs)
     }

@@ -72,7 +72,6 @@ fn argument(field: Field) -> &'static str {
         Field::SafetyMargin => "safety_margin_m",
         Field::SbplTurnTime => "sbpl_cost_t45_s",
         Field::MapResolution => "resolution",
-        Field::MapOrigin => "origin",
         Field::Heading => "heading",
     }
 }

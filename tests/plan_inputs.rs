@@ -1,4 +1,5 @@
-//! `--safety-margin M` end to end: the planned hull (the footprint with its own margin) keeps
+//! What `usv plan` takes, end to end: every bad number refused naming its flag, and
+//! `--safety-margin M`: the planned hull (the footprint with its own margin) keeps
 //! at least M metres from every occupied cell of the map it was given, measured here with
 //! parry2d distances between the placed footprint polygon and each cell's square (not with
 //! the planner's inflation or swaths).
