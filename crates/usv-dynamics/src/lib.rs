@@ -14,10 +14,13 @@
 
 pub mod analysis;
 pub mod ballast;
+pub mod control;
 pub mod coriolis;
 pub mod damping;
 pub mod environment;
+pub mod follower;
 pub mod frames;
+pub mod guidance;
 pub mod kinematic;
 pub mod model;
 pub mod restoring;

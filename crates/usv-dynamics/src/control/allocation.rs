@@ -1,0 +1,322 @@
+//! Thrust allocation: generalised forces (X, Y, N) in BODY onto the vessel's azimuth
+//! thrusters, with their magnitude limits (Fossen 2021, §11.2, the extended thrust
+//! configuration).
+//!
+//! Each azimuth i at (x_i, y_i) gives a force (F_xi, F_yi) in BODY, so
+//! X = Σ F_xi, Y = Σ F_yi, N = Σ (x_i F_yi − y_i F_xi): linear in u = (F_x1, F_y1, …),
+//! τ = T u. The least-squares solution weighted by each thruster's size,
+//! u = W⁻¹Tᵀ(T W⁻¹Tᵀ)⁻¹ τ with W = diag(1/f_max²), is computed once. Two cases:
+//! - sailing, (X, N): sway is left free, as a rudder leaves it (two aft azimuths steer
+//!   with their side force, 15.6 m aft, not with differential thrust, 2.7 m apart);
+//! - on the spot, (X, Y, N): no net side force, so the vessel turns with differential thrust
+//!   and stays where it is.
+//!
+//! When a thruster would exceed its limit, steering (Y, N) keeps priority and surge is
+//! reduced; only if steering alone saturates is it scaled down too. Each thruster's force
+//! becomes a thrust and an azimuth, pointing ahead or astern (reverse thrust), whichever is
+//! closer to where the pod points now, and its thrust is reduced while the pod still turns
+//! towards the new direction (cos of the angle still to turn), so that it never pushes the
+//! wrong way.
+
+use nalgebra::DMatrix;
+use thiserror::Error;
+
+use crate::frames::wrap_angle;
+use crate::model::{Command, State};
+use crate::thruster::{ThrusterParams, ThrusterState};
+use crate::vessel::MAX_THRUSTERS;
+
+/// Which generalised forces to produce.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Dofs {
+    /// Surge force and yaw moment; sway is free.
+    SurgeYaw,
+    /// Surge, sway and yaw: for turning on the spot and holding a position.
+    SurgeSwayYaw,
+}
+
+/// A vessel whose thrusters cannot produce what a follower needs.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum AllocationError {
+    /// The thrusters' geometry cannot produce these forces independently.
+    #[error(
+        "the vessel's {count} thruster(s) cannot produce {what} independently (turning on the \
+         spot needs two thrusters apart across the hull, steering one away from the centre of \
+         rotation)"
+    )]
+    CannotProduce {
+        /// How many thrusters there are.
+        count: usize,
+        /// "surge force and yaw moment" or "surge, sway and yaw".
+        what: &'static str,
+    },
+}
+
+/// The allocation of one call: the command and whether a thruster hit its limit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Allocated {
+    /// The thruster commands.
+    pub command: Command,
+    /// A thruster hit its thrust limit: the forces were reduced.
+    pub saturated: bool,
+    /// The fraction of the surge force that was produced (1 unless saturated).
+    pub surge_fraction: f64,
+}
+
+/// The precomputed allocation for one vessel.
+///
+/// ```
+/// use usv_dynamics::control::allocation::{Allocation, Dofs};
+/// use usv_dynamics::{model::State, vessel::Vessel};
+/// let v = Vessel::gunnerus();
+/// let a = Allocation::new(&v.thrusters).unwrap();
+/// // a pure yaw moment on the spot: differential thrust, no net force
+/// let out = a.allocate([0.0, 0.0, 1e5], Dofs::SurgeSwayYaw, &State::default());
+/// let (p, s) = (out.command.thrusters[0], out.command.thrusters[1]);
+/// assert!(p.thrust_n * p.angle_rad.cos() > 0.0 && s.thrust_n * s.angle_rad.cos() < 0.0);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Allocation {
+    thrusters: Vec<ThrusterParams>,
+    /// Rows of W⁻¹Tᵀ(TW⁻¹Tᵀ)⁻¹ for (X, N): u_j = Σ_k surge_yaw[j][k] τ_k.
+    surge_yaw: Vec<[f64; 2]>,
+    /// The same for (X, Y, N), if the thrusters can produce them.
+    surge_sway_yaw: Option<Vec<[f64; 3]>>,
+}
+
+impl Allocation {
+    /// Precomputes the allocation; refuses thrusters that cannot produce surge and yaw.
+    pub fn new(thrusters: &[ThrusterParams]) -> Result<Self, AllocationError> {
+        let n = thrusters.len();
+        // rows X, Y, N of T; columns F_x, F_y of each thruster
+        let mut t = DMatrix::<f64>::zeros(3, 2 * n);
+        let mut w_inv = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        for (i, th) in thrusters.iter().enumerate() {
+            let [x, y, _] = th.position_m;
+            t[(0, 2 * i)] = 1.0;
+            t[(1, 2 * i + 1)] = 1.0;
+            t[(2, 2 * i)] = -y;
+            t[(2, 2 * i + 1)] = x;
+            let f2 = th.max_thrust_n.max(-th.min_thrust_n).powi(2);
+            w_inv[(2 * i, 2 * i)] = f2;
+            w_inv[(2 * i + 1, 2 * i + 1)] = f2;
+        }
+        let pseudo_inverse = |rows: &[usize]| -> Option<DMatrix<f64>> {
+            let tr = t.select_rows(rows);
+            let gram = &tr * &w_inv * tr.transpose();
+            // a well-conditioned Gram matrix, relative to its size
+            let scale = gram.diagonal().max();
+            let inv = gram.clone().try_inverse()?;
+            (scale > 0.0 && gram.determinant().abs() > 1e-12 * scale.powi(rows.len() as i32))
+                .then(|| &w_inv * tr.transpose() * inv)
+        };
+        let surge_yaw = pseudo_inverse(&[0, 2]).ok_or(AllocationError::CannotProduce {
+            count: n,
+            what: "surge force and yaw moment",
+        })?;
+        let surge_sway_yaw = pseudo_inverse(&[0, 1, 2]);
+        Ok(Self {
+            thrusters: thrusters.to_vec(),
+            surge_yaw: (0..2 * n)
+                .map(|j| [surge_yaw[(j, 0)], surge_yaw[(j, 1)]])
+                .collect(),
+            surge_sway_yaw: surge_sway_yaw
+                .map(|p| (0..2 * n).map(|j| [p[(j, 0)], p[(j, 1)], p[(j, 2)]]).collect()),
+        })
+    }
+
+    /// Whether the thrusters can hold a position and turn on the spot.
+    pub fn can_turn_on_the_spot(&self) -> bool {
+        self.surge_sway_yaw.is_some()
+    }
+
+    /// Refuses thrusters that cannot turn on the spot (for a path that asks it).
+    pub fn require_turn_on_the_spot(&self) -> Result<(), AllocationError> {
+        if self.can_turn_on_the_spot() {
+            Ok(())
+        } else {
+            Err(AllocationError::CannotProduce {
+                count: self.thrusters.len(),
+                what: "surge, sway and yaw",
+            })
+        }
+    }
+
+    /// Thruster commands for the forces `tau` = (X, Y, N) (N, N, N·m; Y is ignored under
+    /// [`Dofs::SurgeYaw`], and under [`Dofs::SurgeSwayYaw`] when the thrusters cannot
+    /// produce it). Allocation-free.
+    pub fn allocate(&self, tau: [f64; 3], dofs: Dofs, state: &State) -> Allocated {
+        let n = self.thrusters.len();
+        // u = u_steer + λ u_surge, each thruster's (F_x, F_y)
+        let mut steer = [[0.0; 2]; MAX_THRUSTERS];
+        let mut surge = [[0.0; 2]; MAX_THRUSTERS];
+        for i in 0..n {
+            for c in 0..2 {
+                let j = 2 * i + c;
+                match (&self.surge_sway_yaw, dofs) {
+                    (Some(p), Dofs::SurgeSwayYaw) => {
+                        steer[i][c] = p[j][1] * tau[1] + p[j][2] * tau[2];
+                        surge[i][c] = p[j][0] * tau[0];
+                    }
+                    _ => {
+                        let p = &self.surge_yaw[j];
+                        steer[i][c] = p[1] * tau[2];
+                        surge[i][c] = p[0] * tau[0];
+                    }
+                }
+            }
+        }
+        // the largest share of steering, then of surge, that every thruster can give
+        let mut steer_scale: f64 = 1.0;
+        for (i, th) in self.thrusters.iter().enumerate() {
+            let f = steer[i][0].hypot(steer[i][1]);
+            if f > th.max_thrust_n {
+                steer_scale = steer_scale.min(th.max_thrust_n / f);
+            }
+        }
+        let mut surge_fraction: f64 = if steer_scale < 1.0 { 0.0 } else { 1.0 };
+        if steer_scale >= 1.0 {
+            for (i, th) in self.thrusters.iter().enumerate() {
+                surge_fraction = surge_fraction.min(largest_share(
+                    steer[i],
+                    surge[i],
+                    th.max_thrust_n,
+                ));
+            }
+        }
+        let mut command = Command::default();
+        for (i, th) in self.thrusters.iter().enumerate() {
+            let fx = steer_scale * steer[i][0] + surge_fraction * surge[i][0];
+            let fy = steer_scale * steer[i][1] + surge_fraction * surge[i][1];
+            command.thrusters[i] = thruster_command(th, fx, fy, &state.thrusters[i]);
+        }
+        Allocated {
+            command,
+            saturated: steer_scale < 1.0 || surge_fraction < 1.0,
+            surge_fraction,
+        }
+    }
+}
+
+/// The largest λ in [0, 1] with |a + λ b| ≤ f (|a| ≤ f).
+fn largest_share(a: [f64; 2], b: [f64; 2], f: f64) -> f64 {
+    let bb = b[0] * b[0] + b[1] * b[1];
+    let ab = a[0] * b[0] + a[1] * b[1];
+    let aa = a[0] * a[0] + a[1] * a[1];
+    if aa + 2.0 * ab + bb <= f * f {
+        return 1.0;
+    }
+    // bb > 0 here, since |a| ≤ f
+    let disc = (ab * ab - bb * (aa - f * f)).max(0.0);
+    ((-ab + disc.sqrt()) / bb).clamp(0.0, 1.0)
+}
+
+/// Thrust and azimuth that produce (F_x, F_y), ahead or astern, whichever is nearer the
+/// pod's present angle; a tiny force keeps the present angle.
+fn thruster_command(th: &ThrusterParams, fx: f64, fy: f64, now: &ThrusterState) -> ThrusterState {
+    let f = fx.hypot(fy);
+    if f < 1e-3 * th.max_thrust_n {
+        let (s, c) = now.angle_rad.sin_cos();
+        return ThrusterState {
+            thrust_n: (fx * c + fy * s).clamp(th.min_thrust_n, th.max_thrust_n),
+            angle_rad: now.angle_rad,
+        };
+    }
+    let ahead = fy.atan2(fx);
+    let mut best = (f64::INFINITY, ahead, f);
+    let mut consider = |angle: f64, thrust: f64| {
+        if thrust < th.min_thrust_n || thrust > th.max_thrust_n.max(0.0) + f {
+            return;
+        }
+        for a in [angle, angle - std::f64::consts::TAU, angle + std::f64::consts::TAU] {
+            if (th.min_angle_rad..=th.max_angle_rad).contains(&a) {
+                let turn = (a - now.angle_rad).abs();
+                if turn < best.0 {
+                    best = (turn, a, thrust);
+                }
+            }
+        }
+    };
+    consider(ahead, f);
+    consider(wrap_angle(ahead + std::f64::consts::PI), -f);
+    let (turn, angle, thrust) = if best.0.is_finite() {
+        best
+    } else {
+        let a = ahead.clamp(th.min_angle_rad, th.max_angle_rad);
+        ((a - now.angle_rad).abs(), a, f)
+    };
+    ThrusterState {
+        // while the pod turns, push only along where it points
+        thrust_n: (thrust * turn.cos().max(0.0)).clamp(th.min_thrust_n, th.max_thrust_n),
+        angle_rad: angle,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::vessel::Vessel;
+
+    fn forces(thrusters: &[ThrusterParams], c: &Command) -> [f64; 3] {
+        let mut tau = [0.0; 3];
+        for (th, s) in thrusters.iter().zip(c.thrusters.iter()) {
+            let f = th.force(s);
+            tau[0] += f[0];
+            tau[1] += f[1];
+            tau[2] += f[5];
+        }
+        tau
+    }
+
+    /// A state whose pods already point where the command asks (no turning penalty).
+    fn settled(a: &Allocation, tau: [f64; 3], dofs: Dofs) -> Allocated {
+        let mut s = State::default();
+        for _ in 0..3 {
+            let out = a.allocate(tau, dofs, &s);
+            for i in 0..a.thrusters.len() {
+                s.thrusters[i].angle_rad = out.command.thrusters[i].angle_rad;
+            }
+        }
+        a.allocate(tau, dofs, &s)
+    }
+
+    #[test]
+    fn produces_the_asked_forces_within_limits() {
+        let v = Vessel::gunnerus();
+        let a = Allocation::new(&v.thrusters).unwrap();
+        for tau in [[3e4, 0.0, 2e5], [-1e4, 0.0, -3e5], [5e4, 0.0, 0.0]] {
+            let out = settled(&a, tau, Dofs::SurgeYaw);
+            assert!(!out.saturated);
+            let got = forces(&v.thrusters, &out.command);
+            assert!((got[0] - tau[0]).abs() < 1.0 && (got[2] - tau[2]).abs() < 10.0);
+        }
+        let tau = [2e3, -1e3, 1e5];
+        let got = forces(&v.thrusters, &settled(&a, tau, Dofs::SurgeSwayYaw).command);
+        for k in 0..3 {
+            assert!((got[k] - tau[k]).abs() < 1.0, "{got:?}");
+        }
+    }
+
+    #[test]
+    fn saturation_keeps_steering_and_cuts_surge() {
+        let v = Vessel::gunnerus();
+        let a = Allocation::new(&v.thrusters).unwrap();
+        let out = settled(&a, [1e6, 0.0, 3e5], Dofs::SurgeYaw);
+        assert!(out.saturated && out.surge_fraction < 1.0);
+        let got = forces(&v.thrusters, &out.command);
+        assert!((got[2] - 3e5).abs() < 10.0, "{got:?}");
+        for (th, s) in v.thrusters.iter().zip(out.command.thrusters.iter()) {
+            assert!(s.thrust_n.abs() <= th.max_thrust_n * (1.0 + 1e-9));
+        }
+    }
+
+    #[test]
+    fn one_thruster_cannot_turn_on_the_spot() {
+        let v = Vessel::gunnerus();
+        let a = Allocation::new(&v.thrusters[..1]).unwrap();
+        assert!(a.require_turn_on_the_spot().is_err());
+        let mut centred = v.thrusters[0].clone();
+        centred.position_m = [0.0, 0.0, 2.0];
+        assert!(Allocation::new(&[centred]).is_err());
+    }
+}

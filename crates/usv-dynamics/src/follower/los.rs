@@ -1,0 +1,400 @@
+//! The default follower: line-of-sight guidance with drift compensation (ALOS, or ILOS),
+//! a heading autopilot with a reference model, a speed controller that keeps the plan's
+//! schedule, and thrust allocation onto the vessel's azimuths.
+//!
+//! While sailing a leg, each step:
+//! 1. projects the vessel onto the path (cross-track error y_e, the path's direction,
+//!    curvature and planned speed there);
+//! 2. LOS gives the desired heading; the path's turn rate U·κ is fed forward into the
+//!    reference model, so that curves are steered without waiting for an error;
+//! 3. the speed asked is the planned speed there plus a correction towards the schedule,
+//!    u_ref = v(s) + k_s (s_sched(t) − s), bounded, so that the vessel arrives when planned;
+//! 4. the autopilot's yaw moment and the speed controller's surge force are allocated with
+//!    sway left free (the azimuths steer as a rudder does).
+//!
+//! On a pivot leg (speed 0) and at the end, the vessel holds its position with a PD on the
+//! position error in BODY axes while the heading follows the schedule, and the allocation
+//! produces surge, sway and yaw: the azimuths turn it with differential thrust.
+
+use std::sync::Arc;
+
+use crate::control::allocation::{Allocation, Dofs};
+use crate::control::heading::{HeadingAutopilot, HeadingReference};
+use crate::control::speed::SpeedController;
+use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
+use crate::frames::wrap_angle;
+use crate::guidance::los::{DriftCompensation, LineOfSight};
+use crate::guidance::path::{LegKind, ReferencePath};
+use crate::model::{Command, Model, State};
+
+/// Settings of [`LosFollower`]; the defaults are tuned for R/V Gunnerus and scale with the
+/// hull length where they are distances.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LosConfig {
+    /// ALOS (default, γ = 4e-4 1/(m·s)) or ILOS.
+    pub drift: DriftCompensation,
+    /// Shortest look-ahead, in hull lengths (default 1.0).
+    pub lookahead_hull_lengths: f64,
+    /// Look-ahead time T_Δ (s; default 8): Δ = max(Δ_min, T_Δ U).
+    pub lookahead_time_s: f64,
+    /// Bandwidth of the heading autopilot (rad/s; default 0.2).
+    pub heading_bandwidth_rad_s: f64,
+    /// Natural frequency of the heading reference model (rad/s; default 0.4).
+    pub reference_frequency_rad_s: f64,
+    /// Bandwidth of the speed controller (rad/s; default 0.15).
+    pub speed_bandwidth_rad_s: f64,
+    /// Gain from the schedule's lead to the speed asked (1/s; default 0.05).
+    pub schedule_gain_1_s: f64,
+    /// Largest correction of the planned speed for the schedule (m/s; default 0.5).
+    pub max_schedule_correction_m_s: f64,
+    /// Bandwidth of the position hold on the spot (rad/s; default 0.08).
+    pub hold_bandwidth_rad_s: f64,
+}
+
+impl Default for LosConfig {
+    fn default() -> Self {
+        Self {
+            drift: DriftCompensation::Adaptive { gain: 4e-4 },
+            lookahead_hull_lengths: 1.0,
+            lookahead_time_s: 8.0,
+            heading_bandwidth_rad_s: 0.2,
+            reference_frequency_rad_s: 0.4,
+            speed_bandwidth_rad_s: 0.15,
+            schedule_gain_1_s: 0.05,
+            max_schedule_correction_m_s: 0.5,
+            hold_bandwidth_rad_s: 0.08,
+        }
+    }
+}
+
+impl LosConfig {
+    fn validate(&self) -> Result<(), FollowError> {
+        let gain = match self.drift {
+            DriftCompensation::Adaptive { gain } | DriftCompensation::Integral { gain } => gain,
+        };
+        for (field, value) in [
+            ("drift_gain", gain),
+            ("lookahead_hull_lengths", self.lookahead_hull_lengths),
+            ("lookahead_time_s", self.lookahead_time_s),
+            ("heading_bandwidth_rad_s", self.heading_bandwidth_rad_s),
+            ("reference_frequency_rad_s", self.reference_frequency_rad_s),
+            ("speed_bandwidth_rad_s", self.speed_bandwidth_rad_s),
+            ("schedule_gain_1_s", self.schedule_gain_1_s),
+            ("max_schedule_correction_m_s", self.max_schedule_correction_m_s),
+            ("hold_bandwidth_rad_s", self.hold_bandwidth_rad_s),
+        ] {
+            if !value.is_finite() || value < 0.0 {
+                return Err(FollowError::InvalidSetting {
+                    field,
+                    value,
+                    reason: "must be a finite number ≥ 0",
+                });
+            }
+        }
+        if self.lookahead_hull_lengths <= 0.0 {
+            return Err(FollowError::InvalidSetting {
+                field: "lookahead_hull_lengths",
+                value: self.lookahead_hull_lengths,
+                reason: "must be > 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Line-of-sight path following (see the module doc).
+pub struct LosFollower {
+    path: Arc<ReferencePath>,
+    /// When the path's schedule started (s).
+    t0_s: f64,
+    dt_s: f64,
+    leg: usize,
+    hint: usize,
+    los: LineOfSight,
+    reference: HeadingReference,
+    autopilot: HeadingAutopilot,
+    speed: SpeedController,
+    allocation: Allocation,
+    config: LosConfig,
+    /// Surge and sway mass with added mass, for the position hold (kg).
+    mass_kg: [f64; 2],
+    /// Σ f_max of the thrusters (N).
+    max_thrust_n: f64,
+    /// How far ahead and behind of its last point the projection searches (m).
+    window_m: f64,
+    signals: FollowerSignals,
+}
+
+impl LosFollower {
+    /// A follower for `model`, stepped every `dt_s`, on `path` from time 0.
+    pub fn new(
+        model: &Model,
+        path: Arc<ReferencePath>,
+        config: &LosConfig,
+        dt_s: f64,
+        state: &State,
+    ) -> Result<Self, FollowError> {
+        config.validate()?;
+        if !(dt_s.is_finite() && dt_s > 0.0) {
+            return Err(FollowError::InvalidSetting {
+                field: "dt_s",
+                value: dt_s,
+                reason: "must be > 0",
+            });
+        }
+        let allocation = Allocation::new(&model.vessel().thrusters)?;
+        if path.legs().iter().any(|l| l.kind == LegKind::Pivot) {
+            allocation.require_turn_on_the_spot()?;
+        }
+        let m = model.mass_matrix();
+        let damping = model.damping();
+        let loa = model.vessel().hull.length_overall_m;
+        let air = -model.vessel().wind.force_relative(1.0, 0.0, loa)[0];
+        let max_surge = model.max_total_thrust_n();
+        // the steady turn rate the model reaches (lattice paths ask at most this)
+        let max_rate = 0.08;
+        let mut follower = Self {
+            t0_s: 0.0,
+            dt_s,
+            leg: 0,
+            hint: 0,
+            los: LineOfSight::new(
+                config.lookahead_hull_lengths * loa,
+                config.lookahead_time_s,
+                config.drift,
+            ),
+            reference: HeadingReference {
+                natural_frequency_rad_s: config.reference_frequency_rad_s,
+                damping_ratio: 1.0,
+                max_rate_rad_s: max_rate,
+                max_acceleration_rad_s2: 0.02,
+                heading_rad: state.eta[5],
+                rate_rad_s: state.nu[5],
+                acceleration_rad_s2: 0.0,
+            },
+            autopilot: HeadingAutopilot::tuned(
+                m[(5, 5)],
+                damping.linear[(5, 5)],
+                damping.quadratic[5],
+                config.heading_bandwidth_rad_s,
+                1.0,
+            ),
+            speed: SpeedController::tuned(
+                m[(0, 0)],
+                damping.linear[(0, 0)],
+                damping.quadratic[0],
+                air,
+                config.speed_bandwidth_rad_s,
+                0.5 * max_surge,
+            ),
+            allocation,
+            config: config.clone(),
+            mass_kg: [m[(0, 0)], m[(1, 1)]],
+            max_thrust_n: max_surge,
+            window_m: 2.0 * loa,
+            signals: FollowerSignals::default(),
+            path,
+        };
+        follower.restart(0.0, state);
+        Ok(follower)
+    }
+
+    /// Starts the path's schedule at `t_s` from its first leg (the drift learnt so far is
+    /// kept: the wind and current have not changed).
+    fn restart(&mut self, t_s: f64, state: &State) {
+        self.t0_s = t_s;
+        self.leg = 0;
+        self.hint = 0;
+        self.reference.reset(state.eta[5], state.nu[5]);
+        self.autopilot.integral = 0.0;
+        // the first projection searches the whole first leg: the vessel may start anywhere
+        let first = self.path.legs()[0];
+        let p = self.path.project(0, state.eta[0], state.eta[1], first.first, f64::INFINITY);
+        self.hint = p.segment;
+    }
+
+    /// Ground velocity (north, east) from BODY velocity and heading.
+    fn ground_velocity(state: &State) -> (f64, f64) {
+        let (s, c) = state.eta[5].sin_cos();
+        let (u, v) = (state.nu[0], state.nu[1]);
+        (u * c - v * s, u * s + v * c)
+    }
+
+    fn sail(&mut self, t_path: f64, state: &State) -> Command {
+        let path = Arc::clone(&self.path);
+        let leg = path.legs()[self.leg];
+        let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
+        let p = path.project(self.leg, n, e, self.hint, self.window_m);
+        self.hint = p.segment;
+        let (vn, ve) = Self::ground_velocity(state);
+        let (st, ct) = p.tangent_rad.sin_cos();
+        let along = vn * ct + ve * st;
+        let c = &self.config;
+        let lead = path.scheduled_s(t_path) - p.s_m;
+        let top = path.points()[leg.first..=leg.last]
+            .iter()
+            .fold(0.0_f64, |m, q| m.max(q.speed_m_s));
+        let u_ref = (p.speed_m_s
+            + (c.schedule_gain_1_s * lead)
+                .clamp(-c.max_schedule_correction_m_s, c.max_schedule_correction_m_s))
+        .clamp(0.0, top + c.max_schedule_correction_m_s);
+        let a_ref = p.speed_m_s * p.speed_gradient_1_s;
+        let u = along.max(0.0);
+        let psi_d = self
+            .los
+            .desired_heading(p.tangent_rad, p.cross_track_m, u, self.dt_s);
+        let r_ff = u * p.curvature_1_m;
+        self.reference.update(psi_d, r_ff, self.dt_s);
+        let moment = self.autopilot.moment(psi, r, &self.reference, self.dt_s);
+        let surge = self.speed.force(along, u_ref, a_ref, self.dt_s);
+        let out = self
+            .allocation
+            .allocate([surge, 0.0, moment], Dofs::SurgeYaw, state);
+        let d = self.los.lookahead_m(u);
+        self.signals = FollowerSignals {
+            mode: FollowerMode::Sailing,
+            leg: self.leg,
+            s_m: p.s_m,
+            cross_track_m: p.cross_track_m,
+            along_track_m: lead,
+            heading_error_rad: wrap_angle(psi - p.tangent_rad),
+            guidance_error_rad: (p.cross_track_m / d).atan(),
+            desired_heading_rad: psi_d,
+            desired_speed_m_s: u_ref,
+            speed_m_s: along,
+            crab_angle_rad: self.los.crab_angle_rad(u),
+            saturated: out.saturated,
+        };
+        // the leg ends when the vessel is within half a metre of its end along the path
+        if p.s_m >= path.s_at_point(leg.last) - 0.5 {
+            self.next_leg(state);
+        }
+        out.command
+    }
+
+    /// Holds the position (north, east) and tracks `heading_rad` turning at `rate_rad_s`.
+    fn hold(
+        &mut self,
+        mode: FollowerMode,
+        target: (f64, f64),
+        heading_rad: f64,
+        rate_rad_s: f64,
+        state: &State,
+    ) -> Command {
+        let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
+        let (s, c) = psi.sin_cos();
+        let (dn, de) = (target.0 - n, target.1 - e);
+        // position error and velocity in BODY axes
+        let ex = dn * c + de * s;
+        let ey = -dn * s + de * c;
+        let w = self.config.hold_bandwidth_rad_s;
+        let pd = |m: f64, err: f64, vel: f64| m * (w * w * err - 2.0 * w * vel);
+        let limit = 0.25 * self.max_thrust_n;
+        let x = pd(self.mass_kg[0], ex, state.nu[0]).clamp(-limit, limit);
+        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-limit, limit);
+        self.reference.update(heading_rad, rate_rad_s, self.dt_s);
+        let moment = self
+            .autopilot
+            .moment(psi, state.nu[5], &self.reference, self.dt_s);
+        let out = self
+            .allocation
+            .allocate([x, y, moment], Dofs::SurgeSwayYaw, state);
+        let p = self.path.project(self.leg, n, e, self.hint, self.window_m);
+        self.signals = FollowerSignals {
+            mode,
+            leg: self.leg,
+            s_m: p.s_m,
+            cross_track_m: p.cross_track_m,
+            along_track_m: 0.0,
+            heading_error_rad: wrap_angle(psi - heading_rad),
+            guidance_error_rad: 0.0,
+            desired_heading_rad: heading_rad,
+            desired_speed_m_s: 0.0,
+            speed_m_s: state.speed_m_s(),
+            crab_angle_rad: self.los.crab_angle_rad(0.0),
+            saturated: out.saturated,
+        };
+        out.command
+    }
+
+    fn next_leg(&mut self, state: &State) {
+        if self.leg + 1 < self.path.legs().len() {
+            self.leg += 1;
+            self.hint = self.path.legs()[self.leg].first;
+            self.reference.reset(state.eta[5], state.nu[5]);
+            self.signals.mode = match self.path.legs()[self.leg].kind {
+                LegKind::Sail => FollowerMode::Sailing,
+                LegKind::Pivot => FollowerMode::Pivoting,
+            };
+        } else {
+            self.signals.mode = FollowerMode::Holding;
+        }
+    }
+}
+
+impl Follower for LosFollower {
+    fn command(&mut self, t_s: f64, state: &State) -> Command {
+        let t_path = t_s - self.t0_s;
+        let path = Arc::clone(&self.path);
+        if self.signals.mode == FollowerMode::Holding {
+            let end = path.end();
+            return self.hold(
+                FollowerMode::Holding,
+                (end.north_m, end.east_m),
+                end.heading_rad,
+                0.0,
+                state,
+            );
+        }
+        let leg = path.legs()[self.leg];
+        match leg.kind {
+            LegKind::Sail => self.sail(t_path, state),
+            LegKind::Pivot => {
+                let at = path.points()[leg.first];
+                let last = path.points()[leg.last];
+                // follow the planned turn; never ahead of the pivot's end heading
+                let scheduled = if t_path < last.t_s {
+                    path.scheduled_heading(t_path)
+                } else {
+                    last.heading_rad
+                };
+                let rate = if t_path < last.t_s && last.t_s > at.t_s {
+                    wrap_angle(last.heading_rad - at.heading_rad) / (last.t_s - at.t_s)
+                } else {
+                    0.0
+                };
+                let cmd = self.hold(
+                    FollowerMode::Pivoting,
+                    (at.north_m, at.east_m),
+                    scheduled,
+                    rate,
+                    state,
+                );
+                let done = wrap_angle(state.eta[5] - last.heading_rad).abs() < 1f64.to_radians()
+                    && state.nu[5].abs() < 0.002
+                    && t_path >= last.t_s;
+                if done {
+                    self.next_leg(state);
+                }
+                cmd
+            }
+        }
+    }
+
+    fn signals(&self) -> &FollowerSignals {
+        &self.signals
+    }
+
+    fn path(&self) -> &ReferencePath {
+        &self.path
+    }
+
+    fn replace_path(&mut self, path: Arc<ReferencePath>, t_s: f64, state: &State) {
+        self.path = path;
+        self.signals.mode = match self.path.legs()[0].kind {
+            LegKind::Sail => FollowerMode::Sailing,
+            LegKind::Pivot => FollowerMode::Pivoting,
+        };
+        self.restart(t_s, state);
+    }
+}
