@@ -166,6 +166,15 @@ impl Allocation {
                 }
             }
         }
+        if dofs == Dofs::SurgeSwayYaw && self.surge_sway_yaw.is_some() {
+            // holding a position, every force counts alike: scale them together
+            for i in 0..n {
+                for c in 0..2 {
+                    steer[i][c] += surge[i][c];
+                    surge[i][c] = 0.0;
+                }
+            }
+        }
         // the largest share of steering, then of surge, that every thruster can give
         let mut steer_scale: f64 = 1.0;
         for (i, th) in self.thrusters.iter().enumerate() {

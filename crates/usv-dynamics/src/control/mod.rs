@@ -3,8 +3,10 @@
 //! - [`heading`]: a heading reference model and an autopilot (PID with yaw-rate feedback and
 //!   model feed-forward);
 //! - [`speed`]: a surge speed controller (resistance feed-forward plus PI);
+//! - [`yaw_model`]: the vessel's yaw response per speed, identified from the 6-DOF model;
 //! - [`allocation`]: generalised forces onto azimuth thrusters with their limits.
 
 pub mod allocation;
 pub mod heading;
 pub mod speed;
+pub mod yaw_model;

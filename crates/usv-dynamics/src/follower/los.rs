@@ -21,11 +21,27 @@ use std::sync::Arc;
 use crate::control::allocation::{Allocation, Dofs};
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::speed::SpeedController;
+use crate::control::yaw_model::{SPEEDS_M_S, YawModel};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
 use crate::guidance::los::{DriftCompensation, LineOfSight};
 use crate::guidance::path::{LegKind, ReferencePath};
 use crate::model::{Command, Model, State};
+
+/// Where the crab angle (course minus heading) that the guidance steers off comes from.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum CrabAngle {
+    /// Measured from the velocity over ground (GNSS course and speed), β = atan2(v, u),
+    /// low-pass filtered with this time constant (s): the guidance steers the course, and
+    /// the drift law learns only what the measurement misses.
+    Measured {
+        /// The filter's time constant (s).
+        filter_time_s: f64,
+    },
+    /// Only estimated by the drift law (ALOS' β̂ or ILOS' integral), from the cross-track
+    /// error alone: Fossen's heading-only LOS.
+    Estimated,
+}
 
 /// Settings of [`LosFollower`]; the defaults are tuned for R/V Gunnerus and scale with the
 /// hull length where they are distances.
@@ -33,6 +49,8 @@ use crate::model::{Command, Model, State};
 pub struct LosConfig {
     /// ALOS (default, γ = 4e-4 1/(m·s)) or ILOS.
     pub drift: DriftCompensation,
+    /// The crab angle measured (default, filtered over 2 s) or only estimated.
+    pub crab: CrabAngle,
     /// Shortest look-ahead, in hull lengths (default 1.0).
     pub lookahead_hull_lengths: f64,
     /// Look-ahead time T_Δ (s; default 8): Δ = max(Δ_min, T_Δ U).
@@ -55,9 +73,10 @@ impl Default for LosConfig {
     fn default() -> Self {
         Self {
             drift: DriftCompensation::Adaptive { gain: 4e-4 },
+            crab: CrabAngle::Measured { filter_time_s: 2.0 },
             lookahead_hull_lengths: 1.0,
             lookahead_time_s: 8.0,
-            heading_bandwidth_rad_s: 0.2,
+            heading_bandwidth_rad_s: 0.3,
             reference_frequency_rad_s: 0.4,
             speed_bandwidth_rad_s: 0.15,
             schedule_gain_1_s: 0.05,
@@ -72,8 +91,13 @@ impl LosConfig {
         let gain = match self.drift {
             DriftCompensation::Adaptive { gain } | DriftCompensation::Integral { gain } => gain,
         };
+        let crab_filter = match self.crab {
+            CrabAngle::Measured { filter_time_s } => filter_time_s,
+            CrabAngle::Estimated => 0.0,
+        };
         for (field, value) in [
             ("drift_gain", gain),
+            ("crab_filter_time_s", crab_filter),
             ("lookahead_hull_lengths", self.lookahead_hull_lengths),
             ("lookahead_time_s", self.lookahead_time_s),
             ("heading_bandwidth_rad_s", self.heading_bandwidth_rad_s),
@@ -111,8 +135,11 @@ pub struct LosFollower {
     leg: usize,
     hint: usize,
     los: LineOfSight,
+    /// The measured crab angle, filtered (rad).
+    crab_rad: f64,
     reference: HeadingReference,
     autopilot: HeadingAutopilot,
+    yaw: YawModel,
     speed: SpeedController,
     allocation: Allocation,
     config: LosConfig,
@@ -158,6 +185,7 @@ impl LosFollower {
             dt_s,
             leg: 0,
             hint: 0,
+            crab_rad: 0.0,
             los: LineOfSight::new(
                 config.lookahead_hull_lengths * loa,
                 config.lookahead_time_s,
@@ -172,13 +200,16 @@ impl LosFollower {
                 rate_rad_s: state.nu[5],
                 acceleration_rad_s2: 0.0,
             },
+            // the quadratic yaw damping is left to the feedback: the identified response
+            // already holds what a steady turn needs
             autopilot: HeadingAutopilot::tuned(
                 m[(5, 5)],
                 damping.linear[(5, 5)],
-                damping.quadratic[5],
+                0.0,
                 config.heading_bandwidth_rad_s,
                 1.0,
             ),
+            yaw: YawModel::identify(model, &SPEEDS_M_S),
             speed: SpeedController::tuned(
                 m[(0, 0)],
                 damping.linear[(0, 0)],
@@ -238,12 +269,32 @@ impl LosFollower {
             + (c.schedule_gain_1_s * lead)
                 .clamp(-c.max_schedule_correction_m_s, c.max_schedule_correction_m_s))
         .clamp(0.0, top + c.max_schedule_correction_m_s);
-        let a_ref = p.speed_m_s * p.speed_gradient_1_s;
+        let a_ref = p.acceleration_m_s2;
         let u = along.max(0.0);
-        let psi_d = self
-            .los
-            .desired_heading(p.tangent_rad, p.cross_track_m, u, self.dt_s);
+        if let CrabAngle::Measured { filter_time_s } = c.crab {
+            let measured = if state.nu[0] > 0.3 {
+                state.nu[1].atan2(state.nu[0])
+            } else {
+                0.0
+            };
+            let k = (self.dt_s / filter_time_s.max(self.dt_s)).min(1.0);
+            self.crab_rad += k * (measured - self.crab_rad);
+        }
+        // LOS on the course: the heading is the course asked minus the crab angle
+        let psi_d = self.los.desired_heading(
+            p.tangent_rad - self.crab_rad,
+            p.cross_track_m,
+            u,
+            self.dt_s,
+        );
         let r_ff = u * p.curvature_1_m;
+        let response = self.yaw.at(u);
+        self.autopilot.retune(
+            response.inertia_kg_m2,
+            response.damping_n_m_s,
+            self.config.heading_bandwidth_rad_s,
+            1.0,
+        );
         self.reference.update(psi_d, r_ff, self.dt_s);
         let moment = self.autopilot.moment(psi, r, &self.reference, self.dt_s);
         let surge = self.speed.force(along, u_ref, a_ref, self.dt_s);
@@ -262,7 +313,7 @@ impl LosFollower {
             desired_heading_rad: psi_d,
             desired_speed_m_s: u_ref,
             speed_m_s: along,
-            crab_angle_rad: self.los.crab_angle_rad(u),
+            crab_angle_rad: self.crab_rad + self.los.crab_angle_rad(u),
             saturated: out.saturated,
         };
         // the leg ends when the vessel is within half a metre of its end along the path

@@ -21,7 +21,7 @@ use crate::model::{Command, Model, State};
 
 pub mod los;
 
-pub use los::{LosConfig, LosFollower};
+pub use los::{CrabAngle, LosConfig, LosFollower};
 
 /// What a follower is doing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]

@@ -113,8 +113,8 @@ pub struct Projection {
     pub curvature_1_m: f64,
     /// Planned speed there (m/s).
     pub speed_m_s: f64,
-    /// The planned speed's change along the path there, dv/ds (1/s).
-    pub speed_gradient_1_s: f64,
+    /// The planned acceleration there (m/s²): the segment's Δv/Δt.
+    pub acceleration_m_s2: f64,
     /// Planned time there (s).
     pub t_s: f64,
 }
@@ -329,8 +329,8 @@ impl ReferencePath {
             tangent_rad: tangent,
             curvature_1_m: lerp(a.curvature_1_m, b.curvature_1_m),
             speed_m_s: lerp(a.speed_m_s, b.speed_m_s),
-            speed_gradient_1_s: match self.s_m[i + 1] - self.s_m[i] {
-                ds if ds > SAME_PLACE_M => (b.speed_m_s - a.speed_m_s) / ds,
+            acceleration_m_s2: match b.t_s - a.t_s {
+                dt if dt > 0.0 => (b.speed_m_s - a.speed_m_s) / dt,
                 _ => 0.0,
             },
             t_s: lerp(a.t_s, b.t_s),
