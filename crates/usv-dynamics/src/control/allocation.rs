@@ -120,8 +120,11 @@ impl Allocation {
             surge_yaw: (0..2 * n)
                 .map(|j| [surge_yaw[(j, 0)], surge_yaw[(j, 1)]])
                 .collect(),
-            surge_sway_yaw: surge_sway_yaw
-                .map(|p| (0..2 * n).map(|j| [p[(j, 0)], p[(j, 1)], p[(j, 2)]]).collect()),
+            surge_sway_yaw: surge_sway_yaw.map(|p| {
+                (0..2 * n)
+                    .map(|j| [p[(j, 0)], p[(j, 1)], p[(j, 2)]])
+                    .collect()
+            }),
         })
     }
 
@@ -177,11 +180,8 @@ impl Allocation {
         let mut surge_fraction: f64 = if steer_scale < 1.0 { 0.0 } else { 1.0 };
         if steer_scale >= 1.0 {
             for (i, th) in self.thrusters.iter().enumerate() {
-                surge_fraction = surge_fraction.min(largest_share(
-                    steer[i],
-                    surge[i],
-                    th.max_thrust_n,
-                ));
+                surge_fraction =
+                    surge_fraction.min(largest_share(steer[i], surge[i], th.max_thrust_n));
             }
         }
         let mut command = Command::default();
@@ -228,7 +228,11 @@ fn thruster_command(th: &ThrusterParams, fx: f64, fy: f64, now: &ThrusterState) 
         if thrust < th.min_thrust_n || thrust > th.max_thrust_n.max(0.0) + f {
             return;
         }
-        for a in [angle, angle - std::f64::consts::TAU, angle + std::f64::consts::TAU] {
+        for a in [
+            angle,
+            angle - std::f64::consts::TAU,
+            angle + std::f64::consts::TAU,
+        ] {
             if (th.min_angle_rad..=th.max_angle_rad).contains(&a) {
                 let turn = (a - now.angle_rad).abs();
                 if turn < best.0 {

@@ -80,7 +80,10 @@ impl LosConfig {
             ("reference_frequency_rad_s", self.reference_frequency_rad_s),
             ("speed_bandwidth_rad_s", self.speed_bandwidth_rad_s),
             ("schedule_gain_1_s", self.schedule_gain_1_s),
-            ("max_schedule_correction_m_s", self.max_schedule_correction_m_s),
+            (
+                "max_schedule_correction_m_s",
+                self.max_schedule_correction_m_s,
+            ),
             ("hold_bandwidth_rad_s", self.hold_bandwidth_rad_s),
         ] {
             if !value.is_finite() || value < 0.0 {
@@ -209,7 +212,9 @@ impl LosFollower {
         self.autopilot.integral = 0.0;
         // the first projection searches the whole first leg: the vessel may start anywhere
         let first = self.path.legs()[0];
-        let p = self.path.project(0, state.eta[0], state.eta[1], first.first, f64::INFINITY);
+        let p = self
+            .path
+            .project(0, state.eta[0], state.eta[1], first.first, f64::INFINITY);
         self.hint = p.segment;
     }
 
@@ -235,8 +240,10 @@ impl LosFollower {
             .iter()
             .fold(0.0_f64, |m, q| m.max(q.speed_m_s));
         let u_ref = (p.speed_m_s
-            + (c.schedule_gain_1_s * lead)
-                .clamp(-c.max_schedule_correction_m_s, c.max_schedule_correction_m_s))
+            + (c.schedule_gain_1_s * lead).clamp(
+                -c.max_schedule_correction_m_s,
+                c.max_schedule_correction_m_s,
+            ))
         .clamp(0.0, top + c.max_schedule_correction_m_s);
         let a_ref = p.speed_m_s * p.speed_gradient_1_s;
         let u = along.max(0.0);

@@ -128,8 +128,13 @@ mod tests {
                 peak = peak.max(y.abs());
             }
             assert!(y.abs() < 0.01, "{drift:?}: y {y}");
+            // the vessel heads asin(0.2) to port of the path to make good along it: the crab
+            // angle (course minus heading, ψ_d = π_h − β̂) is +asin(0.2)
             let crab = los.crab_angle_rad(u);
-            assert!((crab + (drift_m_s / u).asin()).abs() < 0.01, "{drift:?}: crab {crab}");
+            assert!(
+                (crab - (drift_m_s / u).asin()).abs() < 0.01,
+                "{drift:?}: crab {crab}"
+            );
             assert!(peak < 40.0, "{drift:?}: peak {peak}");
         }
     }

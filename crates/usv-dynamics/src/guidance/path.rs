@@ -124,7 +124,7 @@ pub struct Projection {
 /// ```
 /// use usv_dynamics::guidance::path::{PathPoint, ReferencePath};
 /// let p = |n: f64, t: f64| PathPoint { north_m: n, speed_m_s: 2.0, t_s: t, ..PathPoint::default() };
-/// let path = ReferencePath::new(vec![p(0.0, 0.0), p(10.0, 5.0), p(20.0, 10.0)], 5.0).unwrap();
+/// let path = ReferencePath::new(vec![p(0.0, 0.0), p(10.0, 5.0), p(20.0, 10.0)], 10.0).unwrap();
 /// assert_eq!(path.length_m(), 20.0);
 /// let at = path.project(0, 12.0, 3.0, 0, 50.0);
 /// assert!((at.s_m - 12.0).abs() < 1e-12 && (at.cross_track_m - 3.0).abs() < 1e-12);
@@ -384,7 +384,11 @@ mod tests {
             10.0,
         )
         .unwrap();
-        let kinds: Vec<_> = path.legs().iter().map(|l| (l.kind, l.first, l.last)).collect();
+        let kinds: Vec<_> = path
+            .legs()
+            .iter()
+            .map(|l| (l.kind, l.first, l.last))
+            .collect();
         assert_eq!(
             kinds,
             vec![
@@ -402,9 +406,11 @@ mod tests {
     fn cross_track_is_positive_to_starboard() {
         // heading east (ψ = 90°): starboard is south
         let e = std::f64::consts::FRAC_PI_2;
-        let path =
-            ReferencePath::new(vec![at(0.0, 0.0, e, 1.0, 0.0), at(0.0, 10.0, e, 1.0, 10.0)], 20.0)
-                .unwrap();
+        let path = ReferencePath::new(
+            vec![at(0.0, 0.0, e, 1.0, 0.0), at(0.0, 10.0, e, 1.0, 10.0)],
+            20.0,
+        )
+        .unwrap();
         let p = path.project(0, -2.0, 4.0, 0, 50.0);
         assert!((p.cross_track_m - 2.0).abs() < 1e-12, "{p:?}");
         assert!((p.s_m - 4.0).abs() < 1e-12 && (p.t_s - 4.0).abs() < 1e-12);
@@ -421,7 +427,11 @@ mod tests {
         nan.east_m = f64::NAN;
         assert!(matches!(
             ReferencePath::new(vec![good, nan], 5.0),
-            Err(PathError::InvalidValue { index: 1, field: "east_m", .. })
+            Err(PathError::InvalidValue {
+                index: 1,
+                field: "east_m",
+                ..
+            })
         ));
         assert!(matches!(
             ReferencePath::new(vec![good, at(100.0, 0.0, 0.0, 1.0, 1.0)], 5.0),
@@ -437,15 +447,19 @@ mod tests {
     fn the_window_keeps_the_vessel_on_its_own_pass() {
         // out east along y = 0, back west along y = 8 (a hairpin): near the first pass the
         // vessel must not jump to the return pass, though it is closer
+        let east = std::f64::consts::FRAC_PI_2;
         let mut pts: Vec<PathPoint> = (0..=100)
-            .map(|i| at(0.0, i as f64, 1.5708, 1.0, i as f64))
+            .map(|i| at(0.0, i as f64, east, 1.0, i as f64))
             .collect();
-        pts.extend((0..=100).map(|i| at(8.0, 100.0 - i as f64, -1.5708, 1.0, 110.0 + i as f64)));
+        pts.extend((0..=100).map(|i| at(8.0, 100.0 - i as f64, -east, 1.0, 110.0 + i as f64)));
         pts.insert(101, at(4.0, 100.0, 0.0, 1.0, 105.0));
         let path = ReferencePath::new(pts, 5.0).unwrap();
         let p = path.project(0, 5.0, 50.0, 50, 20.0);
         assert!((p.s_m - 50.0).abs() < 1e-9, "{p:?}");
         let p = path.project(0, 5.0, 50.0, 0, 1e9);
-        assert!(p.s_m > 150.0, "without a window the return pass is nearer: {p:?}");
+        assert!(
+            p.s_m > 150.0,
+            "without a window the return pass is nearer: {p:?}"
+        );
     }
 }
