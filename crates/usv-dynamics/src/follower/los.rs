@@ -21,10 +21,11 @@ use std::sync::Arc;
 use crate::control::allocation::{Allocation, Dofs};
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::speed::SpeedController;
+use crate::follower::hold::{self, HoldTarget, PositionHold};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
 use crate::guidance::los::{DriftCompensation, LineOfSight};
-use crate::guidance::path::{LegKind, ReferencePath};
+use crate::guidance::path::ReferencePath;
 use crate::model::{Command, Model, State};
 
 /// Settings of [`LosFollower`]; the defaults are tuned for R/V Gunnerus and scale with the
@@ -119,10 +120,8 @@ pub struct LosFollower {
     speed: SpeedController,
     allocation: Allocation,
     config: LosConfig,
-    /// Surge and sway mass with added mass, for the position hold (kg).
-    mass_kg: [f64; 2],
-    /// Σ f_max of the thrusters (N).
-    max_thrust_n: f64,
+    /// The position hold on pivots and at the end.
+    position_hold: PositionHold,
     /// How far ahead and behind of its last point the projection searches (m).
     window_m: f64,
     signals: FollowerSignals,
@@ -138,24 +137,8 @@ impl LosFollower {
         state: &State,
     ) -> Result<Self, FollowError> {
         config.validate()?;
-        if !(dt_s.is_finite() && dt_s > 0.0) {
-            return Err(FollowError::InvalidSetting {
-                field: "dt_s",
-                value: dt_s,
-                reason: "must be > 0",
-            });
-        }
-        let allocation = Allocation::new(&model.vessel().thrusters)?;
-        if path.legs().iter().any(|l| l.kind == LegKind::Pivot) {
-            allocation.require_turn_on_the_spot()?;
-        }
-        let m = model.mass_matrix();
-        let damping = model.damping();
+        let allocation = hold::allocation_for(model, &path, dt_s)?;
         let loa = model.vessel().hull.length_overall_m;
-        let air = -model.vessel().wind.force_relative(1.0, 0.0, loa)[0];
-        let max_surge = model.max_total_thrust_n();
-        // the steady turn rate the model reaches (lattice paths ask at most this)
-        let max_rate = 0.08;
         let mut follower = Self {
             t0_s: 0.0,
             dt_s,
@@ -166,34 +149,12 @@ impl LosFollower {
                 config.lookahead_time_s,
                 config.drift,
             ),
-            reference: HeadingReference {
-                natural_frequency_rad_s: config.reference_frequency_rad_s,
-                damping_ratio: 1.0,
-                max_rate_rad_s: max_rate,
-                max_acceleration_rad_s2: 0.02,
-                heading_rad: state.eta[5],
-                rate_rad_s: state.nu[5],
-                acceleration_rad_s2: 0.0,
-            },
-            autopilot: HeadingAutopilot::tuned(
-                m[(5, 5)],
-                damping.linear[(5, 5)],
-                damping.quadratic[5],
-                config.heading_bandwidth_rad_s,
-                1.0,
-            ),
-            speed: SpeedController::tuned(
-                m[(0, 0)],
-                damping.linear[(0, 0)],
-                damping.quadratic[0],
-                air,
-                config.speed_bandwidth_rad_s,
-                0.5 * max_surge,
-            ),
+            reference: hold::heading_reference(config.reference_frequency_rad_s, state),
+            autopilot: hold::heading_autopilot(model, config.heading_bandwidth_rad_s),
+            speed: hold::speed_controller(model, config.speed_bandwidth_rad_s),
             allocation,
             config: config.clone(),
-            mass_kg: [m[(0, 0)], m[(1, 1)]],
-            max_thrust_n: max_surge,
+            position_hold: PositionHold::new(model, config.hold_bandwidth_rad_s),
             window_m: 2.0 * loa,
             signals: FollowerSignals::default(),
             path,
@@ -279,60 +240,29 @@ impl LosFollower {
         out.command
     }
 
-    /// Holds the position (north, east) and tracks `heading_rad` turning at `rate_rad_s`.
-    fn hold(
-        &mut self,
-        mode: FollowerMode,
-        target: (f64, f64),
-        heading_rad: f64,
-        rate_rad_s: f64,
-        state: &State,
-    ) -> Command {
-        let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
-        let (s, c) = psi.sin_cos();
-        let (dn, de) = (target.0 - n, target.1 - e);
-        // position error and velocity in BODY axes
-        let ex = dn * c + de * s;
-        let ey = -dn * s + de * c;
-        let w = self.config.hold_bandwidth_rad_s;
-        let pd = |m: f64, err: f64, vel: f64| m * (w * w * err - 2.0 * w * vel);
-        let limit = 0.25 * self.max_thrust_n;
-        let x = pd(self.mass_kg[0], ex, state.nu[0]).clamp(-limit, limit);
-        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-limit, limit);
-        self.reference.update(heading_rad, rate_rad_s, self.dt_s);
-        let moment = self
-            .autopilot
-            .moment(psi, state.nu[5], &self.reference, self.dt_s);
-        let out = self
-            .allocation
-            .allocate([x, y, moment], Dofs::SurgeSwayYaw, state);
+    /// Holds `target`'s position and tracks its heading.
+    fn hold(&mut self, target: &HoldTarget, state: &State) -> Command {
+        let out = self.position_hold.command(
+            target,
+            &mut self.reference,
+            &mut self.autopilot,
+            &self.allocation,
+            state,
+            self.dt_s,
+        );
+        let (n, e) = (state.eta[0], state.eta[1]);
         let p = self.path.project(self.leg, n, e, self.hint, self.window_m);
-        self.signals = FollowerSignals {
-            mode,
-            leg: self.leg,
-            s_m: p.s_m,
-            cross_track_m: p.cross_track_m,
-            along_track_m: 0.0,
-            heading_error_rad: wrap_angle(psi - heading_rad),
-            guidance_error_rad: 0.0,
-            desired_heading_rad: heading_rad,
-            desired_speed_m_s: 0.0,
-            speed_m_s: state.speed_m_s(),
-            crab_angle_rad: self.los.crab_angle_rad(0.0),
-            saturated: out.saturated,
-        };
+        let crab = self.los.crab_angle_rad(0.0);
+        self.signals = target.signals(self.leg, &p, state, &out, crab);
         out.command
     }
 
     fn next_leg(&mut self, state: &State) {
-        if self.leg + 1 < self.path.legs().len() {
-            self.leg += 1;
+        if let Some((leg, mode)) = hold::next_leg(&self.path, self.leg) {
+            self.leg = leg;
             self.hint = self.path.legs()[self.leg].first;
             self.reference.reset(state.eta[5], state.nu[5]);
-            self.signals.mode = match self.path.legs()[self.leg].kind {
-                LegKind::Sail => FollowerMode::Sailing,
-                LegKind::Pivot => FollowerMode::Pivoting,
-            };
+            self.signals.mode = mode;
         } else {
             self.signals.mode = FollowerMode::Holding;
         }
@@ -342,50 +272,14 @@ impl LosFollower {
 impl Follower for LosFollower {
     fn command(&mut self, t_s: f64, state: &State) -> Command {
         let t_path = t_s - self.t0_s;
-        let path = Arc::clone(&self.path);
-        if self.signals.mode == FollowerMode::Holding {
-            let end = path.end();
-            return self.hold(
-                FollowerMode::Holding,
-                (end.north_m, end.east_m),
-                end.heading_rad,
-                0.0,
-                state,
-            );
+        let Some(target) = HoldTarget::of(&self.path, self.signals.mode, self.leg, t_path) else {
+            return self.sail(t_path, state);
+        };
+        let cmd = self.hold(&target, state);
+        if target.done(t_path, state) {
+            self.next_leg(state);
         }
-        let leg = path.legs()[self.leg];
-        match leg.kind {
-            LegKind::Sail => self.sail(t_path, state),
-            LegKind::Pivot => {
-                let at = path.points()[leg.first];
-                let last = path.points()[leg.last];
-                // follow the planned turn; never ahead of the pivot's end heading
-                let scheduled = if t_path < last.t_s {
-                    path.scheduled_heading(t_path)
-                } else {
-                    last.heading_rad
-                };
-                let rate = if t_path < last.t_s && last.t_s > at.t_s {
-                    wrap_angle(last.heading_rad - at.heading_rad) / (last.t_s - at.t_s)
-                } else {
-                    0.0
-                };
-                let cmd = self.hold(
-                    FollowerMode::Pivoting,
-                    (at.north_m, at.east_m),
-                    scheduled,
-                    rate,
-                    state,
-                );
-                let done = wrap_angle(state.eta[5] - last.heading_rad).abs() < 1f64.to_radians()
-                    && state.nu[5].abs() < 0.002
-                    && t_path >= last.t_s;
-                if done {
-                    self.next_leg(state);
-                }
-                cmd
-            }
-        }
+        cmd
     }
 
     fn signals(&self) -> &FollowerSignals {
@@ -398,10 +292,7 @@ impl Follower for LosFollower {
 
     fn replace_path(&mut self, path: Arc<ReferencePath>, t_s: f64, state: &State) {
         self.path = path;
-        self.signals.mode = match self.path.legs()[0].kind {
-            LegKind::Sail => FollowerMode::Sailing,
-            LegKind::Pivot => FollowerMode::Pivoting,
-        };
+        self.signals.mode = hold::mode_of(&self.path, 0);
         self.restart(t_s, state);
     }
 }

@@ -4,8 +4,11 @@
 //! - [`los`]: [`LosFollower`], line-of-sight guidance (ALOS, or ILOS) into a heading
 //!   autopilot with a reference model, a speed controller that keeps the plan's schedule,
 //!   and thrust allocation; turns on the spot with differential thrust. The default.
-//! - [`trolley_pid`]: the thesis' follower, trolley steering into a filtered PID that
-//!   commands the azimuth angle.
+//! - [`trolley_pid`]: [`TrolleyPidFollower`], the thesis' follower: trolley steering into a
+//!   filtered PID that commands the azimuth angle; the thrust from the same speed controller.
+//!
+//! Both hold pivots (speed-0 legs) and the end of the path the same way (a position hold
+//! with differential thrust, in a module of their own).
 //!
 //! A follower is built for one model, one control step and one path, and can be given a
 //! new path mid-run (replanning): the new path's schedule starts when it is given.
@@ -19,9 +22,12 @@ use crate::control::allocation::AllocationError;
 use crate::guidance::path::ReferencePath;
 use crate::model::{Command, Model, State};
 
+mod hold;
 pub mod los;
+pub mod trolley_pid;
 
 pub use los::{LosConfig, LosFollower};
+pub use trolley_pid::{LowPass, TrolleyConfig, TrolleyPidFollower};
 
 /// What a follower is doing.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize)]
@@ -110,6 +116,8 @@ pub trait Follower: Send {
 pub enum FollowerConfig {
     /// [`LosFollower`].
     Los(LosConfig),
+    /// [`TrolleyPidFollower`].
+    TrolleyPid(TrolleyConfig),
 }
 
 impl Default for FollowerConfig {
@@ -129,6 +137,7 @@ impl FollowerConfig {
     ) -> Result<Box<dyn Follower>, FollowError> {
         Ok(match self {
             Self::Los(c) => Box::new(LosFollower::new(model, path, c, dt_s, state)?),
+            Self::TrolleyPid(c) => Box::new(TrolleyPidFollower::new(model, path, c, dt_s, state)?),
         })
     }
 }

@@ -1,0 +1,252 @@
+//! What the followers share off the sailed legs: holding a position while the heading
+//! follows the schedule (pivots, speed-0 legs) or stays put (the end of the path), and
+//! the model-tuned heading loop it steers with.
+//!
+//! The hold is a PD on the position error in BODY axes, its forces bounded at a quarter of
+//! the total thrust; the heading follows a reference model through the heading autopilot,
+//! and the allocation produces surge, sway and yaw, so that the azimuths turn the vessel
+//! with differential thrust.
+
+use crate::control::allocation::{Allocated, Allocation, Dofs};
+use crate::control::heading::{HeadingAutopilot, HeadingReference};
+use crate::control::speed::SpeedController;
+use crate::follower::{FollowError, FollowerMode, FollowerSignals};
+use crate::frames::wrap_angle;
+use crate::guidance::path::{LegKind, Projection, ReferencePath};
+use crate::model::{Model, State};
+
+/// The steady turn rate the model reaches (rad/s): lattice paths ask at most this.
+const MAX_REFERENCE_RATE_RAD_S: f64 = 0.08;
+
+/// The thrust allocation for a follower of `model` on `path` stepped every `dt_s`: refuses
+/// a step that is not > 0, and thrusters that cannot turn on the spot when the path pivots.
+pub(crate) fn allocation_for(
+    model: &Model,
+    path: &ReferencePath,
+    dt_s: f64,
+) -> Result<Allocation, FollowError> {
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(FollowError::InvalidSetting {
+            field: "dt_s",
+            value: dt_s,
+            reason: "must be > 0",
+        });
+    }
+    let allocation = Allocation::new(&model.vessel().thrusters)?;
+    if path.legs().iter().any(|l| l.kind == LegKind::Pivot) {
+        allocation.require_turn_on_the_spot()?;
+    }
+    Ok(allocation)
+}
+
+/// The heading reference model at natural frequency `frequency_rad_s`, starting at the vessel's heading and yaw rate.
+pub(crate) fn heading_reference(frequency_rad_s: f64, state: &State) -> HeadingReference {
+    HeadingReference {
+        natural_frequency_rad_s: frequency_rad_s,
+        damping_ratio: 1.0,
+        max_rate_rad_s: MAX_REFERENCE_RATE_RAD_S,
+        max_acceleration_rad_s2: 0.02,
+        heading_rad: state.eta[5],
+        rate_rad_s: state.nu[5],
+        acceleration_rad_s2: 0.0,
+    }
+}
+
+/// The heading autopilot tuned on `model`'s yaw dynamics at `bandwidth_rad_s`.
+pub(crate) fn heading_autopilot(model: &Model, bandwidth_rad_s: f64) -> HeadingAutopilot {
+    let m = model.mass_matrix();
+    let damping = model.damping();
+    HeadingAutopilot::tuned(
+        m[(5, 5)],
+        damping.linear[(5, 5)],
+        damping.quadratic[5],
+        bandwidth_rad_s,
+        1.0,
+    )
+}
+
+/// The surge speed controller tuned on `model` at `bandwidth_rad_s`, its integral holding
+/// up to half the total thrust.
+pub(crate) fn speed_controller(model: &Model, bandwidth_rad_s: f64) -> SpeedController {
+    let m = model.mass_matrix();
+    let damping = model.damping();
+    let loa = model.vessel().hull.length_overall_m;
+    let air = -model.vessel().wind.force_relative(1.0, 0.0, loa)[0];
+    SpeedController::tuned(
+        m[(0, 0)],
+        damping.linear[(0, 0)],
+        damping.quadratic[0],
+        air,
+        bandwidth_rad_s,
+        0.5 * model.max_total_thrust_n(),
+    )
+}
+
+/// What to hold: a position and a heading turning at a rate.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct HoldTarget {
+    /// Pivoting or holding.
+    pub(crate) mode: FollowerMode,
+    /// The position (north, east; m).
+    pub(crate) position: (f64, f64),
+    /// The heading to track (rad).
+    pub(crate) heading_rad: f64,
+    /// Its rate (rad/s).
+    pub(crate) rate_rad_s: f64,
+    /// The heading that ends the pivot, and when the schedule ends it (s on the path's
+    /// clock); `None` at the end of the path (held for ever).
+    until: Option<(f64, f64)>,
+}
+
+impl HoldTarget {
+    /// At the end of the path: its last pose.
+    pub(crate) fn end(path: &ReferencePath) -> Self {
+        let end = path.end();
+        Self {
+            mode: FollowerMode::Holding,
+            position: (end.north_m, end.east_m),
+            heading_rad: end.heading_rad,
+            rate_rad_s: 0.0,
+            until: None,
+        }
+    }
+
+    /// On pivot leg `leg`, `t_path` s into the path's schedule: follow the planned turn,
+    /// never ahead of the pivot's end heading.
+    pub(crate) fn pivot(path: &ReferencePath, leg: usize, t_path: f64) -> Self {
+        let leg = path.legs()[leg];
+        let at = path.points()[leg.first];
+        let last = path.points()[leg.last];
+        let scheduled = if t_path < last.t_s {
+            path.scheduled_heading(t_path)
+        } else {
+            last.heading_rad
+        };
+        let rate = if t_path < last.t_s && last.t_s > at.t_s {
+            wrap_angle(last.heading_rad - at.heading_rad) / (last.t_s - at.t_s)
+        } else {
+            0.0
+        };
+        Self {
+            mode: FollowerMode::Pivoting,
+            position: (at.north_m, at.east_m),
+            heading_rad: scheduled,
+            rate_rad_s: rate,
+            until: Some((last.heading_rad, last.t_s)),
+        }
+    }
+
+    /// The hold for the follower's present mode and leg, or `None` while sailing.
+    pub(crate) fn of(
+        path: &ReferencePath,
+        mode: FollowerMode,
+        leg: usize,
+        t_path: f64,
+    ) -> Option<Self> {
+        if mode == FollowerMode::Holding {
+            return Some(Self::end(path));
+        }
+        match path.legs()[leg].kind {
+            LegKind::Sail => None,
+            LegKind::Pivot => Some(Self::pivot(path, leg, t_path)),
+        }
+    }
+
+    /// Whether the pivot is over: at its end heading within 1°, hardly turning, and its
+    /// scheduled time has come. Never at the end of the path.
+    pub(crate) fn done(&self, t_path: f64, state: &State) -> bool {
+        self.until.is_some_and(|(heading, t_end)| {
+            wrap_angle(state.eta[5] - heading).abs() < 1f64.to_radians()
+                && state.nu[5].abs() < 0.002
+                && t_path >= t_end
+        })
+    }
+
+    /// The signals of a hold step at projection `p` on leg `leg`.
+    pub(crate) fn signals(
+        &self,
+        leg: usize,
+        p: &Projection,
+        state: &State,
+        out: &Allocated,
+        crab_angle_rad: f64,
+    ) -> FollowerSignals {
+        FollowerSignals {
+            mode: self.mode,
+            leg,
+            s_m: p.s_m,
+            cross_track_m: p.cross_track_m,
+            along_track_m: 0.0,
+            heading_error_rad: wrap_angle(state.eta[5] - self.heading_rad),
+            guidance_error_rad: 0.0,
+            desired_heading_rad: self.heading_rad,
+            desired_speed_m_s: 0.0,
+            speed_m_s: state.speed_m_s(),
+            crab_angle_rad,
+            saturated: out.saturated,
+        }
+    }
+}
+
+/// The position hold's gains: a PD at a bandwidth on the surge and sway masses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct PositionHold {
+    /// Surge and sway mass with added mass (kg).
+    mass_kg: [f64; 2],
+    /// Σ f_max of the thrusters (N).
+    max_thrust_n: f64,
+    /// Bandwidth of the PD (rad/s).
+    bandwidth_rad_s: f64,
+}
+
+impl PositionHold {
+    /// The hold for `model` at `bandwidth_rad_s`.
+    pub(crate) fn new(model: &Model, bandwidth_rad_s: f64) -> Self {
+        let m = model.mass_matrix();
+        Self {
+            mass_kg: [m[(0, 0)], m[(1, 1)]],
+            max_thrust_n: model.max_total_thrust_n(),
+            bandwidth_rad_s,
+        }
+    }
+
+    /// Holds `target`'s position and tracks its heading through `reference` and
+    /// `autopilot`, allocated on all three horizontal degrees of freedom.
+    pub(crate) fn command(
+        &self,
+        target: &HoldTarget,
+        reference: &mut HeadingReference,
+        autopilot: &mut HeadingAutopilot,
+        allocation: &Allocation,
+        state: &State,
+        dt_s: f64,
+    ) -> Allocated {
+        let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
+        let (s, c) = psi.sin_cos();
+        let (dn, de) = (target.position.0 - n, target.position.1 - e);
+        // position error and velocity in BODY axes
+        let ex = dn * c + de * s;
+        let ey = -dn * s + de * c;
+        let w = self.bandwidth_rad_s;
+        let pd = |m: f64, err: f64, vel: f64| m * (w * w * err - 2.0 * w * vel);
+        let limit = 0.25 * self.max_thrust_n;
+        let x = pd(self.mass_kg[0], ex, state.nu[0]).clamp(-limit, limit);
+        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-limit, limit);
+        reference.update(target.heading_rad, target.rate_rad_s, dt_s);
+        let moment = autopilot.moment(psi, state.nu[5], reference, dt_s);
+        allocation.allocate([x, y, moment], Dofs::SurgeSwayYaw, state)
+    }
+}
+
+/// The leg after `leg`, or `None` after the last; and the mode it starts in.
+pub(crate) fn next_leg(path: &ReferencePath, leg: usize) -> Option<(usize, FollowerMode)> {
+    (leg + 1 < path.legs().len()).then(|| (leg + 1, mode_of(path, leg + 1)))
+}
+
+/// The mode that leg `leg` of `path` is followed in.
+pub(crate) fn mode_of(path: &ReferencePath, leg: usize) -> FollowerMode {
+    match path.legs()[leg].kind {
+        LegKind::Sail => FollowerMode::Sailing,
+        LegKind::Pivot => FollowerMode::Pivoting,
+    }
+}
