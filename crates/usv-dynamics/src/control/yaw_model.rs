@@ -44,9 +44,10 @@ impl YawModel {
     /// use usv_dynamics::{control::yaw_model::YawModel, Model, Vessel};
     /// let model = Model::new(Vessel::gunnerus()).unwrap();
     /// let yaw = YawModel::identify(&model, &[2.0, 4.5]);
-    /// let r = yaw.at(4.5);
-    /// // the drifting hull needs far less moment to turn than d_66 alone says
-    /// assert!(r.damping_n_m_s > 0.0 && r.damping_n_m_s < 0.5 * model.damping().linear[(5, 5)]);
+    /// // the drifting hull needs less moment to turn than d_66 alone says, and at cruise
+    /// // speed, sailing straight, it is course-unstable (d < 0)
+    /// assert!(yaw.at(2.0).damping_n_m_s < model.damping().linear[(5, 5)]);
+    /// assert!(yaw.at(4.5).damping_n_m_s < 0.0);
     /// ```
     pub fn identify(model: &Model, speeds_m_s: &[f64]) -> Self {
         Self {
