@@ -200,6 +200,26 @@ pub enum MapError {
         /// The cells given.
         len: usize,
     },
+    /// A hull outline has fewer than 3 vertices.
+    #[error("hull outline has {count} vertices; a polygon needs at least 3")]
+    OutlineTooShort {
+        /// The vertices given.
+        count: usize,
+    },
+    /// A vertex of a hull outline (as given, or as placed at a pose) is NaN or infinite.
+    #[error("hull outline vertex {index} = {vertex:?} is not finite")]
+    OutlineNotFinite {
+        /// Its position in the outline.
+        index: usize,
+        /// The vertex, metres.
+        vertex: [f64; 2],
+    },
+    /// A clearance query's range is NaN or negative.
+    #[error("clearance range {value} m must be >= 0 (or infinite)")]
+    BadClearanceRange {
+        /// The range given, metres.
+        value: f64,
+    },
 }
 
 impl MapError {
@@ -226,7 +246,10 @@ impl MapError {
             | Png { path, .. }
             | PngEncode { path, .. } => Some(path),
             MissingImage { yaml, .. } => Some(yaml),
-            CellCount { .. } => None,
+            CellCount { .. }
+            | OutlineTooShort { .. }
+            | OutlineNotFinite { .. }
+            | BadClearanceRange { .. } => None,
         }
     }
 }

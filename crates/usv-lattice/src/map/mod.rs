@@ -56,10 +56,18 @@
 //! a collision anyway, and distances should measure real obstacles; [`Outside::Occupied`]
 //! adds the ring of cells just outside the map as obstacles. [`OccupancyMap::inflate`] marks
 //! every cell whose centre lies within the margin of a blocked cell centre as occupied.
+//!
+//! # Hull clearance
+//!
+//! [`OccupancyMap::hull_clearance`] (and [`OccupancyMap::hull_clearance_at`] with a
+//! [`HullOutline`]) measures the exact distance from a hull polygon to the blocked cells'
+//! squares and the outside of the map, and whether the hull touches them; see
+//! [`HullClearance`]. [`HullClearanceMap`] prepares a map for many such queries.
 
 mod clearance;
 pub(crate) mod distance;
 mod error;
+mod hull_clearance;
 mod image;
 mod ros;
 // Test and bench scaffolding (the bundled maps' generators), not part of the API.
@@ -70,6 +78,7 @@ use std::path::Path;
 
 pub use distance::{DistanceField, Outside};
 pub use error::MapError;
+pub use hull_clearance::{HullClearance, HullClearanceMap, HullOutline};
 pub use ros::RosMapYaml;
 
 /// The state of one map cell.
