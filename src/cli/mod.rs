@@ -58,6 +58,13 @@ fn flag(field: Field) -> &'static str {
         Field::SbplTurnTime => "--sbpl-cost",
         Field::MapResolution => "--resolution",
         Field::Heading => "--heading",
+        Field::Wind => "--wind",
+        Field::Current => "--current",
+        Field::FollowStep => "--dt",
+        Field::ArrivalRadius => "--arrival-radius",
+        Field::ClearanceRange => "--clearance-range",
+        Field::FollowTimeLimit => "--time-limit-factor",
+        Field::ReplanThreshold => "--replan-cross-track",
     }
 }
 

@@ -7,6 +7,8 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use usv_dynamics::follower::FollowError;
+use usv_dynamics::guidance::path::PathError;
 use usv_dynamics::vessel::VesselError;
 use usv_lattice::format::FormatError;
 use usv_lattice::generate::GenerateError;
@@ -39,6 +41,20 @@ pub enum Field {
     MapResolution,
     /// A start heading index of a primitive set.
     Heading,
+    /// The wind of a closed-loop run (speed m/s, direction).
+    Wind,
+    /// The current of a closed-loop run (speed m/s, direction).
+    Current,
+    /// The step of a closed-loop run, or its recording interval (s).
+    FollowStep,
+    /// How close to the path's end counts as arrived (m).
+    ArrivalRadius,
+    /// How far the exact clearance is searched (m).
+    ClearanceRange,
+    /// A run's time limit, in planned durations.
+    FollowTimeLimit,
+    /// The cross-track error that triggers a replan (m).
+    ReplanThreshold,
 }
 
 impl Field {
@@ -55,6 +71,13 @@ impl Field {
             Self::SbplTurnTime => "SBPL time to turn 45° on the spot (s)",
             Self::MapResolution => "map resolution (m per cell)",
             Self::Heading => "start heading index",
+            Self::Wind => "wind (speed m/s, direction from)",
+            Self::Current => "current (speed m/s, direction towards)",
+            Self::FollowStep => "simulation step (s)",
+            Self::ArrivalRadius => "arrival radius (m)",
+            Self::ClearanceRange => "clearance search range (m)",
+            Self::FollowTimeLimit => "run time limit (planned durations)",
+            Self::ReplanThreshold => "replanning cross-track threshold (m)",
         }
     }
 }
@@ -182,6 +205,30 @@ pub enum Error {
     /// The search failed (no path, budget, collision at start or goal, ...).
     #[error(transparent)]
     Search(#[from] SearchError),
+    /// A plan that cannot be sailed as a path (too short, poses far apart, bad values).
+    #[error("plan: {0}")]
+    Path(#[from] PathError),
+    /// A plan pose outside the map it is sailed on.
+    #[error("plan pose {index} at ({x_m}, {y_m}) lies outside the map")]
+    PlanOffMap {
+        /// Which pose.
+        index: usize,
+        /// East (m).
+        x_m: f64,
+        /// North (m).
+        y_m: f64,
+    },
+    /// A follower that cannot be built for this vessel (its thrusters) or settings.
+    #[error("follower: {0}")]
+    Follow(#[from] FollowError),
+    /// A plan file (the JSON `usv plan` writes) that cannot be read.
+    #[error("plan file {path}: {message}")]
+    PlanFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
 }
 
 impl Error {
@@ -203,8 +250,12 @@ impl Error {
             | Self::Footprint(_)
             | Self::Spec(SpecError::InvalidField { .. })
             | Self::Vessel(VesselError::UnknownPreset { .. } | VesselError::UnknownVessel { .. })
-            | Self::Generate(_) => ErrorKind::InvalidInput,
+            | Self::Generate(_)
+            | Self::Path(_)
+            | Self::PlanOffMap { .. }
+            | Self::Follow(_) => ErrorKind::InvalidInput,
             Self::Scenario { .. }
+            | Self::PlanFile { .. }
             | Self::Format(_)
             | Self::Map(_)
             | Self::Spec(_)

@@ -5,6 +5,7 @@ pub mod bundled;
 pub mod cost;
 pub mod error;
 pub mod files;
+pub mod follow;
 pub mod inspect;
 pub mod options;
 pub mod output;

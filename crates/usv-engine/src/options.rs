@@ -125,6 +125,15 @@ fn invalid(field: Field, value: f64, reason: &'static str) -> Error {
     }
 }
 
+/// `value` must be finite.
+pub(crate) fn finite(field: Field, value: f64) -> Result<()> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(invalid(field, value, "must be a finite number"))
+    }
+}
+
 /// `value` must be finite and ≥ 0.
 pub(crate) fn non_negative(field: Field, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {

@@ -73,6 +73,13 @@ fn argument(field: Field) -> &'static str {
         Field::SbplTurnTime => "sbpl_cost_t45_s",
         Field::MapResolution => "resolution",
         Field::Heading => "heading",
+        Field::Wind => "wind",
+        Field::Current => "current",
+        Field::FollowStep => "dt_s",
+        Field::ArrivalRadius => "arrival_radius_m",
+        Field::ClearanceRange => "clearance_range_m",
+        Field::FollowTimeLimit => "time_limit_factor",
+        Field::ReplanThreshold => "replan_cross_track_m",
     }
 }
 

@@ -1,0 +1,96 @@
+//! Closed-loop runs: sail a plan with the 6-DOF vessel model under a path follower, in wind
+//! and current, replanning when asked, and measure what was sailed against the map.
+//!
+//! - [`sail`]: a plan, a map, a vessel and a hull outline;
+//! - [`sail_planned`]: a plan made by a [`Planner`], with its footprint and margin, and
+//!   replanning from the vessel's actual state if the options ask for it.
+//!
+//! ```
+//! use usv_engine::{bundled, follow, PlanOptions, Planner, PlannerOptions};
+//! use usv_engine::dynamics::{Model, Vessel};
+//! let scenario = bundled::crossing().unwrap();
+//! let map = scenario.map.clone();
+//! let planner = Planner::new(scenario.map, scenario.primitives, &PlannerOptions::default()).unwrap();
+//! let plan = planner.plan(&scenario.start, &scenario.goal, &PlanOptions::default()).unwrap();
+//! let model = Model::new(Vessel::gunnerus()).unwrap();
+//! let run = follow::sail_planned(&model, &planner, &PlannerOptions::default(), &PlanOptions::default(),
+//!     &plan, scenario.goal, &map, &follow::FollowOptions::default()).unwrap();
+//! assert_eq!(run.metrics.collisions, 0);
+//! assert!(run.metrics.arrived);
+//! ```
+
+mod metrics;
+mod options;
+mod reference;
+mod replan;
+mod run;
+
+pub use metrics::{FollowMetrics, Verdict};
+pub use options::FollowOptions;
+pub use reference::{MAX_POSE_GAP_M, to_map, to_ned};
+pub use replan::{MapChange, ReplanEvent, ReplanOptions, ReplanReason};
+pub use run::{FollowRun, FollowSample, FollowedPlan};
+
+use usv_dynamics::model::Model;
+use usv_lattice::map::OccupancyMap;
+use usv_lattice::primitive::Pose;
+
+use crate::error::Result;
+use crate::options::{PlanOptions, PlannerOptions};
+use crate::planner::{MapPose, PlannedPath, Planner};
+use run::{Voyage, run};
+
+/// Sails `poses` (a plan in the map frame) with `model` on `map`, measuring the clearance
+/// of `hull_m` (the outline in BODY axes, x forward, y to port). Replanning needs a planner:
+/// `options.replan` is ignored here (see [`sail_planned`]).
+pub fn sail(
+    model: &Model,
+    poses: &[Pose],
+    map: &OccupancyMap,
+    hull_m: &[[f64; 2]],
+    options: &FollowOptions,
+) -> Result<FollowRun> {
+    run(
+        &Voyage {
+            model,
+            poses,
+            map,
+            hull_m,
+        },
+        options,
+        None,
+    )
+}
+
+/// Sails `plan`, made by `planner` towards `goal`, on `map` (not inflated), with the hull
+/// of the planner's footprint and its margin (the footprint's plus the safety margin) as
+/// the corridor; replans with `planner` if `options.replan` asks for it.
+#[allow(clippy::too_many_arguments)]
+pub fn sail_planned(
+    model: &Model,
+    planner: &Planner,
+    planner_options: &PlannerOptions,
+    plan_options: &PlanOptions,
+    plan: &PlannedPath,
+    goal: MapPose,
+    map: &OccupancyMap,
+    options: &FollowOptions,
+) -> Result<FollowRun> {
+    let footprint = &planner.primitive_set().spec.footprint;
+    let mut options = options.clone();
+    options.margin_m = footprint.margin_m + planner_options.safety_margin_m;
+    let voyage = Voyage {
+        model,
+        poses: &plan.poses,
+        map,
+        hull_m: &footprint.polygon_m,
+    };
+    match &options.replan {
+        Some(r) => {
+            let mut replanner =
+                replan::Replanner::new(planner, planner_options, plan_options, goal, r);
+            run(&voyage, &options, Some(&mut replanner))
+        }
+        None => run(&voyage, &options, None),
+    }
+}

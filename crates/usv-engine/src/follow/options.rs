@@ -1,0 +1,94 @@
+//! The settings of a closed-loop run, validated once for both faces.
+
+use usv_dynamics::environment::Environment;
+use usv_dynamics::follower::FollowerConfig;
+use usv_dynamics::simulate::DEFAULT_DT_S;
+
+use crate::error::{Error, Field, Result};
+use crate::follow::replan::ReplanOptions;
+use crate::options::{finite, non_negative};
+
+/// How to sail a plan.
+#[derive(Debug, Clone)]
+pub struct FollowOptions {
+    /// The follower and its settings (default: LOS with ALOS).
+    pub follower: FollowerConfig,
+    /// Wind and current (default: calm). Directions are compass directions in the map's
+    /// frame (clockwise from the map's y axis, north): the wind blows *from*, the current
+    /// flows *towards* its direction.
+    pub environment: Environment,
+    /// Integration and control step (s; default 0.01).
+    pub dt_s: f64,
+    /// Interval between recorded samples (s; default 0.1).
+    pub record_interval_s: f64,
+    /// The vessel has arrived when its reference point is this close to the path's end
+    /// after following it to the end (m; default 3).
+    pub arrival_radius_m: f64,
+    /// The run stops, not arrived, after this many times the planned duration plus 60 s
+    /// (default 2).
+    pub time_limit_factor: f64,
+    /// The corridor the plan keeps clear on each side of the path: the footprint's margin
+    /// plus the planner's safety margin (m). Leaving it (|cross-track| above it) is
+    /// reported.
+    pub margin_m: f64,
+    /// Clearances above this are reported as this (m; default 50): the exact distance is
+    /// searched only this far.
+    pub clearance_range_m: f64,
+    /// Replanning, if any.
+    pub replan: Option<ReplanOptions>,
+}
+
+impl Default for FollowOptions {
+    fn default() -> Self {
+        Self {
+            follower: FollowerConfig::default(),
+            environment: Environment::CALM,
+            dt_s: DEFAULT_DT_S,
+            record_interval_s: 0.1,
+            arrival_radius_m: 3.0,
+            time_limit_factor: 2.0,
+            margin_m: 2.0,
+            clearance_range_m: 50.0,
+            replan: None,
+        }
+    }
+}
+
+impl FollowOptions {
+    /// Checks every value.
+    ///
+    /// ```
+    /// use usv_engine::follow::FollowOptions;
+    /// let mut o = FollowOptions::default();
+    /// o.environment.wind.speed_m_s = -1.0;
+    /// assert!(o.validate().is_err());
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        let env = &self.environment;
+        non_negative(Field::Wind, env.wind.speed_m_s)?;
+        finite(Field::Wind, env.wind.direction_from_rad)?;
+        non_negative(Field::Current, env.current.speed_m_s)?;
+        finite(Field::Current, env.current.direction_rad)?;
+        for (field, value) in [
+            (Field::FollowStep, self.dt_s),
+            (Field::FollowStep, self.record_interval_s),
+        ] {
+            non_negative(field, value)?;
+            if value == 0.0 || value > 10.0 {
+                return Err(Error::InvalidValue {
+                    field,
+                    value: value.to_string(),
+                    reason: "must be > 0 and at most 10 s",
+                });
+            }
+        }
+        non_negative(Field::ArrivalRadius, self.arrival_radius_m)?;
+        non_negative(Field::SafetyMargin, self.margin_m)?;
+        non_negative(Field::ClearanceRange, self.clearance_range_m)?;
+        non_negative(Field::FollowTimeLimit, self.time_limit_factor)?;
+        if let Some(r) = &self.replan {
+            r.validate()?;
+        }
+        Ok(())
+    }
+}

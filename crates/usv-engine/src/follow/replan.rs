@@ -1,0 +1,219 @@
+//! Replanning during a run: from the vessel's actual state, when it strays further from the
+//! path than a threshold, or when the map changes under it.
+//!
+//! The new plan starts where the vessel will be a lead time ahead (its position advanced
+//! along its ground velocity, its heading, its speed along the path), snapped to the
+//! lattice by the planner, so that the vessel joins the new path ahead of it rather than
+//! behind; the new path's schedule starts at that time. When the map changes, the planner
+//! is rebuilt on the new map (inflated as the first was) and a replan runs at once; the
+//! run's clearances are measured on the new map from then on. A replan that fails (no
+//! path, start blocked, budget) keeps the old path and is recorded; it is retried after the
+//! minimum interval.
+
+use std::sync::Arc;
+
+use serde::Serialize;
+
+use usv_dynamics::follower::{FollowerMode, FollowerSignals};
+use usv_dynamics::guidance::path::ReferencePath;
+use usv_dynamics::model::State;
+use usv_lattice::map::OccupancyMap;
+
+use crate::error::{Field, Result};
+use crate::follow::reference::{reference_path, to_map};
+use crate::options::{PlanOptions, PlannerOptions, non_negative};
+use crate::planner::{MapPose, Planner};
+
+/// A new map from a given time on (an obstacle appears, a chart is updated).
+#[derive(Debug, Clone)]
+pub struct MapChange {
+    /// From when (s from the run's start).
+    pub t_s: f64,
+    /// The map from then on (not inflated: the planner inflates it as it did the first).
+    pub map: Arc<OccupancyMap>,
+}
+
+/// When and how to replan.
+#[derive(Debug, Clone)]
+pub struct ReplanOptions {
+    /// Replan when |cross-track error| exceeds this (m); `None`: never for this reason.
+    pub cross_track_threshold_m: Option<f64>,
+    /// Map changes during the run, each answered by a replan.
+    pub map_changes: Vec<MapChange>,
+    /// The new plan starts where the vessel will be this far ahead (s; default 5).
+    pub lead_time_s: f64,
+    /// At least this long between two replans for the cross-track error (s; default 20).
+    pub min_interval_s: f64,
+    /// At most this many replans in a run (default 20).
+    pub max_replans: usize,
+}
+
+impl Default for ReplanOptions {
+    fn default() -> Self {
+        Self {
+            cross_track_threshold_m: None,
+            map_changes: Vec::new(),
+            lead_time_s: 5.0,
+            min_interval_s: 20.0,
+            max_replans: 20,
+        }
+    }
+}
+
+impl ReplanOptions {
+    /// Checks every value.
+    pub fn validate(&self) -> Result<()> {
+        if let Some(m) = self.cross_track_threshold_m {
+            non_negative(Field::ReplanThreshold, m)?;
+        }
+        non_negative(Field::ReplanThreshold, self.lead_time_s)?;
+        non_negative(Field::ReplanThreshold, self.min_interval_s)?;
+        for c in &self.map_changes {
+            non_negative(Field::FollowTimeLimit, c.t_s)?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a replan ran.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReplanReason {
+    /// The cross-track error passed the threshold.
+    CrossTrack,
+    /// The map changed.
+    MapChanged,
+}
+
+/// One replanning attempt.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ReplanEvent {
+    /// When (s).
+    pub t_s: f64,
+    /// Why.
+    pub reason: ReplanReason,
+    /// The pose planned from (map frame, before snapping).
+    pub start: MapPose,
+    /// Whether a new path was found and taken.
+    pub found: bool,
+    /// The new path's duration (s), if found.
+    pub planned_duration_s: Option<f64>,
+    /// Why not, if not.
+    pub error: Option<String>,
+}
+
+/// A new path: the follower's, its poses (map frame) and when its schedule starts.
+pub(crate) type NewPath = (ReferencePath, Vec<[f64; 6]>, f64);
+
+/// The replanning state of one run.
+pub(crate) struct Replanner<'a> {
+    planner: &'a Planner,
+    /// The planner on the changed map, once the map changed.
+    rebuilt: Option<Planner>,
+    planner_options: PlannerOptions,
+    plan_options: PlanOptions,
+    goal: MapPose,
+    options: ReplanOptions,
+    next_change: usize,
+    last_replan_s: f64,
+    events: Vec<ReplanEvent>,
+    map: Option<Arc<OccupancyMap>>,
+}
+
+impl<'a> Replanner<'a> {
+    pub(crate) fn new(
+        planner: &'a Planner,
+        planner_options: &PlannerOptions,
+        plan_options: &PlanOptions,
+        goal: MapPose,
+        options: &ReplanOptions,
+    ) -> Self {
+        let mut options = options.clone();
+        options.map_changes.sort_by(|a, b| a.t_s.total_cmp(&b.t_s));
+        Self {
+            planner,
+            rebuilt: None,
+            planner_options: planner_options.clone(),
+            plan_options: plan_options.clone(),
+            goal,
+            options,
+            next_change: 0,
+            last_replan_s: f64::NEG_INFINITY,
+            events: Vec::new(),
+            map: None,
+        }
+    }
+
+    pub(crate) fn events(&self) -> Vec<ReplanEvent> {
+        self.events.clone()
+    }
+
+    /// Called every step: a changed map (if it changed now) and a new path (if one was
+    /// planned now).
+    pub(crate) fn step(
+        &mut self,
+        t_s: f64,
+        state: &State,
+        signals: &FollowerSignals,
+    ) -> Result<(Option<Arc<OccupancyMap>>, Option<NewPath>)> {
+        let mut changed = None;
+        let mut reason = None;
+        while let Some(c) = self.options.map_changes.get(self.next_change) {
+            if c.t_s > t_s {
+                break;
+            }
+            self.rebuilt = Some(Planner::new(
+                (*c.map).clone(),
+                self.planner.primitive_set().clone(),
+                &self.planner_options,
+            )?);
+            self.map = Some(Arc::clone(&c.map));
+            changed = Some(Arc::clone(&c.map));
+            reason = Some(ReplanReason::MapChanged);
+            self.next_change += 1;
+        }
+        if reason.is_none()
+            && signals.mode == FollowerMode::Sailing
+            && self
+                .options
+                .cross_track_threshold_m
+                .is_some_and(|m| signals.cross_track_m.abs() > m)
+            && t_s - self.last_replan_s >= self.options.min_interval_s
+        {
+            reason = Some(ReplanReason::CrossTrack);
+        }
+        let Some(reason) = reason else {
+            return Ok((changed, None));
+        };
+        if self.events.len() >= self.options.max_replans {
+            return Ok((changed, None));
+        }
+        self.last_replan_s = t_s;
+        let lead = self.options.lead_time_s;
+        let (s, c) = state.eta[5].sin_cos();
+        let (u, v) = (state.nu[0], state.nu[1]);
+        let (vn, ve) = (u * c - v * s, u * s + v * c);
+        let mut start = to_map(state.eta[0] + vn * lead, state.eta[1] + ve * lead, state.eta[5]);
+        start.speed_m_s = signals.speed_m_s.max(0.0);
+        let planner = self.rebuilt.as_ref().unwrap_or(self.planner);
+        let planned = planner.plan(&start, &self.goal, &self.plan_options);
+        let map = self.map.as_deref().unwrap_or(planner.map());
+        let new_path = planned.and_then(|p| {
+            let path = reference_path(&p.poses, map)?;
+            Ok((path, p.poses.iter().map(|q| q.to_array()).collect(), p))
+        });
+        let (event_found, duration, error, out) = match new_path {
+            Ok((path, poses, p)) => (true, Some(p.duration_s), None, Some((path, poses, t_s + lead))),
+            Err(e) => (false, None, Some(e.to_string()), None),
+        };
+        self.events.push(ReplanEvent {
+            t_s,
+            reason,
+            start,
+            found: event_found,
+            planned_duration_s: duration,
+            error,
+        });
+        Ok((changed, out))
+    }
+}
