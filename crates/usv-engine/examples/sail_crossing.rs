@@ -11,6 +11,15 @@ fn main() {
         .plan(&scenario.start, &scenario.goal, &PlanOptions::default())
         .unwrap();
     let model = Model::new(Vessel::gunnerus()).unwrap();
+    {
+        let hull = usv_engine::lattice::map::HullOutline::new(&planner.primitive_set().spec.footprint.polygon_m).unwrap();
+        let mut worst = (f64::INFINITY, 0.0, 0.0, 0.0);
+        for p in &plan.poses {
+            let c = map.hull_clearance_at(&hull, p.x_m, p.y_m, p.heading_rad, 50.0).unwrap();
+            if c.distance_m < worst.0 { worst = (c.distance_m, p.x_m, p.y_m, p.t_s); }
+        }
+        println!("plan's own min clearance {:.2} at ({:.1},{:.1}) t {:.1}", worst.0, worst.1, worst.2, worst.3);
+    }
     for (name, env) in [
         ("calm", Environment::CALM),
         (
@@ -48,6 +57,9 @@ fn main() {
             m.arrived, m.arrival_time_s, m.planned_arrival_s, m.arrival_error, m.cross_track_rms_m, m.cross_track_max_m,
             m.heading_error_rms_rad, m.min_clearance_m, m.collisions, m.saturation_fraction, m.wall_time_s, m.simulated_s
         );
+        if let Some(s) = run.samples.iter().find(|s| s.collision) {
+            println!("  first contact t {:.1} at ({:.1}, {:.1}) hdg {:.2} xte {:.2} mode {:?}", s.t_s, s.x_m, s.y_m, s.heading_rad, s.cross_track_m, s.mode);
+        }
         if std::env::args().any(|a| a == "-v") {
             for s in run.samples.iter().step_by(20).take(60) {
                 println!("  t {:6.1} mode {:?} xte {:6.2} along {:6.2} hdg_err {:6.3} dh {:6.3} r {:6.4} u {:5.2} crab {:6.3} guid {:6.3} thr {:?} ang {:?}",

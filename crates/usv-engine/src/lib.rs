@@ -11,6 +11,7 @@ pub mod options;
 pub mod output;
 pub mod planner;
 pub mod pose;
+pub mod seaworthiness;
 pub mod vessel;
 
 pub use error::{Error, ErrorKind, Field, Result};

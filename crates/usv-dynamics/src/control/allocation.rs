@@ -12,7 +12,7 @@
 //!   and stays where it is.
 //!
 //! When a thruster would exceed its limit, steering (Y, N) keeps priority and surge is
-//! reduced; only if steering alone saturates is it scaled down too. Each thruster's force
+//! reduced; if steering alone saturates, all forces are scaled down together. Each thruster's force
 //! becomes a thrust and an azimuth, pointing ahead or astern (reverse thrust), whichever is
 //! closer to where the pod points now, and its thrust is reduced while the pod still turns
 //! towards the new direction (cos of the angle still to turn), so that it never pushes the
@@ -186,8 +186,20 @@ impl Allocation {
                 steer_scale = steer_scale.min(th.max_thrust_n / f);
             }
         }
-        let mut surge_fraction: f64 = if steer_scale < 1.0 { 0.0 } else { 1.0 };
-        if steer_scale >= 1.0 {
+        // steering alone beyond the limits: everything scaled together, so that the vessel
+        // keeps some way on (a hull without speed cannot steer with side force)
+        let mut surge_fraction: f64 = 1.0;
+        if steer_scale < 1.0 {
+            let mut scale: f64 = 1.0;
+            for (i, th) in self.thrusters.iter().enumerate() {
+                let f = (steer[i][0] + surge[i][0]).hypot(steer[i][1] + surge[i][1]);
+                if f > th.max_thrust_n {
+                    scale = scale.min(th.max_thrust_n / f);
+                }
+            }
+            steer_scale = scale;
+            surge_fraction = scale;
+        } else {
             for (i, th) in self.thrusters.iter().enumerate() {
                 surge_fraction =
                     surge_fraction.min(largest_share(steer[i], surge[i], th.max_thrust_n));

@@ -247,8 +247,11 @@ impl LosFollower {
             self.crab_rad += k * (measured - self.crab_rad);
         }
         // LOS on the course: the heading is the course asked minus the crab angle
+        // at low speed the measured crab angle is large and swings (the current may be as
+        // fast as the vessel): fade it in between 1 and 2 m/s, bounded at 30°
+        let crab = self.crab_rad.clamp(-0.5, 0.5) * (u - 1.0).clamp(0.0, 1.0);
         let psi_d = self.los.desired_heading(
-            p.tangent_rad - self.crab_rad,
+            p.tangent_rad - crab,
             p.cross_track_m,
             u,
             self.dt_s,
@@ -279,7 +282,7 @@ impl LosFollower {
             desired_heading_rad: psi_d,
             desired_speed_m_s: u_ref,
             speed_m_s: along,
-            crab_angle_rad: self.crab_rad + self.los.crab_angle_rad(u),
+            crab_angle_rad: crab + self.los.crab_angle_rad(u),
             saturated: out.saturated,
         };
         // the leg ends when the vessel is within half a metre of its end along the path
