@@ -65,6 +65,7 @@ fn flag(field: Field) -> &'static str {
         Field::ClearanceRange => "--clearance-range",
         Field::FollowTimeLimit => "--time-limit-factor",
         Field::ReplanThreshold => "--replan-cross-track",
+        Field::Follower => "--controller",
     }
 }
 

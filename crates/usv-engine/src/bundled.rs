@@ -63,3 +63,9 @@ pub fn crossing() -> Result<BundledScenario> {
         goal: scenario.goal,
     })
 }
+
+/// The shipped R/V Gunnerus primitive set alone (its footprint is the default hull of a
+/// closed-loop run).
+pub fn gunnerus_primitives() -> Result<PrimitiveSet> {
+    Ok(read_usvp(GUNNERUS_USVP)?)
+}

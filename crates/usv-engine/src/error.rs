@@ -55,6 +55,8 @@ pub enum Field {
     FollowTimeLimit,
     /// The cross-track error that triggers a replan (m).
     ReplanThreshold,
+    /// The path follower of a closed-loop run, by name.
+    Follower,
 }
 
 impl Field {
@@ -78,6 +80,7 @@ impl Field {
             Self::ClearanceRange => "clearance search range (m)",
             Self::FollowTimeLimit => "run time limit (planned durations)",
             Self::ReplanThreshold => "replanning cross-track threshold (m)",
+            Self::Follower => "follower",
         }
     }
 }

@@ -19,12 +19,16 @@
 //! assert!(run.metrics.arrived);
 //! ```
 
+mod choice;
 mod metrics;
 mod options;
 mod reference;
 mod replan;
 mod run;
 
+pub use choice::{
+    FollowerChoice, ILOS_GAIN, current_from_compass, environment_from_compass, wind_from_compass,
+};
 pub use metrics::{FollowMetrics, Verdict};
 pub use options::FollowOptions;
 pub use reference::{MAX_POSE_GAP_M, to_map, to_ned};

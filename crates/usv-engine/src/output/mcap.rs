@@ -10,6 +10,7 @@ use std::io::{Seek, Write};
 use base64::Engine;
 use serde_json::{Value, json};
 
+use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
 /// An occupancy grid to log: `cells` row by row from the bottom (south) row, 0 free to
@@ -32,18 +33,58 @@ pub struct GridLayer<'a> {
 /// The frame all planning messages are in (map frame: x east, y north).
 pub const FRAME_ID: &str = "map";
 
-const GRID_SCHEMA: &str = r#"{"title":"foxglove.Grid","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_id":{"type":"string"},"pose":{"type":"object"},"column_count":{"type":"integer"},"cell_size":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},"row_stride":{"type":"integer"},"cell_stride":{"type":"integer"},"fields":{"type":"array","items":{"type":"object","properties":{"name":{"type":"string"},"offset":{"type":"integer"},"type":{"type":"integer"}}}},"data":{"type":"string","contentEncoding":"base64"}}}"#;
-const POSES_SCHEMA: &str = r#"{"title":"foxglove.PosesInFrame","type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"poses":{"type":"array","items":{"type":"object"}}}}"#;
-const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object"}}}}"#;
+pub(crate) const GRID_SCHEMA: &str = r#"{"title":"foxglove.Grid","type":"object","properties":{"timestamp":{"type":"object","properties":{"sec":{"type":"integer"},"nsec":{"type":"integer"}}},"frame_id":{"type":"string"},"pose":{"type":"object"},"column_count":{"type":"integer"},"cell_size":{"type":"object","properties":{"x":{"type":"number"},"y":{"type":"number"}}},"row_stride":{"type":"integer"},"cell_stride":{"type":"integer"},"fields":{"type":"array","items":{"type":"object","properties":{"name":{"type":"string"},"offset":{"type":"integer"},"type":{"type":"integer"}}}},"data":{"type":"string","contentEncoding":"base64"}}}"#;
+pub(crate) const POSES_SCHEMA: &str = r#"{"title":"foxglove.PosesInFrame","type":"object","properties":{"timestamp":{"type":"object"},"frame_id":{"type":"string"},"poses":{"type":"array","items":{"type":"object"}}}}"#;
+pub(crate) const SCENE_SCHEMA: &str = r#"{"title":"foxglove.SceneUpdate","type":"object","properties":{"deletions":{"type":"array"},"entities":{"type":"array","items":{"type":"object"}}}}"#;
 
-fn time(t_s: f64) -> Value {
+pub(crate) fn time(t_s: f64) -> Value {
     let ns = (t_s.max(0.0) * 1e9).round() as u64;
     json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000})
 }
 
-fn pose(x: f64, y: f64, yaw: f64) -> Value {
+pub(crate) fn pose(x: f64, y: f64, yaw: f64) -> Value {
     json!({"position": {"x": x, "y": y, "z": 0.0},
            "orientation": {"x": 0.0, "y": 0.0, "z": (yaw / 2.0).sin(), "w": (yaw / 2.0).cos()}})
+}
+
+/// The grid as a `foxglove.Grid` message at t = 0.
+pub(crate) fn grid_message(grid: &GridLayer<'_>) -> Value {
+    // UINT8 is type 1 in foxglove.NumericType; Foxglove reads rows from the grid's origin.
+    json!({
+        "timestamp": time(0.0), "frame_id": FRAME_ID,
+        "pose": pose(grid.origin[0], grid.origin[1], grid.origin[2]),
+        "column_count": grid.width,
+        "cell_size": {"x": grid.resolution_m, "y": grid.resolution_m},
+        "row_stride": grid.width, "cell_stride": 1,
+        "fields": [{"name": "occupancy", "offset": 0, "type": 1}],
+        "data": base64::engine::general_purpose::STANDARD.encode(grid.cells),
+    })
+}
+
+/// A map's cells as grid values: 0 free, 100 occupied, 255 unknown.
+pub fn occupancy_cells(map: &OccupancyMap) -> Vec<u8> {
+    map.cells()
+        .iter()
+        .map(|c| match c {
+            Occupancy::Free => 0,
+            Occupancy::Occupied => 100,
+            Occupancy::Unknown => 255,
+        })
+        .collect()
+}
+
+impl<'a> GridLayer<'a> {
+    /// The layer of `map` over its `cells` (from [`occupancy_cells`]).
+    pub fn of(map: &OccupancyMap, cells: &'a [u8]) -> Self {
+        let origin = map.origin();
+        Self {
+            width: map.width() as usize,
+            height: map.height() as usize,
+            resolution_m: map.resolution(),
+            origin: [origin.x_m, origin.y_m, origin.yaw_rad],
+            cells,
+        }
+    }
 }
 
 /// Writes a plan log: one grid message at t = 0, the whole path at t = 0, and the footprint
@@ -86,17 +127,7 @@ pub fn write_plan_mcap<W: Write + Seek>(
         writer.write_to_known_channel(&header, message.to_string().as_bytes())
     };
 
-    // UINT8 is type 1 in foxglove.NumericType; Foxglove reads rows from the grid's origin.
-    let grid_message = json!({
-        "timestamp": time(0.0), "frame_id": FRAME_ID,
-        "pose": pose(grid.origin[0], grid.origin[1], grid.origin[2]),
-        "column_count": grid.width,
-        "cell_size": {"x": grid.resolution_m, "y": grid.resolution_m},
-        "row_stride": grid.width, "cell_stride": 1,
-        "fields": [{"name": "occupancy", "offset": 0, "type": 1}],
-        "data": base64::engine::general_purpose::STANDARD.encode(grid.cells),
-    });
-    write(&mut writer, grid_channel, 0.0, grid_message)?;
+    write(&mut writer, grid_channel, 0.0, grid_message(grid))?;
 
     let path_poses: Vec<Value> = poses
         .iter()

@@ -1,10 +1,13 @@
-//! Writers of plans and analyses to files: JSON, CSV, SVG, MCAP.
+//! Writers of plans, closed-loop runs and analyses to files: JSON, CSV, SVG, MCAP.
 
 pub mod analysis;
+pub mod follow;
+pub mod follow_mcap;
 pub mod mcap;
 pub mod plan;
 pub mod svg;
 
+pub use follow::{FollowOutputs, FollowReport, write_follow_outputs};
 pub use plan::{PlanOutputs, PlanReport, write_plan_outputs};
 
 use std::path::Path;

@@ -7,10 +7,10 @@ use std::path::Path;
 use serde::{Deserialize, Serialize};
 
 use usv_lattice::lattice::spec::FootprintSpec;
-use usv_lattice::map::{Occupancy, OccupancyMap};
+use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::footprint::Footprint;
 
-use super::mcap::{GridLayer, write_plan_mcap};
+use super::mcap::{GridLayer, occupancy_cells, write_plan_mcap};
 use super::svg::{Axes, Style, Svg, TextStyle};
 use usv_lattice::search::SearchError;
 
@@ -153,7 +153,7 @@ impl PlanOutputs<'_> {
     }
 }
 
-fn write(path: &Path, bytes: &[u8]) -> Result<()> {
+pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).map_err(|source| Error::Write {
         path: path.to_path_buf(),
         source,
@@ -178,23 +178,8 @@ pub fn write_plan_outputs(
         write(path, plan_svg(report, map, &footprint)?.as_bytes())?;
     }
     if let Some(path) = outputs.mcap {
-        let cells: Vec<u8> = map
-            .cells()
-            .iter()
-            .map(|c| match c {
-                Occupancy::Free => 0,
-                Occupancy::Occupied => 100,
-                Occupancy::Unknown => 255,
-            })
-            .collect();
-        let origin = map.origin();
-        let grid = GridLayer {
-            width: map.width() as usize,
-            height: map.height() as usize,
-            resolution_m: map.resolution(),
-            origin: [origin.x_m, origin.y_m, origin.yaw_rad],
-            cells: &cells,
-        };
+        let cells = occupancy_cells(map);
+        let grid = GridLayer::of(map, &cells);
         let poses: Vec<_> = report
             .poses
             .iter()
