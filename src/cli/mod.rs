@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 use usv_engine::{Error, ErrorKind, Field};
 
 pub mod analyse;
+pub mod follow;
 pub mod plan;
 pub mod primitives;
 
@@ -25,6 +26,10 @@ pub mod exit {
     /// `usv primitives check`: some limit of the spec exceeds what the vessel's model
     /// sustains (the check ran; its report names the limits).
     pub const SPEC_EXCEEDS_MODEL: u8 = 5;
+    /// `usv follow`, `usv plan --follow`: the plan was sailed, but the hull touched an
+    /// obstacle, left the margin the plan kept clear, or did not arrive in time (the run's
+    /// verdict; its outputs are written).
+    pub const UNSOUND_RUN: u8 = 6;
     /// An output could not be written or another unexpected failure.
     pub const FAILURE: u8 = 1;
 }
@@ -105,6 +110,9 @@ enum Command {
     Analyse(analyse::AnalyseArgs),
     /// Plan a path on a map with a primitive set.
     Plan(Box<plan::PlanArgs>),
+    /// Sail a plan (the JSON `usv plan` writes) with the vessel's model under a path
+    /// follower, in wind and current, and measure it against the map.
+    Follow(Box<follow::FollowArgs>),
     /// Generate, inspect, convert and check motion-primitive files and specs.
     #[command(subcommand)]
     Primitives(primitives::PrimitivesCommand),
@@ -132,6 +140,7 @@ pub fn main() -> ExitCode {
         Some(Command::Analyse(args)) => analyse::run(&args),
         Some(Command::Primitives(command)) => primitives::run(&command),
         Some(Command::Plan(args)) => plan::run(&args),
+        Some(Command::Follow(args)) => follow::run(&args),
         None => default_run(),
     };
     match result {

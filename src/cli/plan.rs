@@ -7,11 +7,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 
 use usv_engine::files::{load_map, read_file};
+use usv_engine::follow;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
-use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
-use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
+use usv_engine::output::{FollowOutputs, PlanOutputs, PlanReport, write_plan_outputs};
+use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
+use super::follow::{SailArgs, sail_setup, write_and_report};
 use super::{CliError, exit};
 
 #[derive(Args, Debug, Clone)]
@@ -64,6 +66,20 @@ pub struct PlanArgs {
     pub svg: Option<PathBuf>,
     #[arg(long)]
     pub mcap: Option<PathBuf>,
+    /// Then sail the path found with the vessel's model (see `usv follow`); the run's
+    /// outputs are --follow-json, --follow-csv, --follow-svg, --follow-mcap.
+    #[arg(long)]
+    pub follow: bool,
+    #[command(flatten)]
+    pub sail: SailArgs,
+    #[arg(long)]
+    pub follow_json: Option<PathBuf>,
+    #[arg(long)]
+    pub follow_csv: Option<PathBuf>,
+    #[arg(long)]
+    pub follow_svg: Option<PathBuf>,
+    #[arg(long)]
+    pub follow_mcap: Option<PathBuf>,
     /// Replace output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -101,6 +117,24 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         mcap: args.mcap.as_deref(),
     };
     outputs.refuse_existing(args.force)?;
+    let follow_outputs = FollowOutputs {
+        json: args.follow_json.as_deref(),
+        csv: args.follow_csv.as_deref(),
+        svg: args.follow_svg.as_deref(),
+        mcap: args.follow_mcap.as_deref(),
+    };
+    if !args.follow && (args.sail.any() || follow_outputs.paths().next().is_some()) {
+        return Err(CliError::bad_input(
+            "the follow flags (--vessel, --controller, --wind, --current, --replan-cross-track, \
+             --follow-*) need --follow",
+        ));
+    }
+    follow_outputs.refuse_existing(args.force)?;
+    let sail = if args.follow {
+        Some(sail_setup(&args.sail)?)
+    } else {
+        None
+    };
     let start = parse_pose(&args.start, "start")?;
     let goal = parse_pose(&args.goal, "goal")?;
     let planner_options = PlannerOptions {
@@ -121,7 +155,30 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     options.validate()?;
     let map = load_map(&args.map, args.resolution)?;
     let set = read_file(&args.primitives, None)?;
-    plan_and_write(map, set, &planner_options, (start, goal), options, outputs)
+    let Some((model, follow_options)) = sail else {
+        return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
+    };
+    // the run is measured on the map as given, not the planner's inflated one
+    let plain_map = map.clone();
+    let (planner, path) = plan_write(
+        map,
+        set,
+        &planner_options,
+        (start, goal),
+        options.clone(),
+        outputs,
+    )?;
+    let run = follow::sail_planned(
+        &model,
+        &planner,
+        &planner_options,
+        &options,
+        &path,
+        goal,
+        &plain_map,
+        &follow_options,
+    )?;
+    write_and_report(&run, &plain_map, follow_outputs)
 }
 
 /// Plans on `map` with `set` (Ctrl-C cancels the search), writes the outputs (a failed plan
@@ -131,9 +188,22 @@ pub fn plan_and_write(
     set: PrimitiveSet,
     planner_options: &PlannerOptions,
     (start, goal): (MapPose, MapPose),
-    mut options: PlanOptions,
+    options: PlanOptions,
     outputs: PlanOutputs<'_>,
 ) -> Result<u8, CliError> {
+    plan_write(map, set, planner_options, (start, goal), options, outputs)?;
+    Ok(exit::OK)
+}
+
+/// [`plan_and_write`], giving back the planner and the path.
+fn plan_write(
+    map: OccupancyMap,
+    set: PrimitiveSet,
+    planner_options: &PlannerOptions,
+    (start, goal): (MapPose, MapPose),
+    mut options: PlanOptions,
+    outputs: PlanOutputs<'_>,
+) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
     let planner = Planner::new(map, set, planner_options)?;
     let cancel = Arc::new(AtomicBool::new(false));
@@ -154,5 +224,5 @@ pub fn plan_and_write(
         path.planning_time_s,
         path.epsilon_bound
     );
-    Ok(exit::OK)
+    Ok((planner, path))
 }
