@@ -99,6 +99,7 @@ fn a_plan_file_is_sailed_and_reported() {
     );
     let m = &report["metrics"];
     assert_eq!(m["arrived"], true, "{m}");
+    assert_eq!(report["non_finite_values"], 0);
     for key in [
         "cross_track_rms_m",
         "cross_track_max_m",

@@ -138,6 +138,7 @@ fn a_run_logs_every_sample_on_every_channel_and_writes_its_reports() {
     let verdict = serde_json::to_value(run.metrics.verdict()).unwrap();
     assert_eq!(report["verdict"], verdict);
     assert_eq!(report["metrics"]["arrived"], true);
+    assert_eq!(report["non_finite_values"], 0);
     assert_eq!(report["samples"].as_array().unwrap().len(), n);
     assert!(
         report["samples"].as_array().unwrap().iter().all(|s| s

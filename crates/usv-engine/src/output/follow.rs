@@ -20,13 +20,17 @@ use crate::follow::{FollowMetrics, FollowRun, FollowSample, FollowedPlan, Replan
 /// What a run reports (the JSON output): its verdict and measures first, then the plans
 /// it followed, the replanning attempts and the samples at the recording rate.
 ///
-/// Every number of a run is finite (clearances are capped at the search range), so the
-/// JSON's `null`s are the measures that do not apply (`arrival_time_s` of a vessel that did
-/// not arrive, a failed replan's duration), never a NaN.
+/// JSON has no NaN or infinity (serde writes them as `null`). A run's numbers are finite
+/// (clearances are capped at the search range) unless the simulation diverged, so its
+/// `null`s are the measures that do not apply (`arrival_time_s` of a vessel that did not
+/// arrive, a failed replan's duration); `non_finite_values` counts the numbers of the
+/// samples and metrics that were not finite and so became `null` (0 in a sound run).
 #[derive(Debug, Clone, Serialize)]
 pub struct FollowReport<'a> {
     /// How the run ended (`sound`, `collided`, `left_margin`, `not_arrived`).
     pub verdict: Verdict,
+    /// How many numbers of the samples and metrics were NaN or infinite (written `null`).
+    pub non_finite_values: usize,
     /// The measures.
     pub metrics: &'a FollowMetrics,
     /// The thrusters' names, in the order of the samples' per-thruster values.
@@ -46,6 +50,7 @@ impl<'a> FollowReport<'a> {
     pub fn new(run: &'a FollowRun) -> Self {
         Self {
             verdict: run.metrics.verdict(),
+            non_finite_values: non_finite_values(run),
             metrics: &run.metrics,
             thrusters: &run.thrusters,
             hull_m: &run.hull_m,
@@ -60,6 +65,60 @@ impl<'a> FollowReport<'a> {
         // numbers, strings and arrays only: serialising cannot fail
         serde_json::to_string_pretty(self).unwrap_or_default()
     }
+}
+
+/// The numbers of `run`'s samples and metrics that are NaN or infinite.
+pub fn non_finite_values(run: &FollowRun) -> usize {
+    let bad = |v: &f64| !v.is_finite();
+    let m = &run.metrics;
+    let metrics = [
+        m.arrival_time_s.unwrap_or(0.0),
+        m.planned_arrival_s,
+        m.arrival_error.unwrap_or(0.0),
+        m.cross_track_rms_m,
+        m.cross_track_max_m,
+        m.heading_error_rms_rad,
+        m.heading_error_max_rad,
+        m.min_clearance_m,
+        m.margin_m,
+        m.saturation_fraction,
+        m.sailed_length_m,
+        m.simulated_s,
+        m.wall_time_s,
+    ];
+    let samples: usize = run
+        .samples
+        .iter()
+        .map(|s| {
+            let scalars = [
+                s.t_s,
+                s.x_m,
+                s.y_m,
+                s.heading_rad,
+                s.speed_m_s,
+                s.yaw_rate_rad_s,
+                s.cross_track_m,
+                s.along_track_m,
+                s.heading_error_rad,
+                s.guidance_error_rad,
+                s.desired_heading_rad,
+                s.desired_speed_m_s,
+                s.crab_angle_rad,
+                s.clearance_m,
+            ];
+            scalars.iter().filter(|v| bad(v)).count()
+                + [
+                    &s.thrust_commanded_n,
+                    &s.angle_commanded_rad,
+                    &s.thrust_n,
+                    &s.angle_rad,
+                ]
+                .iter()
+                .map(|v| v.iter().filter(|v| bad(v)).count())
+                .sum::<usize>()
+        })
+        .sum();
+    metrics.iter().filter(|v| bad(v)).count() + samples
 }
 
 /// The name of a follower mode, as the JSON, CSV and MCAP spell it.
