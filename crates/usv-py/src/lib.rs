@@ -8,6 +8,7 @@ use pyo3::prelude::*;
 
 mod arrays;
 mod errors;
+mod follow;
 mod generate;
 mod map;
 mod planner;
@@ -28,5 +29,7 @@ fn _usv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<map::PyMap>()?;
     m.add_class::<planner::PyPath>()?;
     m.add_class::<planner::PyPlanner>()?;
+    m.add_class::<follow::PyFollowRun>()?;
+    m.add_function(wrap_pyfunction!(follow::sail, m)?)?;
     Ok(())
 }

@@ -7,8 +7,10 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+use usv_engine::follow;
 use usv_engine::lattice::lattice::spec::FootprintSpec;
 use usv_engine::lattice::map::OccupancyMap;
+use usv_engine::lattice::primitive::Pose;
 use usv_engine::lattice::search::HeuristicCache;
 use usv_engine::options::validate_pose;
 use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
@@ -16,9 +18,10 @@ use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptio
 
 use crate::arrays::rows_to_array;
 use crate::errors::{engine_error, invalid, to_py};
+use crate::follow::{PyFollowRun, RunSettings, VesselArg, replan_options};
 use crate::map::PyMap;
 use crate::primitives::{PyPrimitiveSet, check_overwrite};
-use crate::run::interruptible;
+use crate::run::{interruptible, without_gil};
 
 /// A planned path in the map frame.
 #[pyclass(name = "Path", module = "usv._usv", frozen)]
@@ -42,6 +45,35 @@ impl PyPath {
             map,
             footprint,
         }
+    }
+
+    /// The path as the engine's plan (for sailing it).
+    pub(crate) fn planned(&self) -> PlannedPath {
+        let r = &self.report;
+        PlannedPath {
+            poses: r.poses.iter().copied().map(Pose::from_array).collect(),
+            steps: r.steps.clone(),
+            cost: r.cost.unwrap_or(f64::NAN),
+            duration_s: r.duration_s.unwrap_or(f64::NAN),
+            length_m: r.length_m.unwrap_or(f64::NAN),
+            expansions: r.expansions.unwrap_or(0),
+            planning_time_s: r.planning_time_s.unwrap_or(f64::NAN),
+            states_stored: r.states_stored.unwrap_or(0),
+            search_memory_bytes: r.search_memory_bytes.unwrap_or(0),
+            epsilon_bound: r.epsilon_bound.unwrap_or(f64::NAN),
+            start_snap_m: r.start_snap_m.unwrap_or([0.0, 0.0]),
+            goal_snap_m: r.goal_snap_m.unwrap_or([0.0, 0.0]),
+        }
+    }
+
+    /// The goal the path was planned to (as requested).
+    pub(crate) fn goal(&self) -> MapPose {
+        self.report.goal
+    }
+
+    /// The footprint it was planned with.
+    pub(crate) fn footprint(&self) -> &FootprintSpec {
+        &self.footprint
     }
 
     fn write(&self, outputs: PlanOutputs<'_>) -> PyResult<()> {
@@ -204,6 +236,9 @@ impl PyPath {
 pub struct PyPlanner {
     planner: Arc<Planner>,
     set: Py<PyPrimitiveSet>,
+    /// The map as given (not inflated): runs are measured on it.
+    original_map: Arc<OccupancyMap>,
+    options: PlannerOptions,
 }
 
 fn map_pose(values: &[f64], field: Field, what: &str) -> PyResult<MapPose> {
@@ -283,6 +318,8 @@ impl PyPlanner {
         Ok(Self {
             planner: Arc::new(planner),
             set: primitives.unbind(),
+            original_map: occupancy,
+            options,
         })
     }
 
@@ -400,6 +437,72 @@ impl PyPlanner {
                 Err(e) => Ok(engine_error(py, e).into_value(py).into_any()),
             })
             .collect()
+    }
+
+    /// Sails `path` (planned by this planner) on the planner's map as given (not
+    /// inflated), with the footprint as the hull and the footprint's plus the safety margin
+    /// as the corridor; replans with this planner when asked.
+    #[pyo3(signature = (path, *, vessel = VesselArg::Preset("gunnerus".into()), controller = "alos".to_string(),
+        wind = None, current = None, replan_cross_track_m = None, map_changes = None,
+        replan_time_limit = None, dt_s = 0.01, record_interval_s = 0.1, arrival_radius_m = 3.0,
+        time_limit_factor = 2.0, clearance_range_m = 50.0))]
+    #[allow(clippy::too_many_arguments)]
+    fn follow<'py>(
+        &self,
+        py: Python<'py>,
+        path: PyRef<'py, PyPath>,
+        vessel: VesselArg<'py>,
+        controller: String,
+        wind: Option<Vec<f64>>,
+        current: Option<Vec<f64>>,
+        replan_cross_track_m: Option<f64>,
+        map_changes: Option<Vec<(f64, PyRef<'py, PyMap>)>>,
+        replan_time_limit: Option<f64>,
+        dt_s: f64,
+        record_interval_s: f64,
+        arrival_radius_m: f64,
+        time_limit_factor: f64,
+        clearance_range_m: f64,
+    ) -> PyResult<PyFollowRun> {
+        let settings = RunSettings {
+            vessel,
+            controller,
+            wind,
+            current,
+            dt_s,
+            record_interval_s,
+            arrival_radius_m,
+            time_limit_factor,
+            clearance_range_m,
+        };
+        let (model, mut options) = settings.build()?;
+        options.replan = replan_options(replan_cross_track_m, map_changes)?;
+        let plan_options = PlanOptions {
+            time_limit_s: replan_time_limit,
+            ..PlanOptions::default()
+        };
+        plan_options
+            .validate()
+            .map_err(|e| invalid(format!("replan_time_limit: {e}")))?;
+        let (plan, goal) = (path.planned(), path.goal());
+        drop(path);
+        let planner = self.planner.clone();
+        let map = self.original_map.clone();
+        let planner_options = self.options.clone();
+        let run = without_gil(py, move || {
+            follow::sail_planned(
+                &model,
+                &planner,
+                &planner_options,
+                &plan_options,
+                &plan,
+                goal,
+                &map,
+                &options,
+            )
+        })?
+        .map_err(|e| engine_error(py, &e))?;
+        Ok(PyFollowRun::new(run))
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

@@ -12,7 +12,7 @@
 
 use std::sync::Arc;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use usv_dynamics::follower::{FollowerMode, FollowerSignals};
 use usv_dynamics::guidance::path::ReferencePath;
@@ -76,7 +76,7 @@ impl ReplanOptions {
 }
 
 /// Why a replan ran.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReplanReason {
     /// The cross-track error passed the threshold.
@@ -86,7 +86,7 @@ pub enum ReplanReason {
 }
 
 /// One replanning attempt.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ReplanEvent {
     /// When (s).
     pub t_s: f64,

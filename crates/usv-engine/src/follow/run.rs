@@ -10,7 +10,7 @@
 use std::sync::Arc;
 use std::time::Instant;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use usv_dynamics::environment::EnvironmentSchedule;
 use usv_dynamics::follower::{Follower, FollowerMode};
@@ -29,7 +29,7 @@ use crate::pose::MapPose;
 
 /// One recorded instant of a run (map frame: x east, y north, angles counter-clockwise from
 /// east, except the thrusters' azimuths, which are in BODY axes, positive to starboard).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FollowSample {
     /// Time from the start (s).
     pub t_s: f64,
@@ -44,6 +44,7 @@ pub struct FollowSample {
     /// Yaw rate (rad/s, counter-clockwise).
     pub yaw_rate_rad_s: f64,
     /// Sailing, pivoting or holding.
+    #[serde(with = "FollowerModeDef")]
     pub mode: FollowerMode,
     /// Signed distance from the path, positive to starboard (m).
     pub cross_track_m: f64,
@@ -75,8 +76,18 @@ pub struct FollowSample {
     pub saturated: bool,
 }
 
+/// [`FollowerMode`]'s serde form (the dynamics crate only serializes it), so that a run
+/// can be read back (e.g. a pickled Python `FollowRun`).
+#[derive(Serialize, Deserialize)]
+#[serde(remote = "FollowerMode", rename_all = "snake_case")]
+enum FollowerModeDef {
+    Sailing,
+    Pivoting,
+    Holding,
+}
+
 /// A plan the run followed, from when.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FollowedPlan {
     /// When the vessel started following it (s).
     pub from_t_s: f64,
@@ -86,7 +97,7 @@ pub struct FollowedPlan {
 }
 
 /// A closed-loop run: what was sailed, against which plans, and its measures.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FollowRun {
     /// The recorded samples.
     pub samples: Vec<FollowSample>,

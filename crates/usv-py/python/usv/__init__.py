@@ -12,6 +12,7 @@ True
 from usv._usv import (
     BudgetExhaustedError,
     FileFormatError,
+    FollowRun,
     InvalidInputError,
     LatticeSpec,
     Map,
@@ -24,11 +25,13 @@ from usv._usv import (
     Vessel,
     __version__,
     generate_primitives,
+    sail,
 )
 
 __all__ = [
     "BudgetExhaustedError",
     "FileFormatError",
+    "FollowRun",
     "InvalidInputError",
     "LatticeSpec",
     "Map",
@@ -41,4 +44,5 @@ __all__ = [
     "Vessel",
     "__version__",
     "generate_primitives",
+    "sail",
 ]
