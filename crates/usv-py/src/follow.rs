@@ -59,9 +59,9 @@ fn non_negative(value: f64, what: &str) -> PyResult<f64> {
 }
 
 /// The settings `Planner.follow` and `usv.sail` share.
-pub struct RunSettings<'py> {
+pub struct RunSettings<'py, 'a> {
     pub vessel: VesselArg<'py>,
-    pub controller: String,
+    pub controller: &'a str,
     pub wind: Option<Vec<f64>>,
     pub current: Option<Vec<f64>>,
     pub dt_s: f64,
@@ -71,11 +71,11 @@ pub struct RunSettings<'py> {
     pub clearance_range_m: f64,
 }
 
-impl RunSettings<'_> {
+impl RunSettings<'_, '_> {
     /// The model and the run's options (validated by the engine).
     pub fn build(&self) -> PyResult<(Model, FollowOptions)> {
         let vessel = self.vessel()?;
-        let follower = follower_by_name(&self.controller, vessel.hull.length_overall_m)
+        let follower = follower_by_name(self.controller, vessel.hull.length_overall_m)
             .map_err(|e| invalid(format!("controller: {e}")))?;
         let (wind_speed, wind_from) = speed_direction(self.wind.clone(), "wind")?;
         let (current_speed, current_towards) = speed_direction(self.current.clone(), "current")?;
@@ -165,20 +165,41 @@ fn poses_of_rows(rows: &[Vec<f64>]) -> PyResult<Vec<Pose>> {
         .collect()
 }
 
-/// `usv.sail`: sails `path` on `map` without a planner (no replanning).
+/// Hull vertices `(x_m, y_m)`, checked for shape (the engine checks the outline).
+fn hull_points(rows: &[Vec<f64>]) -> PyResult<Vec<[f64; 2]>> {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| match r[..] {
+            [x, y] => Ok([x, y]),
+            _ => Err(invalid(format!(
+                "hull[{i}]: expected 2 numbers (x_m, y_m), got {}",
+                r.len()
+            ))),
+        })
+        .collect()
+}
+
+/// Sails `path` on `map` (as given: pass the map the clearances are measured on)
+/// without a planner, so without replanning.
+///
+/// `path`: a `Path`, or (N, 6) poses [x_m, y_m, heading_rad, curvature_1_m, speed_m_s,
+/// t_s]. `hull`: the outline in BODY axes (x forward, y to port; m), default a `Path`'s
+/// footprint (needed for an array). `margin_m`: the corridor kept clear on each side,
+/// default a `Path`'s footprint margin, else 2 m. The other settings as in
+/// `Planner.follow`. The GIL is released while it runs.
 #[pyfunction]
 #[pyo3(signature = (map, path, *, hull = None, margin_m = None, vessel = VesselArg::Preset("gunnerus".into()),
-    controller = "alos".to_string(), wind = None, current = None, dt_s = 0.01, record_interval_s = 0.1,
+    controller = "alos", wind = None, current = None, dt_s = 0.01, record_interval_s = 0.1,
     arrival_radius_m = 3.0, time_limit_factor = 2.0, clearance_range_m = 50.0))]
 #[allow(clippy::too_many_arguments)]
 pub fn sail<'py>(
     py: Python<'py>,
     map: PyRef<'py, PyMap>,
     path: PathArg<'py>,
-    hull: Option<Vec<(f64, f64)>>,
+    hull: Option<Vec<Vec<f64>>>,
     margin_m: Option<f64>,
     vessel: VesselArg<'py>,
-    controller: String,
+    controller: &str,
     wind: Option<Vec<f64>>,
     current: Option<Vec<f64>>,
     dt_s: f64,
@@ -203,7 +224,7 @@ pub fn sail<'py>(
         PathArg::Poses(rows) => (poses_of_rows(rows)?, None),
     };
     let hull_m: Vec<[f64; 2]> = match (hull, &footprint) {
-        (Some(h), _) => h.into_iter().map(|(x, y)| [x, y]).collect(),
+        (Some(h), _) => hull_points(&h)?,
         (None, Some(f)) => f.polygon_m.clone(),
         (None, None) => {
             return Err(invalid(
@@ -226,6 +247,10 @@ pub fn sail<'py>(
 }
 
 /// A closed-loop run: what the vessel sailed, against which plans, and its measures.
+///
+/// Arrays have one row per recorded sample (N = `len(run)`), every `record_interval_s`
+/// plus the instant of arrival; positions and headings are in the map frame (x east,
+/// y north, headings counter-clockwise from east). Equal runs compare equal; a run pickles.
 #[pyclass(name = "FollowRun", module = "usv._usv", frozen)]
 pub struct PyFollowRun {
     run: FollowRun,
@@ -362,7 +387,7 @@ impl PyFollowRun {
         self.run.metrics.wall_time_s
     }
 
-    /// "collided", "left_margin", "not_arrived" or "sound" (the worst that applies).
+    /// The worst that applies: "collided", "left_margin", "not_arrived" or "sound".
     #[getter]
     fn verdict(&self) -> PyResult<String> {
         let value = serde_json::to_value(self.run.metrics.verdict()).map_err(invalid)?;

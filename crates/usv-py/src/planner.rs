@@ -442,7 +442,19 @@ impl PyPlanner {
     /// Sails `path` (planned by this planner) on the planner's map as given (not
     /// inflated), with the footprint as the hull and the footprint's plus the safety margin
     /// as the corridor; replans with this planner when asked.
-    #[pyo3(signature = (path, *, vessel = VesselArg::Preset("gunnerus".into()), controller = "alos".to_string(),
+    ///
+    /// `vessel`: a `Vessel` or a preset name. `controller`: "alos" (line of sight with
+    /// the adaptive drift estimate), "ilos" (integral LOS), "trolley-pid" (the thesis'
+    /// follower scaled to the hull) or "trolley-pid-thesis" (its own gains). `wind`,
+    /// `current`: (speed_m_s, direction_deg), compass degrees; the wind blows from, the
+    /// current towards its direction. Replanning (from where the vessel will be 5 s ahead)
+    /// when |cross-track error| exceeds `replan_cross_track_m`, and at each
+    /// `(t_s, map)` of `map_changes` (the map from then on, not inflated; clearances are
+    /// measured on it); each replan's search is limited to `replan_time_limit` seconds.
+    /// The run steps every `dt_s`, records every `record_interval_s`, has arrived within
+    /// `arrival_radius_m` of the path's end, and stops after `time_limit_factor` × the
+    /// planned duration + 60 s. The GIL is released while it runs.
+    #[pyo3(signature = (path, *, vessel = VesselArg::Preset("gunnerus".into()), controller = "alos",
         wind = None, current = None, replan_cross_track_m = None, map_changes = None,
         replan_time_limit = None, dt_s = 0.01, record_interval_s = 0.1, arrival_radius_m = 3.0,
         time_limit_factor = 2.0, clearance_range_m = 50.0))]
@@ -452,7 +464,7 @@ impl PyPlanner {
         py: Python<'py>,
         path: PyRef<'py, PyPath>,
         vessel: VesselArg<'py>,
-        controller: String,
+        controller: &str,
         wind: Option<Vec<f64>>,
         current: Option<Vec<f64>>,
         replan_cross_track_m: Option<f64>,

@@ -71,7 +71,15 @@ def test_classes_expose_what_the_stub_promises():
         "Path": ["poses", "primitives", "cost", "duration_s", "length_m", "expansions",
                  "planning_time_s", "epsilon_bound", "states_stored", "start_snap_m",
                  "goal_snap_m", "to_json", "to_mcap", "to_svg"],
-        "Planner": ["map", "primitives", "plan", "plan_many"],
+        "Planner": ["map", "primitives", "plan", "plan_many", "follow"],
+        "FollowRun": ["arrived", "arrival_time_s", "planned_arrival_s", "arrival_error",
+                      "cross_track_rms_m", "cross_track_max_m", "heading_error_rms_rad",
+                      "heading_error_max_rad", "min_clearance_m", "collisions", "margin_m",
+                      "left_margin", "saturation_fraction", "sailed_length_m", "replans",
+                      "simulated_s", "wall_time_s", "verdict", "metrics", "thrusters", "hull",
+                      "t", "trajectory", "errors", "setpoints", "commands", "clearance",
+                      "collision", "saturated", "modes", "plans", "plan_starts_s",
+                      "replan_events"],
     }  # fmt: skip
     for cls, members in expected.items():
         for m in members:

@@ -2,7 +2,7 @@
 
 from collections.abc import Callable, Iterator, Sequence
 from os import PathLike
-from typing import Any, final
+from typing import Any, Literal, final
 
 import numpy as np
 import numpy.typing as npt
@@ -22,6 +22,8 @@ __all__ = [
     "Map",
     "Path",
     "Planner",
+    "FollowRun",
+    "sail",
 ]
 
 __version__: str
@@ -30,6 +32,9 @@ __version__: str
 _StrPath = str | PathLike[str]
 #: A pose: (x_m, y_m, heading_rad) or (x_m, y_m, heading_rad, speed_m_s), map frame.
 _PoseLike = Sequence[float]
+#: Wind or current: (speed_m_s, direction_deg), compass degrees (clockwise from north, the
+#: map's y axis); the wind blows *from* its direction, the current flows *towards* it.
+_SpeedDirection = tuple[float, float]
 
 class UsvError(Exception):
     """Base class of every error the engine raises."""
@@ -330,3 +335,186 @@ class Planner:
         goal_heading_tolerance_rad: float = 0.0,
     ) -> list[Path | UsvError]:
         """Plans every (start, goal) pair in parallel; results in order, a failure as its exception."""
+    def follow(
+        self,
+        path: Path,
+        *,
+        vessel: Vessel | str = ...,  # "gunnerus"
+        controller: str = "alos",
+        wind: _SpeedDirection | None = None,
+        current: _SpeedDirection | None = None,
+        replan_cross_track_m: float | None = None,
+        map_changes: Sequence[tuple[float, Map]] | None = None,
+        replan_time_limit: float | None = None,
+        dt_s: float = 0.01,
+        record_interval_s: float = 0.1,
+        arrival_radius_m: float = 3.0,
+        time_limit_factor: float = 2.0,
+        clearance_range_m: float = 50.0,
+    ) -> FollowRun:
+        """Sails `path` (planned by this planner) on the planner's map as given (not
+        inflated), with the footprint as the hull and the footprint's plus the safety margin
+        as the corridor; replans with this planner when asked.
+
+        `vessel`: a `Vessel` or a preset name. `controller`: "alos" (line of sight with
+        the adaptive drift estimate), "ilos" (integral LOS), "trolley-pid" (the thesis'
+        follower scaled to the hull) or "trolley-pid-thesis" (its own gains). `wind`,
+        `current`: (speed_m_s, direction_deg), compass degrees; the wind blows from, the
+        current towards its direction. Replanning (from where the vessel will be 5 s ahead)
+        when |cross-track error| exceeds `replan_cross_track_m`, and at each
+        `(t_s, map)` of `map_changes` (the map from then on, not inflated; clearances are
+        measured on it); each replan's search is limited to `replan_time_limit` seconds.
+        The run steps every `dt_s`, records every `record_interval_s`, has arrived within
+        `arrival_radius_m` of the path's end, and stops after `time_limit_factor` × the
+        planned duration + 60 s. The GIL is released while it runs.
+        """
+
+@final
+class FollowRun:
+    """A closed-loop run: what the vessel sailed, against which plans, and its measures.
+
+    Arrays have one row per recorded sample (N = `len(run)`), every `record_interval_s`
+    plus the instant of arrival; positions and headings are in the map frame (x east,
+    y north, headings counter-clockwise from east). Equal runs compare equal; a run pickles.
+    """
+
+    @property
+    def arrived(self) -> bool:
+        """The vessel reached the path's end (within the arrival radius)."""
+    @property
+    def arrival_time_s(self) -> float | None:
+        """When it arrived (s from the start), or None."""
+    @property
+    def planned_arrival_s(self) -> float:
+        """When the plan said it would arrive (s): the last plan's start plus its duration."""
+    @property
+    def arrival_error(self) -> float | None:
+        """(arrival − planned) / planned, or None if it did not arrive."""
+    @property
+    def cross_track_rms_m(self) -> float:
+        """Root mean square of the cross-track error (m)."""
+    @property
+    def cross_track_max_m(self) -> float:
+        """Largest |cross-track error| (m)."""
+    @property
+    def heading_error_rms_rad(self) -> float:
+        """Root mean square of heading − path direction while sailing (rad)."""
+    @property
+    def heading_error_max_rad(self) -> float:
+        """Largest |heading − path direction| while sailing (rad)."""
+    @property
+    def min_clearance_m(self) -> float:
+        """Smallest distance between the hull and an obstacle (m; capped at the clearance range)."""
+    @property
+    def collisions(self) -> int:
+        """How many times the hull touched an obstacle (contacts, not samples)."""
+    @property
+    def margin_m(self) -> float:
+        """The corridor the plan kept clear on each side of the path (m)."""
+    @property
+    def left_margin(self) -> bool:
+        """The largest cross-track error exceeded the margin."""
+    @property
+    def saturation_fraction(self) -> float:
+        """Fraction of control steps with a thruster at a limit."""
+    @property
+    def sailed_length_m(self) -> float:
+        """Distance sailed over ground (m)."""
+    @property
+    def replans(self) -> int:
+        """Replans done."""
+    @property
+    def simulated_s(self) -> float:
+        """Simulated time (s)."""
+    @property
+    def wall_time_s(self) -> float:
+        """Wall time of the run (s)."""
+    @property
+    def verdict(self) -> Literal["collided", "left_margin", "not_arrived", "sound"]:
+        """The worst that applies: "collided", "left_margin", "not_arrived" or "sound"."""
+    @property
+    def metrics(self) -> dict[str, Any]:
+        """Every measure as a dict (the attributes above, without the verdict)."""
+    @property
+    def thrusters(self) -> list[str]:
+        """The thrusters' names, in the order of `commands`' second axis."""
+    @property
+    def hull(self) -> npt.NDArray[np.float64]:
+        """(M, 2) the hull outline in BODY axes (x forward, y to port; m)."""
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """(N,) sample times (s), every `record_interval_s` (plus the instant of arrival)."""
+    @property
+    def trajectory(self) -> npt.NDArray[np.float64]:
+        """(N, 6) float64 [t_s, x_m, y_m, heading_rad, speed_m_s, yaw_rate_rad_s] (map frame:
+        heading and yaw rate counter-clockwise from east; speed over ground)."""
+    @property
+    def errors(self) -> npt.NDArray[np.float64]:
+        """(N, 5) float64 [t_s, cross_track_m, along_track_m, heading_error_rad,
+        guidance_error_rad]: cross-track positive to starboard of the path, along-track
+        scheduled − actual (> 0: late), heading − path direction, the follower's own error
+        (LOS angle or the trolley's β)."""
+    @property
+    def setpoints(self) -> npt.NDArray[np.float64]:
+        """(N, 4) float64 [t_s, desired_heading_rad, desired_speed_m_s, crab_angle_rad]: what
+        the follower asked (heading in the map frame) and the drift it compensated
+        (positive to port)."""
+    @property
+    def commands(self) -> npt.NDArray[np.float64]:
+        """(N, n_thrusters, 4) float64 [thrust_commanded_n, angle_commanded_rad, thrust_n,
+        angle_rad] per sample and thruster (`thrusters` names them): commanded and actual
+        thrust and azimuth (BODY axes, positive to starboard)."""
+    @property
+    def clearance(self) -> npt.NDArray[np.float64]:
+        """(N,) float64 distance between the hull outline and the nearest obstacle (m; capped
+        at the clearance range)."""
+    @property
+    def collision(self) -> npt.NDArray[np.bool_]:
+        """(N,) bool: the hull touches an obstacle."""
+    @property
+    def saturated(self) -> npt.NDArray[np.bool_]:
+        """(N,) bool: the follower asked more than a thruster could give."""
+    @property
+    def modes(self) -> list[Literal["sailing", "pivoting", "holding"]]:
+        """The follower's mode at each sample: "sailing", "pivoting" or "holding"."""
+    @property
+    def plans(self) -> list[npt.NDArray[np.float64]]:
+        """The first plan and every replan, in order: (M, 6) float64 [x_m, y_m, heading_rad,
+        curvature_1_m, speed_m_s, t_s], `t_s` from the plan's own start (`plan_starts_s`)."""
+    @property
+    def plan_starts_s(self) -> list[float]:
+        """When the vessel started following each plan (s from the run's start)."""
+    @property
+    def replan_events(self) -> list[dict[str, Any]]:
+        """Every replanning attempt: dicts with `t_s`, `reason` ("cross_track" or
+        "map_changed"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
+        `found`, `planned_duration_s` (None if not found) and `error` (None if found)."""
+    def __len__(self) -> int: ...
+    def __eq__(self, other: object, /) -> bool: ...
+    def __reduce__(self) -> tuple[Any, ...]: ...
+
+def sail(
+    map: Map,
+    path: Path | npt.ArrayLike,
+    *,
+    hull: Sequence[Sequence[float]] | npt.ArrayLike | None = None,
+    margin_m: float | None = None,
+    vessel: Vessel | str = ...,  # "gunnerus"
+    controller: str = "alos",
+    wind: _SpeedDirection | None = None,
+    current: _SpeedDirection | None = None,
+    dt_s: float = 0.01,
+    record_interval_s: float = 0.1,
+    arrival_radius_m: float = 3.0,
+    time_limit_factor: float = 2.0,
+    clearance_range_m: float = 50.0,
+) -> FollowRun:
+    """Sails `path` on `map` (as given: pass the map the clearances are measured on)
+    without a planner, so without replanning.
+
+    `path`: a `Path`, or (N, 6) poses [x_m, y_m, heading_rad, curvature_1_m, speed_m_s,
+    t_s]. `hull`: the outline in BODY axes (x forward, y to port; m), default a `Path`'s
+    footprint (needed for an array). `margin_m`: the corridor kept clear on each side,
+    default a `Path`'s footprint margin, else 2 m. The other settings as in
+    `Planner.follow`. The GIL is released while it runs.
+    """
