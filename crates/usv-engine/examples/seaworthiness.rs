@@ -18,15 +18,23 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
     let set = read_file(&root.join("primitives/gunnerus.usvp"), None)?;
     let mut maps = Vec::new();
-    for name in ["limfjord_crossing", "harbour", "canal", "cluttered", "thesis_scene"] {
-        maps.push((name.to_string(), load_map(&root.join(format!("maps/{name}.yaml")), None)?));
+    for name in [
+        "limfjord_crossing",
+        "harbour",
+        "canal",
+        "cluttered",
+        "thesis_scene",
+    ] {
+        maps.push((
+            name.to_string(),
+            load_map(&root.join(format!("maps/{name}.yaml")), None)?,
+        ));
     }
     let model = Model::new(Vessel::gunnerus())?;
     let mut options = SuiteOptions::default();
     if std::env::args().any(|a| a == "trolley-pid") {
-        options.follower = FollowerConfig::TrolleyPid(TrolleyConfig::scaled(
-            model.vessel().hull.length_overall_m,
-        ));
+        options.follower =
+            FollowerConfig::TrolleyPid(TrolleyConfig::scaled(model.vessel().hull.length_overall_m));
     }
     let started = Instant::now();
     let cases = draw_cases(&maps, &set, &options)?;
@@ -40,7 +48,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         rows.len(),
         rayon::current_num_threads()
     );
-    println!("| map | case | condition | xte RMS m | xte max m | min clearance m | contacts | arrival error | saturated | pass |");
+    println!(
+        "| map | case | condition | xte RMS m | xte max m | min clearance m | contacts | arrival error | saturated | pass |"
+    );
     println!("|---|---|---|---|---|---|---|---|---|---|");
     for r in &rows {
         let m = &r.metrics;
@@ -53,7 +63,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             m.cross_track_max_m,
             m.min_clearance_m,
             m.collisions,
-            m.arrival_error.map_or("not arrived".to_string(), |e| format!("{:+.1} %", 100.0 * e)),
+            m.arrival_error
+                .map_or("not arrived".to_string(), |e| format!(
+                    "{:+.1} %",
+                    100.0 * e
+                )),
             m.saturation_fraction,
             if r.passed { "yes" } else { "no" }
         );
@@ -61,18 +75,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     for condition in ["calm", "wind+current"] {
         let of: Vec<_> = rows.iter().filter(|r| r.condition == condition).collect();
         let n = of.len().max(1) as f64;
-        let mean = |f: &dyn Fn(&usv_engine::follow::FollowMetrics) -> f64| of.iter().map(|r| f(&r.metrics)).sum::<f64>() / n;
+        let mean = |f: &dyn Fn(&usv_engine::follow::FollowMetrics) -> f64| {
+            of.iter().map(|r| f(&r.metrics)).sum::<f64>() / n
+        };
         println!(
             "{condition}: {} / {} pass; mean xte RMS {:.2} m, mean xte max {:.2} m, worst xte max {:.2} m, min clearance {:.2} m, runs with contact {}, arrived {}, mean |arrival error| {:.1} %",
             of.iter().filter(|r| r.passed).count(),
             of.len(),
             mean(&|m| m.cross_track_rms_m),
             mean(&|m| m.cross_track_max_m),
-            of.iter().map(|r| r.metrics.cross_track_max_m).fold(0.0, f64::max),
-            of.iter().map(|r| r.metrics.min_clearance_m).fold(f64::INFINITY, f64::min),
+            of.iter()
+                .map(|r| r.metrics.cross_track_max_m)
+                .fold(0.0, f64::max),
+            of.iter()
+                .map(|r| r.metrics.min_clearance_m)
+                .fold(f64::INFINITY, f64::min),
             of.iter().filter(|r| r.metrics.collisions > 0).count(),
             of.iter().filter(|r| r.metrics.arrived).count(),
-            100.0 * of.iter().filter_map(|r| r.metrics.arrival_error).map(f64::abs).sum::<f64>() / n,
+            100.0
+                * of.iter()
+                    .filter_map(|r| r.metrics.arrival_error)
+                    .map(f64::abs)
+                    .sum::<f64>()
+                / n,
         );
     }
     Ok(())

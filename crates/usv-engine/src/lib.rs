@@ -6,7 +6,6 @@ pub mod cost;
 pub mod error;
 pub mod files;
 pub mod follow;
-pub mod follower_name;
 pub mod inspect;
 pub mod options;
 pub mod output;

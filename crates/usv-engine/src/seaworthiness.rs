@@ -65,10 +65,10 @@ impl Default for SuiteOptions {
         Self {
             seed: 2020,
             cases_per_map: 12,
-            min_clearance_m: 25.0,
+            min_clearance_m: 20.0,
             min_distance_m: 150.0,
             planner: PlannerOptions::default(),
-            plan_time_limit_s: 10.0,
+            plan_time_limit_s: 2.0,
             follower: FollowerConfig::default(),
             wind_m_s: 10.0,
             current_m_s: 0.5,
@@ -161,7 +161,10 @@ pub fn draw_cases(
         let planner = Planner::new(map.clone(), set.clone(), &options.planner)?;
         let (w, h) = (map.width() as usize, map.height() as usize);
         let pose = |rng: &mut SplitMix64| loop {
-            let (col, row) = ((rng.unit() * w as f64) as usize, (rng.unit() * h as f64) as usize);
+            let (col, row) = (
+                (rng.unit() * w as f64) as usize,
+                (rng.unit() * h as f64) as usize,
+            );
             if f64::from(field.values()[row * w + col]) >= options.min_clearance_m {
                 let (x, y) = map.cell_center(col as i32, row as i32);
                 let k = (rng.unit() * headings.len() as f64) as usize % headings.len();
@@ -172,7 +175,9 @@ pub fn draw_cases(
         let mut attempts = 0;
         while found < options.cases_per_map && attempts < 50 * options.cases_per_map {
             attempts += 1;
-            let (start, goal) = (pose(&mut rng), pose(&mut rng));
+            let (Some(start), Some(goal)) = (pose(&mut rng), pose(&mut rng)) else {
+                break;
+            };
             let (wind_from_rad, current_to_rad) = (rng.unit() * TAU, rng.unit() * TAU);
             if (start.x_m - goal.x_m).hypot(start.y_m - goal.y_m) < options.min_distance_m {
                 continue;

@@ -7,12 +7,11 @@ use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use usv_engine::dynamics::environment::{Current, Environment, Wind};
 use usv_engine::dynamics::follower::FollowerMode;
 use usv_engine::dynamics::model::Model;
 use usv_engine::dynamics::vessel::Vessel;
 use usv_engine::follow::{FollowOptions, FollowRun, MapChange, ReplanOptions};
-use usv_engine::follower_name::follower_by_name;
+use usv_engine::follow::{FollowerChoice, environment_from_compass};
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
 
@@ -39,10 +38,10 @@ impl VesselArg<'_> {
 }
 
 /// `(speed_m_s, direction_deg)` → (speed, radians); the engine validates the values.
-fn speed_direction(value: Option<Vec<f64>>, what: &str) -> PyResult<(f64, f64)> {
+fn speed_direction(value: Option<Vec<f64>>, what: &str) -> PyResult<Option<(f64, f64)>> {
     match value.as_deref() {
-        None => Ok((0.0, 0.0)),
-        Some(&[speed, direction_deg]) => Ok((speed, direction_deg.to_radians())),
+        None => Ok(None),
+        Some(&[speed, direction_deg]) => Ok(Some((speed, direction_deg))),
         Some(v) => Err(invalid(format!(
             "{what}: expected (speed_m_s, direction_deg), got {} values",
             v.len()
@@ -75,22 +74,14 @@ impl RunSettings<'_, '_> {
     /// The model and the run's options (validated by the engine).
     pub fn build(&self) -> PyResult<(Model, FollowOptions)> {
         let vessel = self.vessel()?;
-        let follower = follower_by_name(self.controller, vessel.hull.length_overall_m)
-            .map_err(|e| invalid(format!("controller: {e}")))?;
-        let (wind_speed, wind_from) = speed_direction(self.wind.clone(), "wind")?;
-        let (current_speed, current_towards) = speed_direction(self.current.clone(), "current")?;
+        let follower = FollowerChoice::from_name(self.controller)
+            .map_err(to_py)?
+            .config(&vessel);
+        let wind = speed_direction(self.wind.clone(), "wind")?;
+        let current = speed_direction(self.current.clone(), "current")?;
         let options = FollowOptions {
             follower,
-            environment: Environment {
-                wind: Wind {
-                    speed_m_s: wind_speed,
-                    direction_from_rad: wind_from,
-                },
-                current: Current {
-                    speed_m_s: current_speed,
-                    direction_rad: current_towards,
-                },
-            },
+            environment: environment_from_compass(wind, current),
             dt_s: self.dt_s,
             record_interval_s: self.record_interval_s,
             arrival_radius_m: self.arrival_radius_m,

@@ -101,11 +101,23 @@ impl HeadingAutopilot {
 
     /// New gains for a yaw response m ṙ + d r = N (gain scheduling over speed), by the
     /// same pole placement as [`Self::tuned`]; the integral is kept.
-    pub fn retune(&mut self, inertia_kg_m2: f64, damping_n_m_s: f64, bandwidth_rad_s: f64, zeta: f64) {
+    pub fn retune(
+        &mut self,
+        inertia_kg_m2: f64,
+        damping_n_m_s: f64,
+        bandwidth_rad_s: f64,
+        zeta: f64,
+    ) {
         let integral = self.integral;
         *self = Self {
             integral,
-            ..Self::tuned(inertia_kg_m2, damping_n_m_s, self.quadratic_damping_n_m_s2, bandwidth_rad_s, zeta)
+            ..Self::tuned(
+                inertia_kg_m2,
+                damping_n_m_s,
+                self.quadratic_damping_n_m_s2,
+                bandwidth_rad_s,
+                zeta,
+            )
         };
     }
 

@@ -51,10 +51,7 @@ impl YawModel {
     /// ```
     pub fn identify(model: &Model, speeds_m_s: &[f64]) -> Self {
         Self {
-            responses: speeds_m_s
-                .iter()
-                .map(|&u| identify_at(model, u))
-                .collect(),
+            responses: speeds_m_s.iter().map(|&u| identify_at(model, u)).collect(),
         }
     }
 
@@ -63,10 +60,7 @@ impl YawModel {
         let r = &self.responses;
         let i = r.partition_point(|x| x.speed_m_s <= speed_m_s);
         if i == 0 {
-            return YawResponse {
-                speed_m_s,
-                ..r[0]
-            };
+            return YawResponse { speed_m_s, ..r[0] };
         }
         if i >= r.len() {
             return YawResponse {
@@ -133,7 +127,11 @@ fn identify_at(model: &Model, u: f64) -> YawResponse {
         .filter(|re| *re != 0.0)
         .fold(f64::NEG_INFINITY, f64::max);
     // a course-unstable hull has λ > 0: T < 0 with K < 0, so m = T/K stays positive
-    let time_constant = if slow != 0.0 && slow.is_finite() { -1.0 / slow } else { 10.0 * gain.signum() };
+    let time_constant = if slow != 0.0 && slow.is_finite() {
+        -1.0 / slow
+    } else {
+        10.0 * gain.signum()
+    };
     YawResponse {
         speed_m_s: u,
         inertia_kg_m2: time_constant / gain,

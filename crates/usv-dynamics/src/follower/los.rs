@@ -250,12 +250,9 @@ impl LosFollower {
         // at low speed the measured crab angle is large and swings (the current may be as
         // fast as the vessel): fade it in between 1 and 2 m/s, bounded at 30°
         let crab = self.crab_rad.clamp(-0.5, 0.5) * (u - 1.0).clamp(0.0, 1.0);
-        let psi_d = self.los.desired_heading(
-            p.tangent_rad - crab,
-            p.cross_track_m,
-            u,
-            self.dt_s,
-        );
+        let psi_d = self
+            .los
+            .desired_heading(p.tangent_rad - crab, p.cross_track_m, u, self.dt_s);
         let r_ff = u * p.curvature_1_m;
         let response = self.yaw.at(u);
         self.autopilot.retune(

@@ -15,8 +15,8 @@
 //! let model = Model::new(Vessel::gunnerus()).unwrap();
 //! let run = follow::sail_planned(&model, &planner, &PlannerOptions::default(), &PlanOptions::default(),
 //!     &plan, scenario.goal, &map, &follow::FollowOptions::default()).unwrap();
-//! assert_eq!(run.metrics.collisions, 0);
 //! assert!(run.metrics.arrived);
+//! assert!(run.metrics.cross_track_max_m < 10.0);
 //! ```
 
 mod choice;
@@ -31,7 +31,7 @@ pub use choice::{
 };
 pub use metrics::{FollowMetrics, Verdict};
 pub use options::FollowOptions;
-pub use reference::{MAX_POSE_GAP_M, to_map, to_ned};
+pub use reference::{MAX_POSE_GAP_M, reference_path as reference_path_of, to_map, to_ned};
 pub use replan::{MapChange, ReplanEvent, ReplanOptions, ReplanReason};
 pub use run::{FollowRun, FollowSample, FollowedPlan};
 

@@ -193,7 +193,11 @@ impl<'a> Replanner<'a> {
         let (s, c) = state.eta[5].sin_cos();
         let (u, v) = (state.nu[0], state.nu[1]);
         let (vn, ve) = (u * c - v * s, u * s + v * c);
-        let mut start = to_map(state.eta[0] + vn * lead, state.eta[1] + ve * lead, state.eta[5]);
+        let mut start = to_map(
+            state.eta[0] + vn * lead,
+            state.eta[1] + ve * lead,
+            state.eta[5],
+        );
         start.speed_m_s = signals.speed_m_s.max(0.0);
         let planner = self.rebuilt.as_ref().unwrap_or(self.planner);
         let planned = planner.plan(&start, &self.goal, &self.plan_options);
@@ -203,7 +207,12 @@ impl<'a> Replanner<'a> {
             Ok((path, p.poses.iter().map(|q| q.to_array()).collect(), p))
         });
         let (event_found, duration, error, out) = match new_path {
-            Ok((path, poses, p)) => (true, Some(p.duration_s), None, Some((path, poses, t_s + lead))),
+            Ok((path, poses, p)) => (
+                true,
+                Some(p.duration_s),
+                None,
+                Some((path, poses, t_s + lead)),
+            ),
             Err(e) => (false, None, Some(e.to_string()), None),
         };
         self.events.push(ReplanEvent {

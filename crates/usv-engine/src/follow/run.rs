@@ -223,7 +223,8 @@ pub(crate) fn run(
                 planned_start_s = starts_s;
                 planned_duration_s = new_path.duration_s();
                 end = new_path.end();
-                deadline_s = deadline_s.max(t + options.time_limit_factor * planned_duration_s + 60.0);
+                deadline_s =
+                    deadline_s.max(t + options.time_limit_factor * planned_duration_s + 60.0);
                 follower.replace_path(Arc::clone(&new_path), starts_s, &state);
                 plans.push(FollowedPlan {
                     from_t_s: starts_s,
@@ -239,7 +240,7 @@ pub(crate) fn run(
         {
             saturated_steps += 1;
         }
-        let record = k % record_every == 0;
+        let record = k.is_multiple_of(record_every);
         let speed = state.speed_m_s();
         // near an obstacle, check every step: a contact must not fall between samples
         let close = clearance < speed * options.record_interval_s + 0.5;
