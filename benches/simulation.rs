@@ -1,7 +1,8 @@
 //! Simulation speed of the full 6-DOF model: one RK4 step (4 evaluations of every term:
 //! rigid-body and added-mass Coriolis, damping, restoring, ballast, thrusters, wind, current)
-//! and a 100 s run at the default dt = 0.01 s. Target: ≤ 2 µs per step, i.e. ≥ 5 000× real
-//! time on one core.
+//! and a 100 s run at the default dt = 0.01 s. Target: ≤ 0.8 µs per step (0.7 µs aimed for),
+//! so that the closed loop with guidance and control (≈ 0.1–0.2 µs) stays within 1 µs per
+//! step, i.e. ≥ 10 000× real time on one core.
 
 use std::hint::black_box;
 use std::time::Duration;

@@ -52,6 +52,49 @@ pub fn ballast_force(
     g0
 }
 
+/// The tanks of [`ballast_force`] lumped once: the total weight W = Σ W_i and its first
+/// moment Σ W_i r_i, so that g_0 = −[W d; (Σ W_i r_i) × d] with d = Rᵀ (0, 0, 1) the NED
+/// "down" in BODY. This is what the model evaluates at every step.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BallastLoad {
+    weight_n: f64,
+    moment_n_m: Vector3<f64>,
+}
+
+impl BallastLoad {
+    /// The lumped weight of `tanks`.
+    pub fn new(tanks: &[BallastTank], rho_kg_m3: f64, g_m_s2: f64) -> Self {
+        let mut load = Self {
+            weight_n: 0.0,
+            moment_n_m: Vector3::zeros(),
+        };
+        for t in tanks {
+            let w = rho_kg_m3 * g_m_s2 * t.volume_m3 * t.fill;
+            load.weight_n += w;
+            load.moment_n_m += Vector3::from(t.position_m) * w;
+        }
+        load
+    }
+
+    /// g_0 for NED "down" in BODY axes `down_body` = Rᵀ (0, 0, 1), the last row of R_zyx;
+    /// equal to [`ballast_force`] up to rounding.
+    ///
+    /// ```
+    /// use nalgebra::{Matrix3, Vector3};
+    /// use usv_dynamics::ballast::{ballast_force, BallastLoad, BallastTank};
+    /// let t = [BallastTank { name: "fwd".into(), volume_m3: 10.0, fill: 1.0, position_m: [5.0, 0.0, 1.0] }];
+    /// let g0 = BallastLoad::new(&t, 1025.0, 9.81).force(&Vector3::z());
+    /// assert!((g0 - ballast_force(&t, 1025.0, 9.81, &Matrix3::identity())).norm() < 1e-9);
+    /// ```
+    #[inline]
+    pub fn force(&self, down_body: &Vector3<f64>) -> Vector6<f64> {
+        let f = down_body * self.weight_n;
+        let m = self.moment_n_m.cross(down_body);
+        // left-hand side sign: g_0 = −(force, moment) of the weight
+        -Vector6::new(f.x, f.y, f.z, m.x, m.y, m.z)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -84,6 +127,26 @@ mod tests {
             0.0,
         );
         assert!((g0 - expect).norm() < 1e-6, "{g0} vs {expect}");
+    }
+
+    #[test]
+    fn lumped_load_equals_the_sum_over_tanks() {
+        let tanks: Vec<_> = [(4.0, 0.5, [-3.0, 2.0, 0.5]), (6.0, 1.0, [7.0, -1.0, 1.0])]
+            .into_iter()
+            .map(|(volume_m3, fill, position_m)| BallastTank {
+                name: "t".into(),
+                volume_m3,
+                fill,
+                position_m,
+            })
+            .collect();
+        let load = BallastLoad::new(&tanks, 1025.0, 9.81);
+        for (phi, theta, psi) in [(0.0, 0.0, 0.0), (0.2, -0.1, 1.0), (-0.4, 0.3, -2.5)] {
+            let r = rotation_zyx(phi, theta, psi);
+            let want = ballast_force(&tanks, 1025.0, 9.81, &r);
+            let down = r.row(2).transpose();
+            assert!((load.force(&down) - want).amax() <= 1e-12 * want.amax());
+        }
     }
 
     #[test]

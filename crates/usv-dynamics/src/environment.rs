@@ -54,7 +54,27 @@ pub struct Environment {
     pub wind: Wind,
 }
 
+/// The current and wind velocities of an [`Environment`] in NED. They depend on the
+/// environment only, so [`crate::simulate::rk4_step`] works out their sines and cosines once
+/// per environment rather than in each of its four model evaluations.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct EnvironmentVelocities {
+    /// v_c, `None` without current (so that calm water skips the current terms).
+    pub current_ned: Option<Vector3<f64>>,
+    /// The air velocity, `None` without wind.
+    pub wind_ned: Option<Vector3<f64>>,
+}
+
 impl Environment {
+    /// The current and wind velocities in NED.
+    #[inline]
+    pub(crate) fn velocities(&self) -> EnvironmentVelocities {
+        EnvironmentVelocities {
+            current_ned: (self.current.speed_m_s != 0.0).then(|| self.current.velocity_ned()),
+            wind_ned: (self.wind.speed_m_s != 0.0).then(|| self.wind.velocity_ned()),
+        }
+    }
+
     /// Calm water, no wind.
     pub const CALM: Environment = Environment {
         current: Current {

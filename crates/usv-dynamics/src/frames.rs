@@ -47,6 +47,53 @@ impl EulerTrig {
     }
 }
 
+/// (sin(a + δ), cos(a + δ)) from (sin a, cos a), for the small step δ of an integrator
+/// stage (RK4 evaluates at a + h·a', with h·a' ≈ 10⁻³ rad at dt = 0.01 s): the angle-sum
+/// formulas, with sin δ and 1 − cos δ from their Taylor series. For |δ| ≤ 1/64 the first
+/// omitted terms (δ⁹/9!, δ¹⁰/10!) are below 10⁻²⁰ relative, so this is sin and cos of a + δ
+/// to rounding, at a fraction of the cost of `sin_cos`. Larger steps take `sin_cos` of
+/// `a_plus_delta`, the angle itself.
+///
+/// ```
+/// use usv_dynamics::frames::sin_cos_advanced;
+/// let (a, d) = (2.0_f64, 1e-3);
+/// let (s, c) = sin_cos_advanced(a.sin_cos(), d, a + d);
+/// assert!((s - (a + d).sin()).abs() < 1e-15 && (c - (a + d).cos()).abs() < 1e-15);
+/// ```
+#[inline]
+pub fn sin_cos_advanced((sa, ca): (f64, f64), delta: f64, a_plus_delta: f64) -> (f64, f64) {
+    if delta.abs() > 1.0 / 64.0 {
+        return a_plus_delta.sin_cos();
+    }
+    let d2 = delta * delta;
+    let sin_d = delta * (1.0 - d2 * (1.0 / 6.0 - d2 * (1.0 / 120.0 - d2 * (1.0 / 5040.0))));
+    // 1 − cos δ, so that the small corrections are added to sin a and cos a last
+    let vers_d = d2 * (0.5 - d2 * (1.0 / 24.0 - d2 * (1.0 / 720.0 - d2 * (1.0 / 40_320.0))));
+    (
+        sa + (ca * sin_d - sa * vers_d),
+        ca - (sa * sin_d + ca * vers_d),
+    )
+}
+
+impl EulerTrig {
+    /// The sines and cosines of (φ + δφ, θ + δθ, ψ + δψ), see [`sin_cos_advanced`];
+    /// `angles` are the advanced angles themselves.
+    #[inline]
+    pub fn advanced(&self, delta: [f64; 3], angles: [f64; 3]) -> Self {
+        let (sphi, cphi) = sin_cos_advanced((self.sphi, self.cphi), delta[0], angles[0]);
+        let (sth, cth) = sin_cos_advanced((self.sth, self.cth), delta[1], angles[1]);
+        let (spsi, cpsi) = sin_cos_advanced((self.spsi, self.cpsi), delta[2], angles[2]);
+        Self {
+            sphi,
+            cphi,
+            sth,
+            cth,
+            spsi,
+            cpsi,
+        }
+    }
+}
+
 /// [`rotation_zyx`] from precomputed sines and cosines.
 #[inline]
 pub fn rotation_zyx_trig(e: &EulerTrig) -> Matrix3<f64> {
@@ -87,7 +134,9 @@ pub fn t_theta_trig(e: &EulerTrig) -> Matrix3<f64> {
         cth,
         ..
     } = *e;
-    let tth = sth / cth;
+    // one division instead of three: tan θ = sin θ / cos θ and the last row share 1/cos θ
+    let inv_cth = 1.0 / cth;
+    let tth = sth * inv_cth;
     Matrix3::new(
         1.0,
         sphi * tth,
@@ -96,8 +145,8 @@ pub fn t_theta_trig(e: &EulerTrig) -> Matrix3<f64> {
         cphi,
         -sphi,
         0.0,
-        sphi / cth,
-        cphi / cth,
+        sphi * inv_cth,
+        cphi * inv_cth,
     )
 }
 
@@ -226,6 +275,25 @@ mod tests {
             assert!((p - Matrix6::identity()).norm() < 1e-12, "{p}");
             let numeric = j_theta(&eta).try_inverse().unwrap();
             assert!((numeric - j_theta_inverse(&eta)).norm() < 1e-10);
+        }
+    }
+
+    #[test]
+    fn advanced_sines_and_cosines_equal_sin_cos_to_rounding() {
+        let mut k = 0.61_f64;
+        for _ in 0..20_000 {
+            k = (k * 997.0 + 0.123).fract();
+            let a = 40.0 * (k - 0.5);
+            let d = ((k * 13.0).fract() - 0.5) * 2.0 / 64.0 * 1.2; // both sides of 1/64
+            let (s, c) = sin_cos_advanced(a.sin_cos(), d, a + d);
+            let (s_ref, c_ref) = (a + d).sin_cos();
+            // sin a, cos a and a + δ are each rounded: a few units of 1e-16, plus the
+            // rounding of the angle a + δ itself (|a| ulp)
+            let tol = 1e-15 + 2.0 * f64::EPSILON * a.abs();
+            assert!(
+                (s - s_ref).abs() < tol && (c - c_ref).abs() < tol,
+                "{a} + {d}"
+            );
         }
     }
 

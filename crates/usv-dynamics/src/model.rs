@@ -11,15 +11,15 @@
 
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
-use crate::ballast::ballast_force;
+use crate::ballast::{BallastLoad, ballast_force};
 use crate::coriolis::coriolis_force;
 use crate::damping::Damping;
-use crate::environment::Environment;
-use crate::frames::{EulerTrig, rotation_zyx, rotation_zyx_trig, t_theta_trig};
+use crate::environment::{Environment, EnvironmentVelocities};
+use crate::frames::{EulerTrig, rotation_zyx, rotation_zyx_trig, sin_cos_advanced, t_theta_trig};
 use crate::restoring::Restoring;
 use crate::thruster::ThrusterState;
 use crate::vessel::{MAX_THRUSTERS, Vessel, VesselError};
-use crate::wind::WindParams;
+use crate::wind::WindLoad;
 
 /// The simulation state: pose η (NED), velocity ν (BODY) and the thruster states.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -87,6 +87,59 @@ impl State {
     }
 }
 
+/// The sines and cosines of every angle in a state: the Euler angles (φ, θ, ψ) and the
+/// thruster azimuths α_i. RK4 works them out once per step and carries them to its stages
+/// with [`Self::advanced`] (see [`crate::simulate::rk4_step`]): the sine and cosine calls are
+/// most of the cost of an evaluation otherwise.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct StateTrig {
+    pub euler: EulerTrig,
+    /// (sin α_i, cos α_i) of the first `n` thrusters.
+    pub azimuth: [(f64, f64); MAX_THRUSTERS],
+}
+
+impl StateTrig {
+    /// The sines and cosines of state `s` with `n` thrusters.
+    #[inline]
+    pub fn new(s: &State, n: usize) -> Self {
+        let mut azimuth = [(0.0, 1.0); MAX_THRUSTERS];
+        for i in 0..n {
+            let a = s.thrusters[i].angle_rad;
+            // thrusters are mostly commanded alike (Command::uniform) and then sit at the same
+            // azimuth: one sin_cos per distinct angle
+            azimuth[i] = if i > 0 && a == s.thrusters[i - 1].angle_rad {
+                azimuth[i - 1]
+            } else {
+                a.sin_cos()
+            };
+        }
+        Self {
+            euler: EulerTrig::new(s.eta[3], s.eta[4], s.eta[5]),
+            azimuth,
+        }
+    }
+
+    /// The sines and cosines at the stage `stage` = `base.add_scaled(d, h, n)`, from these
+    /// (those of `base`) by the angle-sum formulas ([`sin_cos_advanced`]).
+    #[inline]
+    pub fn advanced(&self, stage: &State, d: &State, h: f64, n: usize) -> Self {
+        let euler = self.euler.advanced(
+            [d.eta[3] * h, d.eta[4] * h, d.eta[5] * h],
+            [stage.eta[3], stage.eta[4], stage.eta[5]],
+        );
+        let mut azimuth = self.azimuth;
+        for ((sc, rate), at_stage) in azimuth
+            .iter_mut()
+            .zip(&d.thrusters)
+            .zip(&stage.thrusters)
+            .take(n)
+        {
+            *sc = sin_cos_advanced(*sc, rate.angle_rad * h, at_stage.angle_rad);
+        }
+        Self { euler, azimuth }
+    }
+}
+
 /// The commanded thrust and azimuth of every thruster.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Command {
@@ -127,6 +180,7 @@ pub struct Forces {
 
 impl Forces {
     /// The right-hand side M ν'.
+    #[inline]
     pub fn total(&self) -> Vector6<f64> {
         self.thrust + self.wind + self.current_inertia
             - self.coriolis_rigid_body
@@ -153,13 +207,15 @@ pub struct Model {
     m_inv: Matrix6<f64>,
     damping: Damping,
     restoring: Restoring,
-    wind: WindParams,
-    loa_m: f64,
+    wind: WindLoad,
+    /// The ballast tanks lumped into one weight, `None` without tanks.
+    ballast: Option<BallastLoad>,
     n_thrusters: usize,
 }
 
 impl Model {
-    /// Validates the vessel and precomputes M, M⁻¹ and the force models.
+    /// Validates the vessel and precomputes M, M⁻¹ and the force models (everything in them
+    /// that does not depend on the state).
     pub fn new(vessel: Vessel) -> Result<Self, VesselError> {
         vessel.validate()?;
         let m_rb = vessel.rigid_body_mass();
@@ -170,11 +226,15 @@ impl Model {
                 field: "mass_matrix",
             })?
             .inverse();
+        let h = &vessel.hydrostatics;
+        let ballast = (!vessel.ballast_tanks.is_empty()).then(|| {
+            BallastLoad::new(&vessel.ballast_tanks, h.water_density_kg_m3, h.gravity_m_s2)
+        });
         Ok(Self {
             damping: vessel.damping(),
             restoring: vessel.restoring(),
-            wind: vessel.wind.clone(),
-            loa_m: vessel.hull.length_overall_m,
+            wind: WindLoad::new(&vessel.wind, vessel.hull.length_overall_m),
+            ballast,
             n_thrusters: vessel.thrusters.len(),
             m_rb,
             m_a,
@@ -235,55 +295,49 @@ impl Model {
     /// Every force term at state `s` (for inspection; [`Self::derivative`] uses the same).
     #[inline]
     pub fn forces(&self, s: &State, env: &Environment) -> Forces {
-        let trig = EulerTrig::new(s.eta[3], s.eta[4], s.eta[5]);
-        self.forces_with_rotation(s, env, &trig, &rotation_zyx_trig(&trig))
+        let trig = StateTrig::new(s, self.n_thrusters);
+        let r = rotation_zyx_trig(&trig.euler);
+        self.forces_with_rotation(s, &env.velocities(), &trig, &r)
     }
 
     #[inline]
     fn forces_with_rotation(
         &self,
         s: &State,
-        env: &Environment,
-        trig: &EulerTrig,
+        env: &EnvironmentVelocities,
+        trig: &StateTrig,
         r: &Matrix3<f64>,
     ) -> Forces {
         let nu = &s.nu;
         let omega = Vector3::new(nu[3], nu[4], nu[5]);
         // current: ν_c = [Rᵀ v_c; 0] and its derivative for a current fixed in NED
-        let (nu_r, current_inertia) = if env.current.speed_m_s != 0.0 {
-            let vc = env.current.velocity_body(r);
-            let vc_dot = -omega.cross(&vc);
-            let nu_c = Vector6::new(vc.x, vc.y, vc.z, 0.0, 0.0, 0.0);
-            (
-                nu - nu_c,
-                self.m_a * Vector6::new(vc_dot.x, vc_dot.y, vc_dot.z, 0.0, 0.0, 0.0),
-            )
-        } else {
-            (*nu, Vector6::zeros())
+        let (nu_r, current_inertia) = match env.current_ned {
+            Some(vc_ned) => {
+                let vc = r.tr_mul(&vc_ned);
+                let vc_dot = -omega.cross(&vc);
+                let nu_c = Vector6::new(vc.x, vc.y, vc.z, 0.0, 0.0, 0.0);
+                // M_A ν_c' with ν_c' = [v_c'; 0]: only the first three columns of M_A act
+                (nu - nu_c, self.m_a.fixed_columns::<3>(0) * vc_dot)
+            }
+            None => (*nu, Vector6::zeros()),
         };
         let mut thrust = Vector6::zeros();
-        for (p, st) in self.vessel.thrusters.iter().zip(s.thrusters.iter()) {
-            thrust += p.force(st);
+        for ((p, st), azimuth) in self
+            .vessel
+            .thrusters
+            .iter()
+            .zip(&s.thrusters)
+            .zip(&trig.azimuth)
+        {
+            thrust += p.force_trig(st.thrust_n, *azimuth);
         }
-        let vw = if env.wind.speed_m_s != 0.0 {
-            r.transpose() * env.wind.velocity_ned()
-        } else {
-            Vector3::zeros()
-        };
-        let wind = self
-            .wind
-            .force_relative(nu[0] - vw.x, nu[1] - vw.y, self.loa_m);
-        let ballast = if self.vessel.ballast_tanks.is_empty() {
-            Vector6::zeros()
-        } else {
-            let h = &self.vessel.hydrostatics;
-            ballast_force(
-                &self.vessel.ballast_tanks,
-                h.water_density_kg_m3,
-                h.gravity_m_s2,
-                r,
-            )
-        };
+        // the air drag of the vessel's own motion acts without wind as well
+        let vw = env.wind_ned.map_or_else(Vector3::zeros, |w| r.tr_mul(&w));
+        let wind = self.wind.force(nu[0] - vw.x, nu[1] - vw.y);
+        // NED "down" in BODY, Rᵀ (0, 0, 1): the last row of R
+        let ballast = self.ballast.map_or_else(Vector6::zeros, |b| {
+            b.force(&Vector3::new(r[(2, 0)], r[(2, 1)], r[(2, 2)]))
+        });
         Forces {
             thrust,
             wind,
@@ -291,9 +345,13 @@ impl Model {
             coriolis_rigid_body: coriolis_force(&self.m_rb, nu),
             coriolis_added_mass: coriolis_force(&self.m_a, &nu_r),
             damping: self.damping.force(&nu_r),
-            restoring: self
-                .restoring
-                .force_trig(s.eta[2], trig.sphi, trig.cphi, trig.sth, trig.cth),
+            restoring: self.restoring.force_trig(
+                s.eta[2],
+                trig.euler.sphi,
+                trig.euler.cphi,
+                trig.euler.sth,
+                trig.euler.cth,
+            ),
             ballast,
         }
     }
@@ -301,12 +359,26 @@ impl Model {
     /// The state derivative (η', ν', thruster rates) for command `cmd`.
     #[inline]
     pub fn derivative(&self, s: &State, cmd: &Command, env: &Environment) -> State {
-        let trig = EulerTrig::new(s.eta[3], s.eta[4], s.eta[5]);
-        let r = rotation_zyx_trig(&trig);
-        let t = t_theta_trig(&trig);
+        let trig = StateTrig::new(s, self.n_thrusters);
+        self.derivative_in(s, cmd, &env.velocities(), &trig)
+    }
+
+    /// [`Self::derivative`] with the environment's velocities and the state's sines and
+    /// cosines worked out beforehand (once per RK4 step, see [`crate::simulate::rk4_step`]).
+    /// `trig` must be that of `s`.
+    #[inline]
+    pub(crate) fn derivative_in(
+        &self,
+        s: &State,
+        cmd: &Command,
+        env: &EnvironmentVelocities,
+        trig: &StateTrig,
+    ) -> State {
+        let r = rotation_zyx_trig(&trig.euler);
+        let t = t_theta_trig(&trig.euler);
         let lin = r * Vector3::new(s.nu[0], s.nu[1], s.nu[2]);
         let ang = t * Vector3::new(s.nu[3], s.nu[4], s.nu[5]);
-        let forces = self.forces_with_rotation(s, env, &trig, &r);
+        let forces = self.forces_with_rotation(s, env, trig, &r);
         let mut d = State {
             eta: Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
             nu: self.m_inv * forces.total(),

@@ -3,7 +3,7 @@
 use serde::Serialize;
 
 use crate::environment::EnvironmentSchedule;
-use crate::model::{Command, Model, State};
+use crate::model::{Command, Model, State, StateTrig};
 use crate::thruster::ThrusterState;
 
 /// The default integration step (s).
@@ -34,10 +34,21 @@ pub fn rk4_step(
     let e0 = env.at(t_s);
     let e1 = env.at(t_s + h2);
     let e2 = env.at(t_s + dt_s);
-    let k1 = model.derivative(s, cmd, &e0);
-    let k2 = model.derivative(&s.add_scaled(&k1, h2, n), cmd, &e1);
-    let k3 = model.derivative(&s.add_scaled(&k2, h2, n), cmd, &e1);
-    let k4 = model.derivative(&s.add_scaled(&k3, dt_s, n), cmd, &e2);
+    // the environment's velocities (their sines and cosines) once per distinct environment,
+    // not once per stage: within a step the environment rarely changes
+    let v0 = e0.velocities();
+    let v1 = if e1 == e0 { v0 } else { e1.velocities() };
+    let v2 = if e2 == e1 { v1 } else { e2.velocities() };
+    // the sines and cosines of the state's angles once per step, carried to the stages by the
+    // angle-sum formulas (the stages are only h·rate ≈ 10⁻³ rad away)
+    let t1 = StateTrig::new(s, n);
+    let k1 = model.derivative_in(s, cmd, &v0, &t1);
+    let s2 = s.add_scaled(&k1, h2, n);
+    let k2 = model.derivative_in(&s2, cmd, &v1, &t1.advanced(&s2, &k1, h2, n));
+    let s3 = s.add_scaled(&k2, h2, n);
+    let k3 = model.derivative_in(&s3, cmd, &v1, &t1.advanced(&s3, &k2, h2, n));
+    let s4 = s.add_scaled(&k3, dt_s, n);
+    let k4 = model.derivative_in(&s4, cmd, &v2, &t1.advanced(&s4, &k3, dt_s, n));
     s.rk4_combine([&k1, &k2, &k3, &k4], dt_s, n)
 }
 

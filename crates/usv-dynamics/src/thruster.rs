@@ -75,8 +75,14 @@ impl ThrusterParams {
     /// The generalised force [F; r × F] of this thruster in state `s`.
     #[inline]
     pub fn force(&self, s: &ThrusterState) -> Vector6<f64> {
-        let (sa, ca) = s.angle_rad.sin_cos();
-        let f = Vector3::new(s.thrust_n * ca, s.thrust_n * sa, 0.0);
+        self.force_trig(s.thrust_n, s.angle_rad.sin_cos())
+    }
+
+    /// [`Self::force`] from the thrust and (sin α, cos α), for callers that share the sine
+    /// and cosine between thrusters at the same azimuth.
+    #[inline]
+    pub fn force_trig(&self, thrust_n: f64, (sa, ca): (f64, f64)) -> Vector6<f64> {
+        let f = Vector3::new(thrust_n * ca, thrust_n * sa, 0.0);
         let m = Vector3::from(self.position_m).cross(&f);
         Vector6::new(f.x, f.y, 0.0, m.x, m.y, m.z)
     }

@@ -259,6 +259,89 @@ impl WindParams {
     }
 }
 
+/// [`WindParams::force_relative`] with everything that does not depend on the relative wind
+/// worked out once: the table row, the area ratios and the lever arms. This is what the model
+/// evaluates at every step; it is the same formula, rearranged with CD_l A_Lw = CD_l_AF A_Fw
+/// and CK A_Lw H_m = κ s_H CY A_Lw:
+///
+/// X = −q CD_l_AF A_Fw cos γ / den, Y = q CD_t A_Lw sin γ / den, K = κ s_H Y,
+/// N = [s_L − 0.18 L_oa (|γ| − π/2)] Y.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindLoad {
+    /// ρ_a / 2.
+    half_air_density: f64,
+    /// CD_l_AF A_Fw for wind from ahead (|γ| ≤ π/2) and from astern.
+    longitudinal: [f64; 2],
+    /// δ/2 (1 − CD_l/CD_t) for wind from ahead and from astern: den = 1 − this · sin² 2γ.
+    cross_flow: [f64; 2],
+    /// CD_t A_Lw.
+    transverse: f64,
+    /// κ s_H, the roll arm of Y.
+    roll_arm_m: f64,
+    /// s_L, the yaw arm of Y at beam wind.
+    yaw_arm_m: f64,
+    /// 0.18 L_oa: how far the yaw arm moves aft per radian of |γ| − π/2.
+    yaw_arm_slope_m: f64,
+}
+
+impl WindLoad {
+    /// The precomputed load of `params` on a hull of overall length `loa_m`.
+    pub fn new(params: &WindParams, loa_m: f64) -> Self {
+        let b = params.vessel_type.coefficients();
+        let side = |cd_l_af: f64| {
+            let cd_l = cd_l_af * params.frontal_area_m2 / params.lateral_area_m2;
+            (
+                cd_l_af * params.frontal_area_m2,
+                0.5 * b.delta * (1.0 - cd_l / b.cd_t),
+            )
+        };
+        let (bow, stern) = (side(b.cd_l_af_bow), side(b.cd_l_af_stern));
+        Self {
+            half_air_density: 0.5 * params.air_density_kg_m3,
+            longitudinal: [bow.0, stern.0],
+            cross_flow: [bow.1, stern.1],
+            transverse: b.cd_t * params.lateral_area_m2,
+            roll_arm_m: b.kappa * params.lateral_centroid_height_m,
+            yaw_arm_m: params.lateral_centroid_x_m,
+            yaw_arm_slope_m: 0.18 * loa_m,
+        }
+    }
+
+    /// τ_wind from the relative wind in BODY, (u_rw, v_rw) = vessel − air velocity: equal to
+    /// [`WindParams::force_relative`] up to rounding.
+    ///
+    /// ```
+    /// use usv_dynamics::vessel::Vessel;
+    /// use usv_dynamics::wind::WindLoad;
+    /// let v = Vessel::gunnerus();
+    /// let load = WindLoad::new(&v.wind, v.hull.length_overall_m);
+    /// let (a, b) = (load.force(3.0, -1.5), v.wind.force_relative(3.0, -1.5, v.hull.length_overall_m));
+    /// assert!((a - b).norm() < 1e-12 * b.norm());
+    /// ```
+    #[inline]
+    pub fn force(&self, u_rw: f64, v_rw: f64) -> Vector6<f64> {
+        let speed_sq = u_rw * u_rw + v_rw * v_rw;
+        if speed_sq == 0.0 {
+            return Vector6::zeros();
+        }
+        let speed = speed_sq.sqrt();
+        // γ = −atan2(v_rw, u_rw): sin γ and cos γ from the components, |γ| (the yaw arm is
+        // linear in the angle itself) from atan2
+        let inv_speed = 1.0 / speed;
+        let (sg, cg) = (-v_rw * inv_speed, u_rw * inv_speed);
+        let g_abs = v_rw.atan2(u_rw).abs();
+        let side = usize::from(g_abs > std::f64::consts::FRAC_PI_2);
+        let s2 = 2.0 * sg * cg;
+        let den = 1.0 - self.cross_flow[side] * s2 * s2;
+        // q / den, q = ρ_a V_rw² / 2
+        let q_den = self.half_air_density * speed_sq / den;
+        let x = -q_den * self.longitudinal[side] * cg;
+        let y = q_den * self.transverse * sg;
+        let yaw_arm = self.yaw_arm_m - self.yaw_arm_slope_m * (g_abs - std::f64::consts::FRAC_PI_2);
+        Vector6::new(x, y, 0.0, self.roll_arm_m * y, 0.0, yaw_arm * y)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -327,6 +410,30 @@ mod tests {
         for (u, v) in [(3.0, 0.5), (-2.0, 1.0), (0.5, -4.0), (-1.0, -1.0)] {
             let (g, s) = WindParams::relative_wind(u, v, 0.0, 0.0);
             assert!((w.force(g, s, 31.25) - w.force_relative(u, v, 31.25)).norm() < 1e-9);
+        }
+    }
+
+    #[test]
+    fn precomputed_load_equals_the_table_formula() {
+        for t in BlendermannType::ALL {
+            let mut w = params(t);
+            w.lateral_centroid_x_m = -1.3;
+            let load = WindLoad::new(&w, 31.25);
+            let mut k = 0.37_f64;
+            for _ in 0..200 {
+                // a cheap deterministic spread of relative winds over all directions
+                k = (k * 997.0 + 0.123).fract();
+                let (u, v) = (20.0 * (k - 0.5), 15.0 * ((k * 7.0).fract() - 0.5));
+                let want = w.force_relative(u, v, 31.25);
+                assert!(
+                    (load.force(u, v) - want).amax() <= 1e-12 * want.amax(),
+                    "{t:?} ({u}, {v})"
+                );
+            }
+            for (u, v) in [(0.0, 0.0), (3.0, 0.0), (-3.0, 0.0), (0.0, 2.0), (0.0, -2.0)] {
+                let want = w.force_relative(u, v, 31.25);
+                assert!((load.force(u, v) - want).amax() <= 1e-12 * want.amax());
+            }
         }
     }
 
