@@ -160,16 +160,17 @@ pub fn draw_cases(
         let field = map.distance_field(Outside::Occupied);
         let planner = Planner::new(map.clone(), set.clone(), &options.planner)?;
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let pose = |rng: &mut SplitMix64| loop {
-            let (col, row) = (
-                (rng.unit() * w as f64) as usize,
-                (rng.unit() * h as f64) as usize,
-            );
-            if f64::from(field.values()[row * w + col]) >= options.min_clearance_m {
-                let (x, y) = map.cell_center(col as i32, row as i32);
-                let k = (rng.unit() * headings.len() as f64) as usize % headings.len();
-                return MapPose::at_rest(x, y, headings.angle_rad(k) + map.origin().yaw_rad);
-            }
+        // a map without such clearance anywhere (a narrow canal) gives up after 10 000 draws
+        let pose = |rng: &mut SplitMix64| {
+            (0..10_000).find_map(|_| {
+                let col = (rng.unit() * w as f64) as usize;
+                let row = (rng.unit() * h as f64) as usize;
+                (f64::from(field.values()[row * w + col]) >= options.min_clearance_m).then(|| {
+                    let (x, y) = map.cell_center(col as i32, row as i32);
+                    let k = (rng.unit() * headings.len() as f64) as usize % headings.len();
+                    MapPose::at_rest(x, y, headings.angle_rad(k) + map.origin().yaw_rad)
+                })
+            })
         };
         let mut found = 0;
         let mut attempts = 0;
