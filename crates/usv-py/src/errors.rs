@@ -80,7 +80,7 @@ fn argument(field: Field) -> &'static str {
         Field::ClearanceRange => "clearance_range_m",
         Field::FollowTimeLimit => "time_limit_factor",
         Field::ReplanThreshold => "replan_cross_track_m",
-        Field::Follower => "follower",
+        Field::Follower => "controller",
     }
 }
 
