@@ -82,34 +82,24 @@ fn bench(c: &mut Criterion) {
         });
     }
     let calm = FollowOptions::default();
-    let run = sail_planned(
-        &model,
-        &planner,
-        &PlannerOptions::default(),
-        &PlanOptions::default(),
-        &plan,
-        scenario.goal,
-        &map,
-        &calm,
-    )
-    .expect("run");
-    g.throughput(Throughput::Elements(run.metrics.simulated_s.round() as u64));
+    let sail = || {
+        sail_planned(
+            &model,
+            &planner,
+            &PlannerOptions::default(),
+            &PlanOptions::default(),
+            &plan,
+            scenario.goal,
+            &map,
+            &calm,
+        )
+        .expect("run")
+    };
+    g.throughput(Throughput::Elements(
+        sail().metrics.simulated_s.round() as u64
+    ));
     g.sample_size(10);
-    g.bench_function("sail_crossing_per_simulated_s", |b| {
-        b.iter(|| {
-            sail_planned(
-                &model,
-                &planner,
-                &PlannerOptions::default(),
-                &PlanOptions::default(),
-                &plan,
-                scenario.goal,
-                &map,
-                &calm,
-            )
-            .expect("run")
-        });
-    });
+    g.bench_function("sail_crossing_per_simulated_s", |b| b.iter(sail));
     g.finish();
 }
 

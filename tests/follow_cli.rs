@@ -153,6 +153,11 @@ fn bad_weather_a_bad_controller_and_bad_plan_files_are_bad_input() {
         ("--current", "1"),
         ("--controller", "pid"),
         ("--replan-cross-track", "-1"),
+        ("--dt", "0"),
+        ("--dt", "1e-9"),
+        ("--dt", "nan"),
+        ("--record-interval", "-0.1"),
+        ("--record-interval", "1e9"),
     ] {
         let out = usv(
             &["follow", flag, value],
@@ -182,6 +187,17 @@ fn bad_weather_a_bad_controller_and_bad_plan_files_are_bad_input() {
     let out = usv(&["follow"], &[("--map", &map()), ("--path", &malformed)]);
     assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
     assert!(stderr(&out).contains("malformed.json"), "{}", stderr(&out));
+
+    // a plan that would keep the simulation busy for days is refused, not sailed
+    let mut endless = read_json(&plan);
+    let poses = endless["poses"].as_array_mut().unwrap();
+    let last = poses.len() - 1;
+    poses[last][5] = 1e12.into();
+    let endless_path = dir.join("endless.json");
+    std::fs::write(&endless_path, endless.to_string()).unwrap();
+    let out = usv(&["follow"], &[("--map", &map()), ("--path", &endless_path)]);
+    assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
+    assert!(stderr(&out).contains("--time-limit-factor"), "{}", stderr(&out));
 
     let mut failed = read_json(&plan);
     failed["found"] = false.into();

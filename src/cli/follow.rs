@@ -37,6 +37,12 @@ pub struct SailArgs {
     /// Replan from the vessel's state when its cross-track error passes this (metres).
     #[arg(long, allow_hyphen_values = true)]
     pub replan_cross_track: Option<f64>,
+    /// The simulation and control step (seconds, 0.0001 to 1; default 0.01).
+    #[arg(long, allow_hyphen_values = true)]
+    pub dt: Option<f64>,
+    /// Record a sample every this many seconds (default 0.1).
+    #[arg(long, allow_hyphen_values = true)]
+    pub record_interval: Option<f64>,
 }
 
 impl SailArgs {
@@ -47,6 +53,8 @@ impl SailArgs {
             || self.wind.is_some()
             || self.current.is_some()
             || self.replan_cross_track.is_some()
+            || self.dt.is_some()
+            || self.record_interval.is_some()
     }
 }
 
@@ -120,14 +128,17 @@ pub fn sail_setup(sail: &SailArgs) -> Result<(Model, FollowOptions), CliError> {
         .transpose()?
         .unwrap_or_default();
     let vessel = load_vessel(sail.vessel.as_deref())?;
+    let defaults = FollowOptions::default();
     let options = FollowOptions {
+        dt_s: sail.dt.unwrap_or(defaults.dt_s),
+        record_interval_s: sail.record_interval.unwrap_or(defaults.record_interval_s),
         follower: choice.config(&vessel),
         environment: environment_from_compass(wind, current),
         replan: sail.replan_cross_track.map(|m| ReplanOptions {
             cross_track_threshold_m: Some(m),
             ..ReplanOptions::default()
         }),
-        ..FollowOptions::default()
+        ..defaults
     };
     options.validate()?;
     let model = Model::new(vessel).map_err(usv_engine::Error::from)?;

@@ -66,6 +66,7 @@ fn flag(field: Field) -> &'static str {
         Field::Wind => "--wind",
         Field::Current => "--current",
         Field::FollowStep => "--dt",
+        Field::RecordInterval => "--record-interval",
         Field::ArrivalRadius => "--arrival-radius",
         Field::ClearanceRange => "--clearance-range",
         Field::FollowTimeLimit => "--time-limit-factor",

@@ -85,6 +85,14 @@ impl State {
     pub fn speed_m_s(&self) -> f64 {
         self.nu[0].hypot(self.nu[1])
     }
+
+    /// Velocity over ground in the horizontal plane (north, east; m/s): (u, v) turned by the
+    /// heading (roll and pitch neglected, as a GNSS receiver's course and speed do).
+    pub fn ground_velocity_ned(&self) -> (f64, f64) {
+        let (s, c) = self.eta[5].sin_cos();
+        let (u, v) = (self.nu[0], self.nu[1]);
+        (u * c - v * s, u * s + v * c)
+    }
 }
 
 /// The sines and cosines of every angle in a state: the Euler angles (φ, θ, ψ) and the

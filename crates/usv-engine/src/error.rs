@@ -45,8 +45,10 @@ pub enum Field {
     Wind,
     /// The current of a closed-loop run (speed m/s, direction).
     Current,
-    /// The step of a closed-loop run, or its recording interval (s).
+    /// The step of a closed-loop run (s).
     FollowStep,
+    /// The interval between a run's recorded samples (s).
+    RecordInterval,
     /// How close to the path's end counts as arrived (m).
     ArrivalRadius,
     /// How far the exact clearance is searched (m).
@@ -76,6 +78,7 @@ impl Field {
             Self::Wind => "wind (speed m/s, direction from)",
             Self::Current => "current (speed m/s, direction towards)",
             Self::FollowStep => "simulation step (s)",
+            Self::RecordInterval => "recording interval (s)",
             Self::ArrivalRadius => "arrival radius (m)",
             Self::ClearanceRange => "clearance search range (m)",
             Self::FollowTimeLimit => "run time limit (planned durations)",

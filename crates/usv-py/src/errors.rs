@@ -76,6 +76,7 @@ fn argument(field: Field) -> &'static str {
         Field::Wind => "wind",
         Field::Current => "current",
         Field::FollowStep => "dt_s",
+        Field::RecordInterval => "record_interval_s",
         Field::ArrivalRadius => "arrival_radius_m",
         Field::ClearanceRange => "clearance_range_m",
         Field::FollowTimeLimit => "time_limit_factor",

@@ -23,6 +23,7 @@ use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::speed::SpeedController;
 use crate::control::yaw_model::{SPEEDS_M_S, YawModel};
 use crate::follower::hold::{self, HoldTarget, PositionHold};
+use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
 use crate::guidance::los::{DriftCompensation, LineOfSight};
@@ -208,33 +209,19 @@ impl LosFollower {
         self.hint = p.segment;
     }
 
-    /// Ground velocity (north, east) from BODY velocity and heading.
-    fn ground_velocity(state: &State) -> (f64, f64) {
-        let (s, c) = state.eta[5].sin_cos();
-        let (u, v) = (state.nu[0], state.nu[1]);
-        (u * c - v * s, u * s + v * c)
-    }
-
     fn sail(&mut self, t_path: f64, state: &State) -> Command {
         let path = Arc::clone(&self.path);
         let leg = path.legs()[self.leg];
         let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
         let p = path.project(self.leg, n, e, self.hint, self.window_m);
         self.hint = p.segment;
-        let (vn, ve) = Self::ground_velocity(state);
-        let (st, ct) = p.tangent_rad.sin_cos();
-        let along = vn * ct + ve * st;
+        let along = speed_along(state, &p);
         let c = &self.config;
-        let lead = path.scheduled_s(t_path) - p.s_m;
-        let top = path.points()[leg.first..=leg.last]
-            .iter()
-            .fold(0.0_f64, |m, q| m.max(q.speed_m_s));
-        let u_ref = (p.speed_m_s
-            + (c.schedule_gain_1_s * lead).clamp(
-                -c.max_schedule_correction_m_s,
-                c.max_schedule_correction_m_s,
-            ))
-        .clamp(0.0, top + c.max_schedule_correction_m_s);
+        let schedule = Schedule {
+            gain_1_s: c.schedule_gain_1_s,
+            max_correction_m_s: c.max_schedule_correction_m_s,
+        };
+        let (u_ref, lead) = schedule.speed_reference(&path, &leg, t_path, &p);
         let a_ref = p.acceleration_m_s2;
         let u = along.max(0.0);
         if let CrabAngle::Measured { filter_time_s } = c.crab {

@@ -24,6 +24,7 @@ use crate::model::{Command, Model, State};
 
 mod hold;
 pub mod los;
+mod schedule;
 pub mod trolley_pid;
 
 pub use los::{CrabAngle, LosConfig, LosFollower};

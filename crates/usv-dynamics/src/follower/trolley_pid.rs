@@ -32,6 +32,7 @@ use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::pid::Pid;
 use crate::control::speed::SpeedController;
 use crate::follower::hold::{self, HoldTarget, PositionHold};
+use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
 use crate::guidance::path::ReferencePath;
@@ -254,8 +255,6 @@ pub struct TrolleyPidFollower {
     hint: usize,
     /// How far ahead and behind of its last point the projection searches (m).
     window_m: f64,
-    /// The fastest planned speed of the present leg (m/s).
-    leg_top_speed_m_s: f64,
     steering: TrolleySteering,
     /// No step of this leg has been sailed yet: the error filter starts at the first β.
     fresh_leg: bool,
@@ -313,7 +312,6 @@ impl TrolleyPidFollower {
             leg: 0,
             hint: 0,
             window_m: 2.0 * loa,
-            leg_top_speed_m_s: 0.0,
             steering: TrolleySteering::new(
                 config.handle_min_m,
                 config.handle_max_m,
@@ -373,11 +371,6 @@ impl TrolleyPidFollower {
         self.output_filter.reset(0.0);
         self.reference.reset(state.eta[5], state.nu[5]);
         self.autopilot.integral = 0.0;
-        let l = self.path.legs()[leg];
-        self.leg_top_speed_m_s = self.path.points()[l.first..=l.last]
-            .iter()
-            .map(|q| q.speed_m_s)
-            .fold(0.0, f64::max);
     }
 
     fn sail(&mut self, t_path: f64, state: &State) -> Command {
@@ -399,20 +392,13 @@ impl TrolleyPidFollower {
         }
         let pid_out = self.pid.update(self.error_filter.update(beta), self.dt_s);
         let delta = self.output_filter.update(pid_out);
-        // speed over ground along the path
-        let (sp, cp) = psi.sin_cos();
-        let (u, v) = (state.nu[0], state.nu[1]);
-        let (vn, ve) = (u * cp - v * sp, u * sp + v * cp);
-        let along = vn * p.tangent_rad.cos() + ve * p.tangent_rad.sin();
-        // the planned speed, corrected towards the schedule
+        let along = speed_along(state, &p);
         let c = &self.config;
-        let lead = path.scheduled_s(t_path) - p.s_m;
-        let correction = (c.schedule_gain_1_s * lead).clamp(
-            -c.max_schedule_correction_m_s,
-            c.max_schedule_correction_m_s,
-        );
-        let top = self.leg_top_speed_m_s + c.max_schedule_correction_m_s;
-        let u_ref = (p.speed_m_s + correction).clamp(0.0, top);
+        let schedule = Schedule {
+            gain_1_s: c.schedule_gain_1_s,
+            max_correction_m_s: c.max_schedule_correction_m_s,
+        };
+        let (u_ref, lead) = schedule.speed_reference(&path, &leg, t_path, &p);
         let surge = self
             .speed
             .force(along, u_ref, p.acceleration_m_s2, self.dt_s);

@@ -88,7 +88,7 @@ pub enum LegKind {
 }
 
 /// A run of samples `first..=last` of one kind.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Leg {
     /// Sail or pivot.
     pub kind: LegKind,
@@ -96,6 +96,8 @@ pub struct Leg {
     pub first: usize,
     /// Its last sample.
     pub last: usize,
+    /// The highest planned speed on it (m/s).
+    pub top_speed_m_s: f64,
 }
 
 /// Where a position is relative to a leg of the path.
@@ -201,7 +203,15 @@ impl ReferencePath {
         }
         chord_rad.push(*chord_rad.last().unwrap_or(&points[0].heading_rad));
         Ok(Self {
-            legs: legs_of(&segment_kinds),
+            legs: legs_of(&segment_kinds)
+                .into_iter()
+                .map(|leg| Leg {
+                    top_speed_m_s: points[leg.first..=leg.last]
+                        .iter()
+                        .fold(0.0, |m, q| m.max(q.speed_m_s)),
+                    ..leg
+                })
+                .collect(),
             points,
             s_m,
             chord_rad,
@@ -350,6 +360,7 @@ fn legs_of(kinds: &[Option<LegKind>]) -> Vec<Leg> {
                 kind: k.unwrap_or(LegKind::Sail),
                 first: i,
                 last: i + 1,
+                top_speed_m_s: 0.0,
             }),
         }
     }

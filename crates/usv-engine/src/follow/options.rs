@@ -8,6 +8,16 @@ use crate::error::{Error, Field, Result};
 use crate::follow::replan::ReplanOptions;
 use crate::options::{finite, non_negative};
 
+/// The shortest step a run takes (s).
+pub const MIN_DT_S: f64 = 1e-4;
+
+/// The largest time limit, in planned durations.
+pub const MAX_TIME_LIMIT_FACTOR: f64 = 100.0;
+
+/// The longest a run may simulate (s, about 28 h): a longer plan or time limit is refused,
+/// not simulated for days.
+pub const MAX_RUN_S: f64 = 100_000.0;
+
 /// How to sail a plan.
 #[derive(Debug, Clone)]
 pub struct FollowOptions {
@@ -69,16 +79,29 @@ impl FollowOptions {
         finite(Field::Wind, env.wind.direction_from_rad)?;
         non_negative(Field::Current, env.current.speed_m_s)?;
         finite(Field::Current, env.current.direction_rad)?;
-        for (field, value) in [
-            (Field::FollowStep, self.dt_s),
-            (Field::FollowStep, self.record_interval_s),
+        // a step below 0.1 ms would take hours of wall time per simulated minute
+        for (field, value, min, max, reason) in [
+            (
+                Field::FollowStep,
+                self.dt_s,
+                MIN_DT_S,
+                1.0,
+                "must be from 0.0001 to 1 s",
+            ),
+            (
+                Field::RecordInterval,
+                self.record_interval_s,
+                f64::MIN_POSITIVE,
+                10.0,
+                "must be > 0 and at most 10 s",
+            ),
         ] {
             non_negative(field, value)?;
-            if value == 0.0 || value > 10.0 {
+            if !(min..=max).contains(&value) {
                 return Err(Error::InvalidValue {
                     field,
                     value: value.to_string(),
-                    reason: "must be > 0 and at most 10 s",
+                    reason,
                 });
             }
         }
@@ -86,6 +109,13 @@ impl FollowOptions {
         non_negative(Field::SafetyMargin, self.margin_m)?;
         non_negative(Field::ClearanceRange, self.clearance_range_m)?;
         non_negative(Field::FollowTimeLimit, self.time_limit_factor)?;
+        if self.time_limit_factor > MAX_TIME_LIMIT_FACTOR {
+            return Err(Error::InvalidValue {
+                field: Field::FollowTimeLimit,
+                value: self.time_limit_factor.to_string(),
+                reason: "must be at most 100 planned durations",
+            });
+        }
         if let Some(r) = &self.replan {
             r.validate()?;
         }

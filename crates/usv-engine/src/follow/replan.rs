@@ -190,9 +190,7 @@ impl<'a> Replanner<'a> {
         }
         self.last_replan_s = t_s;
         let lead = self.options.lead_time_s;
-        let (s, c) = state.eta[5].sin_cos();
-        let (u, v) = (state.nu[0], state.nu[1]);
-        let (vn, ve) = (u * c - v * s, u * s + v * c);
+        let (vn, ve) = state.ground_velocity_ned();
         let mut start = to_map(
             state.eta[0] + vn * lead,
             state.eta[1] + ve * lead,

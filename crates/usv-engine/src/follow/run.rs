@@ -20,9 +20,9 @@ use usv_dynamics::thruster::ThrusterState;
 use usv_lattice::map::{HullClearanceMap, HullOutline, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
-use crate::error::Result;
+use crate::error::{Error, Field, Result};
 use crate::follow::metrics::FollowMetrics;
-use crate::follow::options::FollowOptions;
+use crate::follow::options::{FollowOptions, MAX_RUN_S};
 use crate::follow::reference::{reference_path, to_map, to_ned};
 use crate::follow::replan::{ReplanEvent, Replanner};
 use crate::pose::MapPose;
@@ -194,11 +194,21 @@ pub(crate) fn run(
     let mut planned_duration_s = path.duration_s();
     let mut end = path.end();
     let mut deadline_s = options.time_limit_factor * planned_duration_s + 60.0;
+    if deadline_s > MAX_RUN_S {
+        return Err(Error::InvalidValue {
+            field: Field::FollowTimeLimit,
+            value: format!("{deadline_s} s"),
+            reason: "a run simulates at most 100 000 s (the plan's duration times the time \
+                     limit factor, plus 60 s)",
+        });
+    }
     let mut plans = vec![FollowedPlan {
         from_t_s: 0.0,
         poses: voyage.poses.iter().map(|p| p.to_array()).collect(),
     }];
-    let mut samples = Vec::with_capacity((deadline_s / options.record_interval_s) as usize + 2);
+    // room for the planned duration; a late vessel grows the vector
+    let expected = (planned_duration_s + 60.0) / options.record_interval_s;
+    let mut samples = Vec::with_capacity((expected as usize).min(1 << 20) + 2);
     let hull = HullOutline::new(voyage.hull_m)?;
     let prepared = HullClearanceMap::new(map);
     let (mut saturated_steps, mut steps) = (0_u64, 0_u64);
@@ -223,8 +233,10 @@ pub(crate) fn run(
                 planned_start_s = starts_s;
                 planned_duration_s = new_path.duration_s();
                 end = new_path.end();
-                deadline_s =
-                    deadline_s.max(t + options.time_limit_factor * planned_duration_s + 60.0);
+                // a replan gives the new path its own time, within the run's longest
+                deadline_s = deadline_s
+                    .max(t + options.time_limit_factor * planned_duration_s + 60.0)
+                    .min(MAX_RUN_S);
                 follower.replace_path(Arc::clone(&new_path), starts_s, &state);
                 plans.push(FollowedPlan {
                     from_t_s: starts_s,

@@ -3,7 +3,6 @@
 //! (Foxglove, see [`super::follow_mcap`]).
 
 use std::fmt::Write as _;
-use std::path::Path;
 
 use serde::Serialize;
 
@@ -191,33 +190,9 @@ pub fn follow_csv(run: &FollowRun) -> String {
     s
 }
 
-/// Which files to write (each optional).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct FollowOutputs<'a> {
-    /// The report as JSON.
-    pub json: Option<&'a Path>,
-    /// The samples as CSV.
-    pub csv: Option<&'a Path>,
-    /// A picture: map, plans, the sailed track, the cross-track error.
-    pub svg: Option<&'a Path>,
-    /// A Foxglove log.
-    pub mcap: Option<&'a Path>,
-}
-
-impl FollowOutputs<'_> {
-    /// The files asked for.
-    pub fn paths(&self) -> impl Iterator<Item = &Path> {
-        [self.json, self.csv, self.svg, self.mcap]
-            .into_iter()
-            .flatten()
-    }
-
-    /// Refuses every output that exists unless `replace` (see [`super::refuse_existing`]).
-    pub fn refuse_existing(&self, replace: bool) -> Result<()> {
-        self.paths()
-            .try_for_each(|p| super::refuse_existing(p, replace))
-    }
-}
+/// The files to write of a run: its report as JSON, the samples as CSV, a picture (map,
+/// plans, the sailed track, the cross-track error), a Foxglove log.
+pub type FollowOutputs<'a> = super::OutputFiles<'a>;
 
 /// Writes the requested outputs of `run`, sailed on `map`.
 pub fn write_follow_outputs(

@@ -125,33 +125,9 @@ impl PlanReport {
     }
 }
 
-/// Which files to write (each optional).
-#[derive(Debug, Clone, Copy, Default)]
-pub struct PlanOutputs<'a> {
-    /// The report as JSON.
-    pub json: Option<&'a Path>,
-    /// The dense poses as CSV.
-    pub csv: Option<&'a Path>,
-    /// A picture: map, path, footprints.
-    pub svg: Option<&'a Path>,
-    /// A Foxglove log.
-    pub mcap: Option<&'a Path>,
-}
-
-impl PlanOutputs<'_> {
-    /// The files asked for.
-    pub fn paths(&self) -> impl Iterator<Item = &Path> {
-        [self.json, self.csv, self.svg, self.mcap]
-            .into_iter()
-            .flatten()
-    }
-
-    /// Refuses every output that exists unless `replace` (see [`super::refuse_existing`]).
-    pub fn refuse_existing(&self, replace: bool) -> Result<()> {
-        self.paths()
-            .try_for_each(|p| super::refuse_existing(p, replace))
-    }
-}
+/// The files to write of a plan: its report as JSON, the dense poses as CSV, a picture
+/// (map, path, footprints), a Foxglove log.
+pub type PlanOutputs<'a> = super::OutputFiles<'a>;
 
 pub(crate) fn write(path: &Path, bytes: &[u8]) -> Result<()> {
     std::fs::write(path, bytes).map_err(|source| Error::Write {
