@@ -197,7 +197,11 @@ fn bad_weather_a_bad_controller_and_bad_plan_files_are_bad_input() {
     std::fs::write(&endless_path, endless.to_string()).unwrap();
     let out = usv(&["follow"], &[("--map", &map()), ("--path", &endless_path)]);
     assert_eq!(out.status.code(), Some(4), "{}", stderr(&out));
-    assert!(stderr(&out).contains("--time-limit-factor"), "{}", stderr(&out));
+    assert!(
+        stderr(&out).contains("--time-limit-factor"),
+        "{}",
+        stderr(&out)
+    );
 
     let mut failed = read_json(&plan);
     failed["found"] = false.into();

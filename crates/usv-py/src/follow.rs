@@ -1,5 +1,6 @@
 //! Closed-loop runs: `Planner.follow`, `usv.sail` and `usv.FollowRun`.
 
+use std::path::PathBuf;
 use std::sync::Arc;
 
 use numpy::ndarray::{Array1, Array3};
@@ -14,6 +15,7 @@ use usv_engine::follow::{FollowOptions, FollowRun, MapChange, ReplanOptions};
 use usv_engine::follow::{FollowerChoice, environment_from_compass};
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
+use usv_engine::output::{FollowOutputs, write_follow_outputs};
 
 use crate::arrays::rows_to_array;
 use crate::errors::{invalid, to_py};
@@ -577,6 +579,34 @@ impl PyFollowRun {
             m.replans,
             self.run.samples.len()
         ))
+    }
+
+    /// Writes the run's outputs, each optional: the report as JSON (what `usv follow --json`
+    /// writes), the samples as CSV, an SVG of `map` with the plans, the sailed track and the
+    /// cross-track error, and a Foxglove MCAP. Existing files are refused unless
+    /// `overwrite`.
+    #[pyo3(signature = (map, *, json = None, csv = None, svg = None, mcap = None, overwrite = false))]
+    #[allow(clippy::too_many_arguments)]
+    fn write(
+        &self,
+        py: Python<'_>,
+        map: PyRef<'_, PyMap>,
+        json: Option<PathBuf>,
+        csv: Option<PathBuf>,
+        svg: Option<PathBuf>,
+        mcap: Option<PathBuf>,
+        overwrite: bool,
+    ) -> PyResult<()> {
+        let outputs = FollowOutputs {
+            json: json.as_deref(),
+            csv: csv.as_deref(),
+            svg: svg.as_deref(),
+            mcap: mcap.as_deref(),
+        };
+        outputs.refuse_existing(overwrite).map_err(to_py)?;
+        let map = Arc::clone(&map.map);
+        let run = &self.run;
+        crate::run::without_gil(py, || write_follow_outputs(run, &map, outputs))?.map_err(to_py)
     }
 
     /// Rebuilds a run from `__reduce__`'s state.

@@ -220,6 +220,9 @@ def test_wind_needs_speed_and_direction(value, crossing_planner, crossing_path):
         ({"vessel": "titanic"}, "vessel"),
         ({"dt_s": 0.0}, "dt_s"),
         ({"dt_s": float("nan")}, "dt_s"),
+        ({"dt_s": 1e-9}, "dt_s"),
+        ({"record_interval_s": 0.0}, "record_interval_s"),
+        ({"time_limit_factor": 1e6}, "time_limit_factor"),
         ({"arrival_radius_m": -1.0}, "arrival_radius_m"),
         ({"time_limit_factor": float("inf")}, "time_limit_factor"),
         ({"clearance_range_m": -2.0}, "clearance_range_m"),
@@ -305,3 +308,29 @@ def test_following_releases_the_gil(crossing_planner, crossing_path, crossing_ma
     total, gap = gil_gap(job)
     assert total > 0.05
     assert gap < 0.5 * total, f"this thread was blocked {gap:.3f} s of a {total:.3f} s run"
+
+
+def test_a_run_writes_its_outputs_and_foxglove_reads_the_log(calm_run, crossing_map, tmp_path):
+    from mcap.reader import make_reader
+
+    files = {kind: tmp_path / f"run.{kind}" for kind in ("json", "csv", "svg", "mcap")}
+    calm_run.write(crossing_map, **files)
+    with open(files["mcap"], "rb") as f:
+        summary = make_reader(f).get_summary()
+    assert summary is not None
+    topics = {c.topic: summary.schemas[c.schema_id].name for c in summary.channels.values()}
+    assert topics["/vessel/pose"] == "foxglove.PoseInFrame"
+    assert topics["/tf"] == "foxglove.FrameTransform"
+    assert topics["/plan/path"] == "foxglove.PosesInFrame"
+    assert topics["/map"] == "foxglove.Grid"
+    assert topics["/vessel/hull"] == "foxglove.SceneUpdate"
+    assert topics["/follower/signals"] == "usv.FollowerSignals"
+    counts = {summary.channels[i].topic: n for i, n in summary.statistics.channel_message_counts.items()}
+    for topic in ("/vessel/pose", "/tf", "/vessel/hull", "/follower/signals"):
+        assert counts[topic] == len(calm_run), topic
+    assert counts["/plan/path"] == len(calm_run.plans)
+    # the CSV has a header and a row per sample; nothing is overwritten unasked
+    assert len(files["csv"].read_text().splitlines()) == len(calm_run) + 1
+    with pytest.raises(usv.InvalidInputError, match="exists"):
+        calm_run.write(crossing_map, json=files["json"])
+    calm_run.write(crossing_map, json=files["json"], overwrite=True)

@@ -489,6 +489,20 @@ class FollowRun:
         """Every replanning attempt: dicts with `t_s`, `reason` ("cross_track" or
         "map_changed"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
         `found`, `planned_duration_s` (None if not found) and `error` (None if found)."""
+    def write(
+        self,
+        map: Map,
+        *,
+        json: str | PathLike[str] | None = None,
+        csv: str | PathLike[str] | None = None,
+        svg: str | PathLike[str] | None = None,
+        mcap: str | PathLike[str] | None = None,
+        overwrite: bool = False,
+    ) -> None:
+        """Writes the run's outputs, each optional: the report as JSON (what `usv follow
+        --json` writes), the samples as CSV, an SVG of `map` with the plans, the sailed track
+        and the cross-track error, and a Foxglove MCAP. Existing files are refused unless
+        `overwrite`."""
     def __len__(self) -> int: ...
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
