@@ -45,8 +45,10 @@ def test_the_calm_crossing_arrives(calm_run, crossing_path):
     assert run.arrival_error == pytest.approx(
         (run.arrival_time_s - run.planned_arrival_s) / run.planned_arrival_s
     )
-    # A generous bound: the tuned bounds are the Rust suite's.
-    assert run.cross_track_max_m < 10.0
+    # what the default follower does on the calm crossing (5.3 m, −2.6 %), with room; the
+    # suite's requirements (inside the 2 m margin) are not met yet, see the CHANGELOG
+    assert run.cross_track_max_m < 8.0
+    assert abs(run.arrival_error) <= 0.10
     assert 0.0 <= run.cross_track_rms_m <= run.cross_track_max_m
     assert 0.0 <= run.heading_error_rms_rad <= run.heading_error_max_rad < math.pi
     assert run.left_margin == (run.cross_track_max_m > run.margin_m)
@@ -58,13 +60,10 @@ def test_the_calm_crossing_arrives(calm_run, crossing_path):
     assert isinstance(run.collisions, int) and isinstance(run.replans, int)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="at engine 18aaea4 the ALOS follower's hull touches the shore on the calm "
-    "crossing (2 contacts, also in examples/sail_crossing.rs); the controller tuning in "
-    "progress removes them, and this test then passes (drop the marker)",
-)
 def test_the_calm_crossing_touches_nothing(calm_run):
+    # in calm water the follower keeps 14 m from every obstacle on the crossing (the
+    # seaworthiness suite has harder cases, with contacts: see the CHANGELOG)
+    assert calm_run.min_clearance_m > 5.0
     assert calm_run.collisions == 0
     assert not calm_run.collision.any()
     assert calm_run.verdict != "collided"

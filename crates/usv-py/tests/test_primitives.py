@@ -163,7 +163,7 @@ def test_progress_callback_errors_do_not_abort(tmp_path):
 
 
 def test_usvp_load_save_bytes_identical(tmp_path, gunnerus_set):
-    assert len(gunnerus_set) == 544
+    assert len(gunnerus_set) == 408
     assert gunnerus_set.spec.name == "gunnerus"
     data = GUNNERUS_USVP.read_bytes()
     assert gunnerus_set.to_bytes() == data

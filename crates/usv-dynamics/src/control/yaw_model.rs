@@ -9,7 +9,8 @@
 //! straight at speed u, A = ∂(v̇, ṙ)/∂(v, r) by central differences of the model's
 //! derivative, with the input b = ∂(v̇, ṙ)/∂N of an aft side force (what the allocation
 //! uses to steer). The steady turn gives K = r/N = −[A⁻¹ b]_r, so d = 1/K; the slow
-//! eigenvalue λ of A gives the time constant T = −1/λ, so m = T/K.
+//! eigenvalue λ of A gives the time constant T = −1/λ, so m = T/K; and the steady turn's
+//! sway v/r = [A⁻¹ b]_v / [A⁻¹ b]_r gives the drift angle a curve asks for.
 
 use nalgebra::{Matrix2, Vector2};
 
@@ -26,6 +27,9 @@ pub struct YawResponse {
     pub inertia_kg_m2: f64,
     /// Effective yaw damping d = 1/K (N·m·s; negative for a course-unstable hull).
     pub damping_n_m_s: f64,
+    /// Sway per yaw rate in a steady turn, v/r (m): the hull turning at r drifts sideways
+    /// at v, so its course leads its heading by the drift angle atan(v/u).
+    pub sway_per_yaw_rate_m: f64,
 }
 
 /// The speeds a follower identifies its vessel's yaw response at (m/s).
@@ -74,6 +78,8 @@ impl YawModel {
             speed_m_s,
             inertia_kg_m2: a.inertia_kg_m2 + f * (b.inertia_kg_m2 - a.inertia_kg_m2),
             damping_n_m_s: a.damping_n_m_s + f * (b.damping_n_m_s - a.damping_n_m_s),
+            sway_per_yaw_rate_m: a.sway_per_yaw_rate_m
+                + f * (b.sway_per_yaw_rate_m - a.sway_per_yaw_rate_m),
         }
     }
 }
@@ -136,5 +142,6 @@ fn identify_at(model: &Model, u: f64) -> YawResponse {
         speed_m_s: u,
         inertia_kg_m2: time_constant / gain,
         damping_n_m_s: 1.0 / gain,
+        sway_per_yaw_rate_m: steady[0] / gain,
     }
 }

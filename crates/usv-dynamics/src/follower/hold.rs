@@ -15,6 +15,12 @@ use crate::frames::wrap_angle;
 use crate::guidance::path::{LegKind, Projection, ReferencePath};
 use crate::model::{Model, State};
 
+/// How far along the path, behind and ahead of its last closest point, a step looks for
+/// the vessel's closest point (m): it moves a few centimetres a step, and a short window
+/// keeps a path that passes near itself from capturing the vessel from its other pass (and
+/// the projection cheap).
+pub(crate) const PROJECTION_WINDOW_M: f64 = 10.0;
+
 /// The steady turn rate the model reaches (rad/s): lattice paths ask at most this.
 const MAX_REFERENCE_RATE_RAD_S: f64 = 0.08;
 

@@ -6,7 +6,9 @@
 //! 1. projects the vessel onto the path (cross-track error y_e, the path's direction,
 //!    curvature and planned speed there);
 //! 2. LOS gives the desired heading; the path's turn rate U·κ is fed forward into the
-//!    reference model, so that curves are steered without waiting for an error;
+//!    reference model, so that curves are steered without waiting for an error, and so is
+//!    the drift angle a steady turn at that rate has (from the identified yaw response,
+//!    [`crate::control::yaw_model`]): the hull's course leads its heading in a turn;
 //! 3. the speed asked is the planned speed there plus a correction towards the schedule,
 //!    u_ref = v(s) + k_s (s_sched(t) − s), bounded, so that the vessel arrives when planned;
 //! 4. the autopilot's yaw moment and the speed controller's surge force are allocated with
@@ -22,7 +24,7 @@ use crate::control::allocation::{Allocation, Dofs};
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::speed::SpeedController;
 use crate::control::yaw_model::{SPEEDS_M_S, YawModel};
-use crate::follower::hold::{self, HoldTarget, PositionHold};
+use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PositionHold};
 use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
@@ -51,13 +53,17 @@ pub enum CrabAngle {
 pub struct LosConfig {
     /// ALOS (default, γ = 4e-4 1/(m·s)) or ILOS.
     pub drift: DriftCompensation,
-    /// The crab angle measured (default, filtered over 2 s) or only estimated.
+    /// The crab angle only estimated (default) or measured from the course over ground.
+    /// Measured, it destabilises turns: a hull steered by a side force aft slides at up to
+    /// 30° in a tight turn, and steering off that slide asks for more turn (the seaworthiness
+    /// suite's mean cross-track RMS 20.5 m measured against 9.7 m estimated).
     pub crab: CrabAngle,
-    /// Shortest look-ahead, in hull lengths (default 1.0).
+    /// Shortest look-ahead, in hull lengths (default 2: the outer loop well below the
+    /// heading loop, which the azimuths' 10°/s slew limits).
     pub lookahead_hull_lengths: f64,
-    /// Look-ahead time T_Δ (s; default 8): Δ = max(Δ_min, T_Δ U).
+    /// Look-ahead time T_Δ (s; default 12): Δ = max(Δ_min, T_Δ U).
     pub lookahead_time_s: f64,
-    /// Bandwidth of the heading autopilot (rad/s; default 0.2).
+    /// Bandwidth of the heading autopilot (rad/s; default 0.4).
     pub heading_bandwidth_rad_s: f64,
     /// Natural frequency of the heading reference model (rad/s; default 0.4).
     pub reference_frequency_rad_s: f64,
@@ -75,10 +81,10 @@ impl Default for LosConfig {
     fn default() -> Self {
         Self {
             drift: DriftCompensation::Adaptive { gain: 4e-4 },
-            crab: CrabAngle::Measured { filter_time_s: 2.0 },
-            lookahead_hull_lengths: 1.0,
-            lookahead_time_s: 8.0,
-            heading_bandwidth_rad_s: 0.3,
+            crab: CrabAngle::Estimated,
+            lookahead_hull_lengths: 2.0,
+            lookahead_time_s: 12.0,
+            heading_bandwidth_rad_s: 0.4,
             reference_frequency_rad_s: 0.4,
             speed_bandwidth_rad_s: 0.15,
             schedule_gain_1_s: 0.05,
@@ -150,8 +156,6 @@ pub struct LosFollower {
     config: LosConfig,
     /// The position hold on pivots and at the end.
     position_hold: PositionHold,
-    /// How far ahead and behind of its last point the projection searches (m).
-    window_m: f64,
     signals: FollowerSignals,
 }
 
@@ -185,7 +189,6 @@ impl LosFollower {
             allocation,
             config: config.clone(),
             position_hold: PositionHold::new(model, config.hold_bandwidth_rad_s),
-            window_m: 2.0 * loa,
             signals: FollowerSignals::default(),
             path,
         };
@@ -213,7 +216,7 @@ impl LosFollower {
         let path = Arc::clone(&self.path);
         let leg = path.legs()[self.leg];
         let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
-        let p = path.project(self.leg, n, e, self.hint, self.window_m);
+        let p = path.project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.hint = p.segment;
         let along = speed_along(state, &p);
         let c = &self.config;
@@ -237,11 +240,18 @@ impl LosFollower {
         // at low speed the measured crab angle is large and swings (the current may be as
         // fast as the vessel): fade it in between 1 and 2 m/s, bounded at 30°
         let crab = self.crab_rad.clamp(-0.5, 0.5) * (u - 1.0).clamp(0.0, 1.0);
-        let psi_d = self
-            .los
-            .desired_heading(p.tangent_rad - crab, p.cross_track_m, u, self.dt_s);
         let r_ff = u * p.curvature_1_m;
         let response = self.yaw.at(u);
+        // a hull turning at r_ff drifts sideways: its course leads its heading by the
+        // steady turn's drift angle, so the heading asked lags the path by as much
+        let drift = if u > 0.3 {
+            (response.sway_per_yaw_rate_m * r_ff).atan2(u)
+        } else {
+            0.0
+        };
+        let psi_d =
+            self.los
+                .desired_heading(p.tangent_rad - crab - drift, p.cross_track_m, u, self.dt_s);
         self.autopilot.retune(
             response.inertia_kg_m2,
             response.damping_n_m_s,
@@ -287,7 +297,9 @@ impl LosFollower {
             self.dt_s,
         );
         let (n, e) = (state.eta[0], state.eta[1]);
-        let p = self.path.project(self.leg, n, e, self.hint, self.window_m);
+        let p = self
+            .path
+            .project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         let crab = self.los.crab_angle_rad(0.0);
         self.signals = target.signals(self.leg, &p, state, &out, crab);
         out.command

@@ -31,7 +31,7 @@ use crate::control::filter::SecondOrderLowPass;
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::pid::Pid;
 use crate::control::speed::SpeedController;
-use crate::follower::hold::{self, HoldTarget, PositionHold};
+use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PositionHold};
 use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
@@ -253,8 +253,6 @@ pub struct TrolleyPidFollower {
     leg: usize,
     /// The segment of the last projection.
     hint: usize,
-    /// How far ahead and behind of its last point the projection searches (m).
-    window_m: f64,
     steering: TrolleySteering,
     /// No step of this leg has been sailed yet: the error filter starts at the first β.
     fresh_leg: bool,
@@ -305,13 +303,11 @@ impl TrolleyPidFollower {
                 reason: "not a stable filter",
             })
         };
-        let loa = model.vessel().hull.length_overall_m;
         let mut follower = Self {
             t0_s: 0.0,
             dt_s,
             leg: 0,
             hint: 0,
-            window_m: 2.0 * loa,
             steering: TrolleySteering::new(
                 config.handle_min_m,
                 config.handle_max_m,
@@ -377,7 +373,7 @@ impl TrolleyPidFollower {
         let path = Arc::clone(&self.path);
         let leg = path.legs()[self.leg];
         let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
-        let p = path.project(self.leg, n, e, self.hint, self.window_m);
+        let p = path.project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.hint = p.segment;
         // steering: β → filter → PID → filter → azimuth
         let beta = self
@@ -453,7 +449,9 @@ impl TrolleyPidFollower {
             self.dt_s,
         );
         let (n, e) = (state.eta[0], state.eta[1]);
-        let p = self.path.project(self.leg, n, e, self.hint, self.window_m);
+        let p = self
+            .path
+            .project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.signals = target.signals(self.leg, &p, state, &out, 0.0);
         out.command
     }
