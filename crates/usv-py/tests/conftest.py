@@ -42,7 +42,7 @@ THESIS_USVP = PRIMITIVES / "thesis.usvp"
 THESIS_TOML = PRIMITIVES / "thesis.toml"
 VESSEL_TOML = REPO / "crates" / "usv-dynamics" / "vessels" / "gunnerus.toml"
 NAV2_JSON = REPO / "crates" / "usv-lattice" / "tests" / "data" / "nav2_small_lattice.json"
-THESIS_MPRIM_REFERENCE = Path("/work/shared/reference/thesis_test1.mprim")
+# the thesis' own SBPL set, a byte-identical copy of the reference the project was given
 THESIS_MPRIM_FIXTURE = REPO / "crates" / "usv-lattice" / "tests" / "data" / "thesis_test1.mprim"
 
 # A tiny lattice: 8 headings, one speed, turns of at most 45°; 24 primitives from 6 solves.

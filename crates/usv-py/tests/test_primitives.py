@@ -16,7 +16,6 @@ from conftest import (
     NAV2_JSON,
     PRIMITIVES,
     THESIS_MPRIM_FIXTURE,
-    THESIS_MPRIM_REFERENCE,
     THESIS_TOML,
     THESIS_USVP,
     TINY_SPEC_TOML,
@@ -222,10 +221,8 @@ def test_truncated_usvp_bytes_raise_file_format_error():
         pass  # a corrupted file is either rejected as such or read; never a panic
 
 
-@pytest.mark.parametrize("mprim_path", [THESIS_MPRIM_REFERENCE, THESIS_MPRIM_FIXTURE])
-def test_thesis_mprim_equals_the_cli_conversion(mprim_path, thesis_spec, tmp_path, usv_cli):
-    if not mprim_path.exists():
-        pytest.fail(f"{mprim_path} is missing")
+def test_thesis_mprim_equals_the_cli_conversion(thesis_spec, tmp_path, usv_cli):
+    mprim_path = THESIS_MPRIM_FIXTURE
     s = usv.PrimitiveSet.from_mprim(mprim_path, spec=thesis_spec)
     assert len(s) == 72
     assert s.spec.heading_count == 8 and s.spec.resolution_m == 1.0
