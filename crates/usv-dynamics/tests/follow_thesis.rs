@@ -179,7 +179,7 @@ fn assert_sailed(r: &Run) {
     assert!((r.mean_speed_m_s - SPEED_M_S).abs() < 0.05, "speed: {r:?}");
 }
 
-// Measured (max / RMS |cross-track| after the transient): LOS 1.55 / 0.83 m on the
+// Measured (max / RMS |cross-track| after the transient): LOS 0.82 / 0.53 m on the
 // sinusoid, 0.40 / 0.12 m on the circle; the scaled trolley 1.94 / 1.20 m and
 // 1.15 / 1.12 m; the thesis' trolley loses both paths (> 100 m).
 
@@ -187,7 +187,7 @@ fn assert_sailed(r: &Run) {
 fn los_follows_the_sinusoid() {
     let r = sine_run(&FollowerConfig::Los(LosConfig::default()), "LOS");
     assert_sailed(&r);
-    assert!(r.max_m <= 3.0 && r.rms_m <= 1.5, "{r:?}");
+    assert!(r.max_m <= 1.5 && r.rms_m <= 1.0, "{r:?}");
 }
 
 #[test]

@@ -11,8 +11,9 @@
 //! - on the spot, (X, Y, N): no net side force, so the vessel turns with differential thrust
 //!   and stays where it is.
 //!
-//! When a thruster would exceed its limit, steering (Y, N) keeps priority and surge is
-//! reduced; if steering alone saturates, all forces are scaled down together. Each thruster's force
+//! When a thruster would exceed its limit, sailing, steering (N) keeps priority and surge is
+//! reduced; on the spot, the position (X, Y) keeps priority and the yaw moment is reduced; if
+//! the first alone saturates, all forces are scaled down together. Each thruster's force
 //! becomes a thrust and an azimuth, pointing ahead or astern (reverse thrust), whichever is
 //! closer to where the pod points now, and its thrust is reduced while the pod still turns
 //! towards the new direction (cos of the angle still to turn), so that it never pushes the
@@ -128,6 +129,29 @@ impl Allocation {
         })
     }
 
+    /// The largest force (N) along generalised direction `dof` (0 surge, 1 sway, 2 yaw, in
+    /// N·m) that the thrusters produce alone, the other two held at zero, by the on-the-spot
+    /// allocation; 0 if they cannot turn on the spot. With two azimuths aft, pure sway is
+    /// small: its side force also turns the hull, and only differential thrust across the
+    /// hull (2.7 m off the centre line against 15.6 m aft on R/V Gunnerus) cancels that.
+    pub fn max_pure_force(&self, dof: usize) -> f64 {
+        let Some(p) = &self.surge_sway_yaw else {
+            return 0.0;
+        };
+        self.thrusters
+            .iter()
+            .enumerate()
+            .map(|(i, th)| {
+                let per_unit = p[2 * i][dof].hypot(p[2 * i + 1][dof]);
+                if per_unit > 0.0 {
+                    th.max_thrust_n / per_unit
+                } else {
+                    f64::INFINITY
+                }
+            })
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// Whether the thrusters can hold a position and turn on the spot.
     pub fn can_turn_on_the_spot(&self) -> bool {
         self.surge_sway_yaw.is_some()
@@ -150,7 +174,10 @@ impl Allocation {
     /// produce it). Allocation-free.
     pub fn allocate(&self, tau: [f64; 3], dofs: Dofs, state: &State) -> Allocated {
         let n = self.thrusters.len();
-        // u = u_steer + λ u_surge, each thruster's (F_x, F_y)
+        // u = u_first + λ u_second, each thruster's (F_x, F_y): sailing, steering (N) comes
+        // first and surge takes what is left; on the spot, the position (X, Y) comes first
+        // and the yaw moment takes what is left, since a hull that slides off a pivot also
+        // picks up a yaw moment from its sway (N_v v) that asks for still more
         let mut steer = [[0.0; 2]; MAX_THRUSTERS];
         let mut surge = [[0.0; 2]; MAX_THRUSTERS];
         for i in 0..n {
@@ -158,23 +185,14 @@ impl Allocation {
                 let j = 2 * i + c;
                 match (&self.surge_sway_yaw, dofs) {
                     (Some(p), Dofs::SurgeSwayYaw) => {
-                        steer[i][c] = p[j][1] * tau[1] + p[j][2] * tau[2];
-                        surge[i][c] = p[j][0] * tau[0];
+                        steer[i][c] = p[j][0] * tau[0] + p[j][1] * tau[1];
+                        surge[i][c] = p[j][2] * tau[2];
                     }
                     _ => {
                         let p = &self.surge_yaw[j];
                         steer[i][c] = p[1] * tau[2];
                         surge[i][c] = p[0] * tau[0];
                     }
-                }
-            }
-        }
-        if dofs == Dofs::SurgeSwayYaw && self.surge_sway_yaw.is_some() {
-            // holding a position, every force counts alike: scale them together
-            for i in 0..n {
-                for c in 0..2 {
-                    steer[i][c] += surge[i][c];
-                    surge[i][c] = 0.0;
                 }
             }
         }
@@ -333,6 +351,36 @@ mod tests {
         for (th, s) in v.thrusters.iter().zip(out.command.thrusters.iter()) {
             assert!(s.thrust_n.abs() <= th.max_thrust_n * (1.0 + 1e-9));
         }
+    }
+
+    #[test]
+    fn pure_sway_of_aft_azimuths_is_limited_by_their_differential_thrust() {
+        let v = Vessel::gunnerus();
+        let a = Allocation::new(&v.thrusters).unwrap();
+        let (th, [x, y, _]) = (&v.thrusters[0], v.thrusters[0].position_m);
+        // Y at x aft turns the hull by x·Y; differential thrust ±F_x at ±y cancels it, so
+        // the thrust F of each pod covers F_y = Y/2 and F_x = |x| Y/(2|y|) (the allocation's
+        // least-squares split leaves nothing else)
+        let expected = 2.0 * th.max_thrust_n / (1.0 + (x / y).powi(2)).sqrt();
+        let got = a.max_pure_force(1);
+        assert!(
+            (got - expected).abs() < 1e-6 * expected,
+            "{got} vs {expected}"
+        );
+        let out = settled(&a, [0.0, 0.999 * got, 0.0], Dofs::SurgeSwayYaw);
+        assert!(!out.saturated);
+        let f = forces(&v.thrusters, &out.command);
+        assert!(
+            (f[1] - 0.999 * got).abs() < 1.0 && f[2].abs() < 10.0,
+            "{f:?}"
+        );
+        assert!(settled(&a, [0.0, 1.01 * got, 0.0], Dofs::SurgeSwayYaw).saturated);
+        assert_eq!(
+            Allocation::new(&v.thrusters[..1])
+                .unwrap()
+                .max_pure_force(1),
+            0.0
+        );
     }
 
     #[test]

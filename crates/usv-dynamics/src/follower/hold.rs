@@ -84,6 +84,13 @@ pub(crate) fn speed_controller(model: &Model, bandwidth_rad_s: f64) -> SpeedCont
     )
 }
 
+/// The deceleration a follower counts on when it approaches a stop (m/s²): a quarter of
+/// what full astern on every thruster gives the hull with its added mass, leaving the rest
+/// to steering (which keeps priority in the allocation) and to the thrusters' rate limits.
+pub(crate) fn braking_m_s2(model: &Model) -> f64 {
+    0.25 * model.max_total_thrust_n() / model.mass_matrix()[(0, 0)]
+}
+
 /// What to hold: a position and a heading turning at a rate.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct HoldTarget {
@@ -95,9 +102,10 @@ pub(crate) struct HoldTarget {
     pub(crate) heading_rad: f64,
     /// Its rate (rad/s).
     pub(crate) rate_rad_s: f64,
-    /// The heading that ends the pivot, and when the schedule ends it (s on the path's
-    /// clock); `None` at the end of the path (held for ever).
-    until: Option<(f64, f64)>,
+    /// The heading that ends the pivot, when the pivot's schedule ends it and where that
+    /// schedule is now (s on the pivot's clock); `None` at the end of the path (held for
+    /// ever) and while the vessel still comes to rest at a pivot.
+    until: Option<(f64, f64, f64)>,
 }
 
 impl HoldTarget {
@@ -113,18 +121,20 @@ impl HoldTarget {
         }
     }
 
-    /// On pivot leg `leg`, `t_path` s into the path's schedule: follow the planned turn,
-    /// never ahead of the pivot's end heading.
-    pub(crate) fn pivot(path: &ReferencePath, leg: usize, t_path: f64) -> Self {
+    /// On pivot leg `leg` at time `t_pivot` on the pivot's own clock (see [`PivotClock`]):
+    /// follow the planned turn, never ahead of the pivot's end heading; `None` while the
+    /// vessel still comes to rest there: hold the heading it arrived on.
+    pub(crate) fn pivot(path: &ReferencePath, leg: usize, t_pivot: Option<f64>) -> Self {
         let leg = path.legs()[leg];
         let at = path.points()[leg.first];
         let last = path.points()[leg.last];
-        let scheduled = if t_path < last.t_s {
-            path.scheduled_heading(t_path)
+        let t = t_pivot.unwrap_or(at.t_s).max(at.t_s);
+        let scheduled = if t < last.t_s {
+            path.scheduled_heading(t)
         } else {
             last.heading_rad
         };
-        let rate = if t_path < last.t_s && last.t_s > at.t_s {
+        let rate = if t_pivot.is_some() && t < last.t_s && last.t_s > at.t_s {
             wrap_angle(last.heading_rad - at.heading_rad) / (last.t_s - at.t_s)
         } else {
             0.0
@@ -134,7 +144,7 @@ impl HoldTarget {
             position: (at.north_m, at.east_m),
             heading_rad: scheduled,
             rate_rad_s: rate,
-            until: Some((last.heading_rad, last.t_s)),
+            until: t_pivot.map(|t| (last.heading_rad, last.t_s, t)),
         }
     }
 
@@ -144,23 +154,25 @@ impl HoldTarget {
         mode: FollowerMode,
         leg: usize,
         t_path: f64,
+        clock: &mut PivotClock,
+        state: &State,
     ) -> Option<Self> {
         if mode == FollowerMode::Holding {
             return Some(Self::end(path));
         }
         match path.legs()[leg].kind {
             LegKind::Sail => None,
-            LegKind::Pivot => Some(Self::pivot(path, leg, t_path)),
+            LegKind::Pivot => Some(Self::pivot(path, leg, clock.time(path, leg, t_path, state))),
         }
     }
 
     /// Whether the pivot is over: at its end heading within 1°, hardly turning, and its
     /// scheduled time has come. Never at the end of the path.
-    pub(crate) fn done(&self, t_path: f64, state: &State) -> bool {
-        self.until.is_some_and(|(heading, t_end)| {
+    pub(crate) fn done(&self, state: &State) -> bool {
+        self.until.is_some_and(|(heading, t_end, t_now)| {
             wrap_angle(state.eta[5] - heading).abs() < 1f64.to_radians()
                 && state.nu[5].abs() < 0.002
-                && t_path >= t_end
+                && t_now >= t_end
         })
     }
 
@@ -190,6 +202,50 @@ impl HoldTarget {
     }
 }
 
+/// Below this speed over ground (m/s) a vessel is at rest at a pivot and starts its turn.
+const AT_REST_M_S: f64 = 0.15;
+
+/// The longest a pivot's turn waits for the vessel to come to rest (s past its planned
+/// start): in a current the hold may never bring the speed over ground that low.
+const MAX_PIVOT_WAIT_S: f64 = 30.0;
+
+/// A pivot's own clock. Its planned turn starts once the vessel has come to rest at the
+/// pivot, not at the planned time: a vessel that arrives late or still moving first stops,
+/// then turns at the planned rate. Turning on schedule instead asks it to brake and to catch
+/// up the turn at once, with more than differential thrust 2.7 m off the centre line gives:
+/// the thrusters saturate and the hull slides off the pivot (21 m on one seaworthiness case).
+/// The lag is made up on the next sailed leg, whose speed keeps the path's schedule.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub(crate) struct PivotClock {
+    /// The pivot leg whose turn has started, and how late it started (s).
+    started: Option<(usize, f64)>,
+}
+
+impl PivotClock {
+    /// The time on pivot leg `leg`'s clock at `t_path` on the path's, or `None` while the
+    /// vessel still comes to rest there.
+    fn time(
+        &mut self,
+        path: &ReferencePath,
+        leg: usize,
+        t_path: f64,
+        state: &State,
+    ) -> Option<f64> {
+        match self.started {
+            Some((started, delay_s)) if started == leg => Some(t_path - delay_s),
+            _ => {
+                let t_start = path.points()[path.legs()[leg].first].t_s;
+                let delay_s = (t_path - t_start).max(0.0);
+                let at_rest = state.speed_m_s() < AT_REST_M_S;
+                (at_rest || delay_s > MAX_PIVOT_WAIT_S).then(|| {
+                    self.started = Some((leg, delay_s));
+                    t_path - delay_s
+                })
+            }
+        }
+    }
+}
+
 /// The position hold's gains: a PD at a bandwidth on the surge and sway masses.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PositionHold {
@@ -197,17 +253,24 @@ pub(crate) struct PositionHold {
     mass_kg: [f64; 2],
     /// Σ f_max of the thrusters (N).
     max_thrust_n: f64,
+    /// The largest sway force the hold asks (N): half of what the thrusters give in pure
+    /// sway, the rest of their differential thrust left to the pivot's yaw moment. Asking
+    /// more (a quarter of the total thrust, before) saturated the yaw on pivots of R/V
+    /// Gunnerus, whose side force comes from two azimuths aft: the hull slid off the pivot
+    /// by up to 23 m on the seaworthiness suite, 8 m at most with this limit.
+    max_sway_n: f64,
     /// Bandwidth of the PD (rad/s).
     bandwidth_rad_s: f64,
 }
 
 impl PositionHold {
     /// The hold for `model` at `bandwidth_rad_s`.
-    pub(crate) fn new(model: &Model, bandwidth_rad_s: f64) -> Self {
+    pub(crate) fn new(model: &Model, allocation: &Allocation, bandwidth_rad_s: f64) -> Self {
         let m = model.mass_matrix();
         Self {
             mass_kg: [m[(0, 0)], m[(1, 1)]],
             max_thrust_n: model.max_total_thrust_n(),
+            max_sway_n: 0.5 * allocation.max_pure_force(1),
             bandwidth_rad_s,
         }
     }
@@ -233,7 +296,7 @@ impl PositionHold {
         let pd = |m: f64, err: f64, vel: f64| m * (w * w * err - 2.0 * w * vel);
         let limit = 0.25 * self.max_thrust_n;
         let x = pd(self.mass_kg[0], ex, state.nu[0]).clamp(-limit, limit);
-        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-limit, limit);
+        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-self.max_sway_n, self.max_sway_n);
         reference.update(target.heading_rad, target.rate_rad_s, dt_s);
         let moment = autopilot.moment(psi, state.nu[5], reference, dt_s);
         allocation.allocate([x, y, moment], Dofs::SurgeSwayYaw, state)

@@ -5,8 +5,9 @@
 //! While sailing a leg, each step:
 //! 1. projects the vessel onto the path (cross-track error y_e, the path's direction,
 //!    curvature and planned speed there);
-//! 2. LOS gives the desired heading; the path's turn rate U·κ is fed forward into the
-//!    reference model, so that curves are steered without waiting for an error, and so is
+//! 2. LOS gives the desired heading; the path's turn rate U·κ a few seconds ahead (the
+//!    azimuths' slew) is fed forward into the reference model, so that curves are steered
+//!    without waiting for an error, and so is
 //!    the drift angle a steady turn at that rate has (from the identified yaw response,
 //!    [`crate::control::yaw_model`]): the hull's course leads its heading in a turn;
 //! 3. the speed asked is the planned speed there plus a correction towards the schedule,
@@ -14,7 +15,8 @@
 //! 4. the autopilot's yaw moment and the speed controller's surge force are allocated with
 //!    sway left free (the azimuths steer as a rudder does).
 //!
-//! On a pivot leg (speed 0) and at the end, the vessel holds its position with a PD on the
+//! On a pivot leg (speed 0) the vessel first comes to rest, then turns at the planned rate
+//! (see `PivotClock`); there and at the end it holds its position with a PD on the
 //! position error in BODY axes while the heading follows the schedule, and the allocation
 //! produces surge, sway and yaw: the azimuths turn it with differential thrust.
 
@@ -24,7 +26,7 @@ use crate::control::allocation::{Allocation, Dofs};
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::speed::SpeedController;
 use crate::control::yaw_model::{SPEEDS_M_S, YawModel};
-use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PositionHold};
+use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PivotClock, PositionHold};
 use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
@@ -63,11 +65,16 @@ pub struct LosConfig {
     pub lookahead_hull_lengths: f64,
     /// Look-ahead time T_Δ (s; default 12): Δ = max(Δ_min, T_Δ U).
     pub lookahead_time_s: f64,
+    /// How far ahead the path's turn rate is fed forward (s at the present speed; default
+    /// 4): the lag of the azimuths' slew and the hull's yaw response. Over the
+    /// seaworthiness suite's calm cases 0 s gave a mean cross-track RMS of 2.1 m on the
+    /// crossing's map, 4 s 0.9 m; 6 s turned too early.
+    pub feed_forward_preview_s: f64,
     /// Bandwidth of the heading autopilot (rad/s; default 0.4).
     pub heading_bandwidth_rad_s: f64,
     /// Natural frequency of the heading reference model (rad/s; default 0.4).
     pub reference_frequency_rad_s: f64,
-    /// Bandwidth of the speed controller (rad/s; default 0.15).
+    /// Bandwidth of the speed controller (rad/s; default 0.25; 0.15 left the vessel late into the stops before pivots).
     pub speed_bandwidth_rad_s: f64,
     /// Gain from the schedule's lead to the speed asked (1/s; default 0.05).
     pub schedule_gain_1_s: f64,
@@ -84,9 +91,10 @@ impl Default for LosConfig {
             crab: CrabAngle::Estimated,
             lookahead_hull_lengths: 2.0,
             lookahead_time_s: 12.0,
+            feed_forward_preview_s: 4.0,
             heading_bandwidth_rad_s: 0.4,
             reference_frequency_rad_s: 0.4,
-            speed_bandwidth_rad_s: 0.15,
+            speed_bandwidth_rad_s: 0.25,
             schedule_gain_1_s: 0.05,
             max_schedule_correction_m_s: 0.5,
             hold_bandwidth_rad_s: 0.08,
@@ -108,6 +116,7 @@ impl LosConfig {
             ("crab_filter_time_s", crab_filter),
             ("lookahead_hull_lengths", self.lookahead_hull_lengths),
             ("lookahead_time_s", self.lookahead_time_s),
+            ("feed_forward_preview_s", self.feed_forward_preview_s),
             ("heading_bandwidth_rad_s", self.heading_bandwidth_rad_s),
             ("reference_frequency_rad_s", self.reference_frequency_rad_s),
             ("speed_bandwidth_rad_s", self.speed_bandwidth_rad_s),
@@ -156,6 +165,10 @@ pub struct LosFollower {
     config: LosConfig,
     /// The position hold on pivots and at the end.
     position_hold: PositionHold,
+    /// Keeps the plan's schedule while sailing.
+    schedule: Schedule,
+    /// When the present pivot's turn started.
+    pivot_clock: PivotClock,
     signals: FollowerSignals,
 }
 
@@ -170,6 +183,7 @@ impl LosFollower {
     ) -> Result<Self, FollowError> {
         config.validate()?;
         let allocation = hold::allocation_for(model, &path, dt_s)?;
+        let position_hold = PositionHold::new(model, &allocation, config.hold_bandwidth_rad_s);
         let loa = model.vessel().hull.length_overall_m;
         let mut follower = Self {
             t0_s: 0.0,
@@ -188,7 +202,13 @@ impl LosFollower {
             yaw: YawModel::identify(model, &SPEEDS_M_S),
             allocation,
             config: config.clone(),
-            position_hold: PositionHold::new(model, config.hold_bandwidth_rad_s),
+            position_hold,
+            schedule: Schedule {
+                gain_1_s: config.schedule_gain_1_s,
+                max_correction_m_s: config.max_schedule_correction_m_s,
+                braking_m_s2: hold::braking_m_s2(model),
+            },
+            pivot_clock: PivotClock::default(),
             signals: FollowerSignals::default(),
             path,
         };
@@ -201,6 +221,7 @@ impl LosFollower {
     fn restart(&mut self, t_s: f64, state: &State) {
         self.t0_s = t_s;
         self.leg = 0;
+        self.pivot_clock = PivotClock::default();
         self.hint = 0;
         self.reference.reset(state.eta[5], state.nu[5]);
         self.autopilot.integral = 0.0;
@@ -220,11 +241,7 @@ impl LosFollower {
         self.hint = p.segment;
         let along = speed_along(state, &p);
         let c = &self.config;
-        let schedule = Schedule {
-            gain_1_s: c.schedule_gain_1_s,
-            max_correction_m_s: c.max_schedule_correction_m_s,
-        };
-        let (u_ref, lead) = schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
         let a_ref = p.acceleration_m_s2;
         let u = along.max(0.0);
         if let CrabAngle::Measured { filter_time_s } = c.crab {
@@ -240,7 +257,10 @@ impl LosFollower {
         // at low speed the measured crab angle is large and swings (the current may be as
         // fast as the vessel): fade it in between 1 and 2 m/s, bounded at 30°
         let crab = self.crab_rad.clamp(-0.5, 0.5) * (u - 1.0).clamp(0.0, 1.0);
-        let r_ff = u * p.curvature_1_m;
+        // the turn rate fed forward is the path's a few seconds ahead: the azimuths slew at
+        // 10°/s, so a turn steered when the curve is reached is steered late
+        let preview_m = u * c.feed_forward_preview_s;
+        let r_ff = u * path.curvature_at(self.leg, p.s_m + preview_m);
         let response = self.yaw.at(u);
         // a hull turning at r_ff drifts sideways: its course leads its heading by the
         // steady turn's drift angle, so the heading asked lags the path by as much
@@ -320,11 +340,18 @@ impl LosFollower {
 impl Follower for LosFollower {
     fn command(&mut self, t_s: f64, state: &State) -> Command {
         let t_path = t_s - self.t0_s;
-        let Some(target) = HoldTarget::of(&self.path, self.signals.mode, self.leg, t_path) else {
+        let Some(target) = HoldTarget::of(
+            &self.path,
+            self.signals.mode,
+            self.leg,
+            t_path,
+            &mut self.pivot_clock,
+            state,
+        ) else {
             return self.sail(t_path, state);
         };
         let cmd = self.hold(&target, state);
-        if target.done(t_path, state) {
+        if target.done(state) {
             self.next_leg(state);
         }
         cmd

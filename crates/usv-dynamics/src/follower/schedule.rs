@@ -1,7 +1,9 @@
 //! Keeping the plan's schedule, as both followers do while sailing: the speed asked is the
 //! planned speed where the vessel is, plus a bounded correction towards where the schedule
 //! says it should be, u_ref = v(s) + sat(k_s (s_sched(t) − s)), never above the leg's top
-//! speed by more than the correction.
+//! speed by more than the correction, and never faster than the vessel can stop from at the
+//! leg's end: u_ref ≤ max(v(s), √(v_end² + 2 a_b (s_end − s))). A vessel behind its schedule
+//! must not make up time on the approach to a pivot or to the goal, where the plan stops.
 
 use crate::guidance::path::{Leg, Projection, ReferencePath};
 use crate::model::State;
@@ -13,6 +15,8 @@ pub(crate) struct Schedule {
     pub(crate) gain_1_s: f64,
     /// The largest correction of the planned speed (m/s).
     pub(crate) max_correction_m_s: f64,
+    /// The deceleration the approach to a stop may count on, a_b (m/s²).
+    pub(crate) braking_m_s2: f64,
 }
 
 impl Schedule {
@@ -29,7 +33,10 @@ impl Schedule {
         let m = self.max_correction_m_s;
         let u_ref =
             (p.speed_m_s + (self.gain_1_s * lead).clamp(-m, m)).clamp(0.0, leg.top_speed_m_s + m);
-        (u_ref, lead)
+        let v_end = path.points()[leg.last].speed_m_s;
+        let to_end_m = (path.s_at_point(leg.last) - p.s_m).max(0.0);
+        let stoppable = (v_end * v_end + 2.0 * self.braking_m_s2 * to_end_m).sqrt();
+        (u_ref.min(stoppable.max(p.speed_m_s)), lead)
     }
 }
 

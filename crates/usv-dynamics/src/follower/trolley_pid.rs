@@ -31,7 +31,7 @@ use crate::control::filter::SecondOrderLowPass;
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
 use crate::control::pid::Pid;
 use crate::control::speed::SpeedController;
-use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PositionHold};
+use crate::follower::hold::{self, HoldTarget, PROJECTION_WINDOW_M, PivotClock, PositionHold};
 use crate::follower::schedule::{Schedule, speed_along};
 use crate::follower::{FollowError, Follower, FollowerMode, FollowerSignals};
 use crate::frames::wrap_angle;
@@ -266,6 +266,10 @@ pub struct TrolleyPidFollower {
     autopilot: HeadingAutopilot,
     allocation: Allocation,
     position_hold: PositionHold,
+    /// Keeps the plan's schedule while sailing.
+    schedule: Schedule,
+    /// When the present pivot's turn started.
+    pivot_clock: PivotClock,
     config: TrolleyConfig,
     signals: FollowerSignals,
 }
@@ -295,6 +299,7 @@ impl TrolleyPidFollower {
     ) -> Result<Self, FollowError> {
         config.validate()?;
         let allocation = hold::allocation_for(model, &path, dt_s)?;
+        let position_hold = PositionHold::new(model, &allocation, config.hold_bandwidth_rad_s);
         // validated above: the filters exist
         let filter = |f: LowPass, field| {
             SecondOrderLowPass::new(f.a_s2, f.b_s, dt_s).ok_or(FollowError::InvalidSetting {
@@ -333,7 +338,13 @@ impl TrolleyPidFollower {
             reference: hold::heading_reference(config.reference_frequency_rad_s, state),
             autopilot: hold::heading_autopilot(model, config.heading_bandwidth_rad_s),
             allocation,
-            position_hold: PositionHold::new(model, config.hold_bandwidth_rad_s),
+            position_hold,
+            schedule: Schedule {
+                gain_1_s: config.schedule_gain_1_s,
+                max_correction_m_s: config.max_schedule_correction_m_s,
+                braking_m_s2: hold::braking_m_s2(model),
+            },
+            pivot_clock: PivotClock::default(),
             config: config.clone(),
             signals: FollowerSignals::default(),
             path,
@@ -347,6 +358,7 @@ impl TrolleyPidFollower {
     fn restart(&mut self, t_s: f64, state: &State) {
         self.t0_s = t_s;
         self.leg = 0;
+        self.pivot_clock = PivotClock::default();
         let first = self.path.legs()[0];
         let p = self
             .path
@@ -390,11 +402,7 @@ impl TrolleyPidFollower {
         let delta = self.output_filter.update(pid_out);
         let along = speed_along(state, &p);
         let c = &self.config;
-        let schedule = Schedule {
-            gain_1_s: c.schedule_gain_1_s,
-            max_correction_m_s: c.max_schedule_correction_m_s,
-        };
-        let (u_ref, lead) = schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
         let surge = self
             .speed
             .force(along, u_ref, p.acceleration_m_s2, self.dt_s);
@@ -471,11 +479,18 @@ impl TrolleyPidFollower {
 impl Follower for TrolleyPidFollower {
     fn command(&mut self, t_s: f64, state: &State) -> Command {
         let t_path = t_s - self.t0_s;
-        match HoldTarget::of(&self.path, self.signals.mode, self.leg, t_path) {
+        match HoldTarget::of(
+            &self.path,
+            self.signals.mode,
+            self.leg,
+            t_path,
+            &mut self.pivot_clock,
+            state,
+        ) {
             None => self.sail(t_path, state),
             Some(target) => {
                 let cmd = self.hold(&target, state);
-                if target.done(t_path, state) {
+                if target.done(state) {
                     self.next_leg(state);
                 }
                 cmd

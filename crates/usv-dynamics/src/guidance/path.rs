@@ -272,6 +272,22 @@ impl ReferencePath {
         self.s_m[i - 1] + f * (self.s_m[i] - self.s_m[i - 1])
     }
 
+    /// The path's curvature (1/m) at arc length `s_m` on leg `leg`, interpolated between
+    /// samples and clamped to the leg's ends.
+    pub fn curvature_at(&self, leg: usize, s_m: f64) -> f64 {
+        let leg = self.legs[leg.min(self.legs.len() - 1)];
+        let s = &self.s_m[leg.first..=leg.last];
+        let i = s.partition_point(|&x| x <= s_m).clamp(1, s.len() - 1);
+        let (a, b) = (&self.points[leg.first + i - 1], &self.points[leg.first + i]);
+        let ds = s[i] - s[i - 1];
+        let f = if ds > 0.0 {
+            ((s_m - s[i - 1]) / ds).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
+        a.curvature_1_m + f * (b.curvature_1_m - a.curvature_1_m)
+    }
+
     /// The scheduled heading at time `t_s` (a pivot turns at the planned rate).
     pub fn scheduled_heading(&self, t_s: f64) -> f64 {
         let i = self.points.partition_point(|p| p.t_s <= t_s);
