@@ -184,6 +184,72 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
     g
 }
 
+/// The feature transform: for every cell (row-major from the south-west corner), the index
+/// `row * w + col` of a blocked cell whose centre is nearest to the cell's centre (ties go
+/// to the lower column, then the nearer row found by the column sweeps: deterministic), or
+/// `None` where no cell is blocked. The same two passes as the distance transform, keeping
+/// the minimising site of each (Felzenszwalb & Huttenlocher's algorithm yields it for free).
+///
+/// ```
+/// use usv_lattice::map::nearest_blocked_cells;
+/// // 3 × 2 grid, one blocked cell at (col 2, row 1)
+/// let blocked = [0, 0, 0, 0, 0, 1];
+/// let nearest = nearest_blocked_cells(&blocked, 3, 2);
+/// assert!(nearest.iter().all(|&n| n == Some(5)));
+/// ```
+pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u32>> {
+    let n = w * h;
+    assert_eq!(blocked.len(), n, "blocked cells and dimensions disagree");
+    let mut g = vec![INF_SQ; n];
+    // The row of the nearest blocked cell in the same column.
+    let mut nearest_row = vec![usize::MAX; n];
+    let mut seen = vec![usize::MAX; w];
+    for row in 0..h {
+        for col in 0..w {
+            let i = row * w + col;
+            if blocked[i] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                let d = (row - seen[col]) as u64;
+                g[i] = d * d;
+                nearest_row[i] = seen[col];
+            }
+        }
+    }
+    seen.fill(usize::MAX);
+    for row in (0..h).rev() {
+        for col in 0..w {
+            let i = row * w + col;
+            if blocked[i] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                let d = (seen[col] - row) as u64;
+                if d * d < g[i] {
+                    g[i] = d * d;
+                    nearest_row[i] = seen[col];
+                }
+            }
+        }
+    }
+    let mut out = vec![0u64; w];
+    let mut sites = vec![usize::MAX; w];
+    let mut scratch = Envelope::with_capacity(w);
+    let mut nearest = vec![None; n];
+    for row in 0..h {
+        scratch.transform_with_sites(&g[row * w..(row + 1) * w], &mut out, Some(&mut sites));
+        for col in 0..w {
+            let p = sites[col];
+            if p != usize::MAX {
+                let r = nearest_row[row * w + p];
+                nearest[row * w + col] = Some((r * w + p) as u32);
+            }
+        }
+    }
+    nearest
+}
+
 /// Work space of the 1D transform: the sites of the lower envelope and the boundaries
 /// between them (as fractions num / den, den > 0).
 struct Envelope {
@@ -211,6 +277,17 @@ impl Envelope {
 
     /// `out[q] = min_p (q − p)² + f[p]` over finite f[p]; all [`INF_SQ`] if none is finite.
     fn transform(&mut self, f: &[u64], out: &mut [u64]) {
+        self.transform_with_sites(f, out, None);
+    }
+
+    /// As [`Self::transform`], also writing the minimising `p` of each `q` into `sites`
+    /// (`usize::MAX` where none is finite): the feature transform's row pass.
+    fn transform_with_sites(
+        &mut self,
+        f: &[u64],
+        out: &mut [u64],
+        mut sites: Option<&mut [usize]>,
+    ) {
         self.v.clear();
         self.z_num.clear();
         self.z_den.clear();
@@ -241,6 +318,9 @@ impl Envelope {
         }
         if self.v.is_empty() {
             out.fill(INF_SQ);
+            if let Some(sites) = sites {
+                sites.fill(usize::MAX);
+            }
             return;
         }
         let k = self.v.len();
@@ -254,6 +334,9 @@ impl Envelope {
             let p = self.v[j];
             let d = q.abs_diff(p) as u64;
             *o = d * d + f[p];
+            if let Some(sites) = sites.as_deref_mut() {
+                sites[q] = p;
+            }
         }
     }
 }
@@ -277,6 +360,41 @@ mod tests {
             }
         }
         out
+    }
+
+    #[test]
+    fn nearest_cells_are_at_the_exact_distance() {
+        let mut s: u64 = 0x2545_F491_4F6C_DD1D;
+        for case in 0..200 {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let w = 1 + (s >> 59) as usize % 15;
+            let h = 1 + (s >> 54) as usize % 11;
+            let density = (s >> 40) % 5;
+            let blocked: Vec<u8> = (0..w * h)
+                .map(|_| {
+                    s = s
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    u8::from(density > 0 && (s >> 33).is_multiple_of(2 + density * 3))
+                })
+                .collect();
+            let d2 = brute(&blocked, w, h);
+            let nearest = nearest_blocked_cells(&blocked, w, h);
+            for i in 0..w * h {
+                match nearest[i] {
+                    None => assert_eq!(d2[i], INF_SQ, "case {case} cell {i}"),
+                    Some(j) => {
+                        let j = j as usize;
+                        assert_ne!(blocked[j], 0, "case {case}: nearest cell not blocked");
+                        let (r, c, rr, cc) = (i / w, i % w, j / w, j % w);
+                        let d = (r.abs_diff(rr).pow(2) + c.abs_diff(cc).pow(2)) as u64;
+                        assert_eq!(d, d2[i], "case {case} cell {i}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]

@@ -69,16 +69,19 @@ pub(crate) mod distance;
 mod error;
 mod hull_clearance;
 mod image;
+mod nearest;
 mod ros;
+pub mod thesis;
 // Test and bench scaffolding (the bundled maps' generators), not part of the API.
 #[cfg(feature = "test-support")]
 pub mod scenes;
 
 use std::path::Path;
 
-pub use distance::{DistanceField, Outside};
+pub use distance::{DistanceField, Outside, nearest_blocked_cells};
 pub use error::MapError;
 pub use hull_clearance::{HullClearance, HullClearanceMap, HullOutline};
+pub use nearest::{ClosestPoint, ObstacleComponents, first_blocked_on_segment};
 pub use ros::RosMapYaml;
 
 /// The state of one map cell.

@@ -2,6 +2,7 @@
 //! region the search tests states against, the goal cells the heuristics are seeded from,
 //! and the footprint checks at the start and the goal.
 
+use super::endpoint::{Endpoint, check_free, check_on_map};
 use super::error::SearchError;
 use super::graph::LatticeGraph;
 use super::heuristic_cache::GoalKey;
@@ -102,14 +103,6 @@ pub(super) fn snap(
     Ok(([clamp(col), clamp(row)], state, off))
 }
 
-/// True if cell `c` (as [`snap`] gives it) is inside the map.
-pub(super) fn in_map<O: Obstacles>(obstacles: &O, c: [i64; 2]) -> bool {
-    c[0] >= 0
-        && c[1] >= 0
-        && c[0] < i64::from(obstacles.width())
-        && c[1] < i64::from(obstacles.height())
-}
-
 /// The first occupied cell of a footprint `cells` placed at `(col, row)`, if any.
 pub(super) fn first_collision<O: Obstacles>(
     obstacles: &O,
@@ -145,13 +138,7 @@ impl Goal {
             }
         }
         let (cell, snapped, off) = snap(l, &q.pose, "goal")?;
-        if !in_map(obstacles, cell) {
-            return Err(SearchError::GoalOffMap {
-                cell,
-                width: obstacles.width(),
-                height: obstacles.height(),
-            });
-        }
+        check_on_map(obstacles, Endpoint::Goal, cell)?;
         let cell = [cell[0] as i32, cell[1] as i32];
         let mut is_goal_local = vec![false; l.local_count()];
         let mut locals = Vec::new();
@@ -185,9 +172,7 @@ impl Goal {
             table_seeds: Vec::new(),
         };
         if goal.tol_cells > 0.0 {
-            if obstacles.occupied(cell[0], cell[1]) {
-                return Err(SearchError::GoalInCollision { cell });
-            }
+            check_free(obstacles, Endpoint::Goal, cell, &[[0, 0]])?;
         } else {
             let mut first = None;
             let mut any_free = false;

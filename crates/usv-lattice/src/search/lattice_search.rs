@@ -5,8 +5,9 @@
 use std::sync::atomic::Ordering as AtomicOrdering;
 use std::time::Instant;
 
+use super::endpoint::{Endpoint, check_free, check_on_map};
 use super::error::SearchError;
-use super::goal::{Goal, first_collision, in_map, snap};
+use super::goal::{Goal, snap};
 use super::graph::LatticeGraph;
 use super::heuristic_cache::HeuristicCache;
 use super::obstacles::Obstacles;
@@ -149,13 +150,7 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
         let l = self.lattice;
         // Start.
         let (cell, start_state, start_snap) = snap(l, &query.start, "start")?;
-        if !in_map(self.obstacles, cell) {
-            return Err(SearchError::StartOffMap {
-                cell,
-                width: self.obstacles.width(),
-                height: self.obstacles.height(),
-            });
-        }
+        check_on_map(self.obstacles, Endpoint::Start, cell)?;
         let (sc, sr) = (cell[0] as i32, cell[1] as i32);
         let Some(start_local) = l
             .local_index(start_state)
@@ -163,9 +158,12 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
         else {
             return Err(SearchError::NoPrimitivesFor { state: start_state });
         };
-        if let Some(c) = first_collision(self.obstacles, sc, sr, l.footprint(start_local)) {
-            return Err(SearchError::StartInCollision { cell: c });
-        }
+        check_free(
+            self.obstacles,
+            Endpoint::Start,
+            [sc, sr],
+            l.footprint(start_local),
+        )?;
         // Goal.
         let (mut goal, goal_snap) = Goal::new(l, self.obstacles, &query.goal)?;
         goal.table_seeds =

@@ -67,6 +67,7 @@
 #![warn(missing_docs)]
 
 mod cost;
+mod endpoint;
 mod error;
 mod free_space;
 mod goal;
@@ -92,6 +93,7 @@ pub mod synthetic;
 /// [`crate::primitive::free_space`]).
 pub use crate::primitive::free_space::{FreeSpaceTable, TableError};
 pub use cost::{CostModel, SbplCost};
+pub use endpoint::{Endpoint, check_free, check_on_map};
 pub use error::SearchError;
 pub use graph::{Edge, LatticeGraph};
 pub use heuristic_cache::HeuristicCache;
