@@ -72,6 +72,17 @@ fn flag(field: Field) -> &'static str {
         Field::FollowTimeLimit => "--time-limit-factor",
         Field::ReplanThreshold => "--replan-cross-track",
         Field::Follower => "--controller",
+        Field::ApfStep => "--step",
+        Field::RepulsionGain => "--gain",
+        Field::RepulsionWidth => "--width-px",
+        Field::MetresPerPixel => "--metres-per-pixel",
+        Field::KappaMax => "--kappa-max",
+        Field::MaxSteps => "--max-steps",
+        Field::StuckWindow => "--stuck-window",
+        Field::StuckProgress => "--stuck-progress",
+        Field::SailSpeed => "--sail-speed",
+        Field::SailAcceleration => "--sail-acceleration",
+        Field::ComparePairs => "--pairs",
     }
 }
 

@@ -69,3 +69,65 @@ pub fn crossing() -> Result<BundledScenario> {
 pub fn gunnerus_primitives() -> Result<PrimitiveSet> {
     Ok(read_usvp(GUNNERUS_USVP)?)
 }
+
+/// One of the bundled maps with its suggested problem.
+#[derive(Debug, Clone)]
+pub struct BundledMap {
+    /// Its name (the file stem in `maps/`).
+    pub name: &'static str,
+    /// The map.
+    pub map: OccupancyMap,
+    /// Its suggested start and goal.
+    pub scenario: Scenario,
+}
+
+macro_rules! bundled_map {
+    ($name:literal) => {
+        (
+            $name,
+            include_str!(concat!("../../../maps/", $name, ".yaml")),
+            include_bytes!(concat!("../../../maps/", $name, ".png")).as_slice(),
+            include_str!(concat!("../../../maps/", $name, ".scenario.json")),
+        )
+    };
+}
+
+/// Every bundled map (`maps/*.yaml`, compiled in), in a fixed order: the crossing, the
+/// harbour, the canal, the cluttered field, the thesis' scene.
+///
+/// ```
+/// let maps = usv_engine::bundled::maps().unwrap();
+/// let names: Vec<_> = maps.iter().map(|m| m.name).collect();
+/// assert_eq!(names, ["limfjord_crossing", "harbour", "canal", "cluttered", "thesis_scene"]);
+/// ```
+pub fn maps() -> Result<Vec<BundledMap>> {
+    [
+        bundled_map!("limfjord_crossing"),
+        bundled_map!("harbour"),
+        bundled_map!("canal"),
+        bundled_map!("cluttered"),
+        bundled_map!("thesis_scene"),
+    ]
+    .into_iter()
+    .map(|(name, yaml, png, scenario)| {
+        let yaml_path = format!("maps/{name}.yaml");
+        let yaml_path = Path::new(&yaml_path);
+        let meta = RosMapYaml::parse(yaml, yaml_path)?;
+        let map = OccupancyMap::from_image_bytes(
+            png,
+            &meta.image_path(yaml_path),
+            meta.resolution,
+            meta.origin,
+            &meta.interpretation,
+            &LoadOptions::default(),
+        )?;
+        let scenario_path = format!("maps/{name}.scenario.json");
+        let scenario = Scenario::parse(scenario, Path::new(&scenario_path))?;
+        Ok(BundledMap {
+            name,
+            map,
+            scenario,
+        })
+    })
+    .collect()
+}

@@ -59,6 +59,28 @@ pub enum Field {
     ReplanThreshold,
     /// The path follower of a closed-loop run, by name.
     Follower,
+    /// The potential field's step (m).
+    ApfStep,
+    /// The gain of the potential field's repulsion (per pixel).
+    RepulsionGain,
+    /// The width of the potential field's repulsion (pixels).
+    RepulsionWidth,
+    /// Metres per pixel of the potential field's constants.
+    MetresPerPixel,
+    /// The largest curvature of the kinematic potential field (1/m).
+    KappaMax,
+    /// The potential field's step budget.
+    MaxSteps,
+    /// The steps without progress after which the potential field is stuck.
+    StuckWindow,
+    /// The progress towards the goal that counts (m).
+    StuckProgress,
+    /// The speed a potential-field path is sailed at (m/s).
+    SailSpeed,
+    /// The acceleration a potential-field path is sailed with (m/s²).
+    SailAcceleration,
+    /// How many start and goal pairs a comparison draws per map.
+    ComparePairs,
 }
 
 impl Field {
@@ -84,6 +106,17 @@ impl Field {
             Self::FollowTimeLimit => "run time limit (planned durations)",
             Self::ReplanThreshold => "replanning cross-track threshold (m)",
             Self::Follower => "follower",
+            Self::ApfStep => "potential-field step (m)",
+            Self::RepulsionGain => "repulsion gain (per pixel)",
+            Self::RepulsionWidth => "repulsion width (pixels)",
+            Self::MetresPerPixel => "metres per pixel (m)",
+            Self::KappaMax => "largest curvature (1/m)",
+            Self::MaxSteps => "step budget",
+            Self::StuckWindow => "stuck window (steps)",
+            Self::StuckProgress => "progress that counts (m)",
+            Self::SailSpeed => "sailing speed (m/s)",
+            Self::SailAcceleration => "sailing acceleration (m/s²)",
+            Self::ComparePairs => "start and goal pairs per map",
         }
     }
 }

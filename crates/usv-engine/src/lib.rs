@@ -1,7 +1,9 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod apf;
 pub mod bundled;
+pub mod compare;
 pub mod cost;
 pub mod error;
 pub mod files;

@@ -82,6 +82,17 @@ fn argument(field: Field) -> &'static str {
         Field::FollowTimeLimit => "time_limit_factor",
         Field::ReplanThreshold => "replan_cross_track_m",
         Field::Follower => "controller",
+        Field::ApfStep => "step_m",
+        Field::RepulsionGain => "gain",
+        Field::RepulsionWidth => "width_px",
+        Field::MetresPerPixel => "metres_per_pixel",
+        Field::KappaMax => "kappa_max_rad_m",
+        Field::MaxSteps => "max_steps",
+        Field::StuckWindow => "stuck_window",
+        Field::StuckProgress => "stuck_progress_m",
+        Field::SailSpeed => "sail_speed_m_s",
+        Field::SailAcceleration => "sail_acceleration_m_s2",
+        Field::ComparePairs => "pairs",
     }
 }
 
