@@ -9,6 +9,8 @@ use clap::{Parser, Subcommand};
 use usv_engine::{Error, ErrorKind, Field};
 
 pub mod analyse;
+pub mod apf;
+pub mod compare;
 pub mod follow;
 pub mod plan;
 pub mod primitives;
@@ -125,6 +127,11 @@ enum Command {
     /// Sail a plan (the JSON `usv plan` writes) with the vessel's model under a path
     /// follower, in wind and current, and measure it against the map.
     Follow(Box<follow::FollowArgs>),
+    /// Descend the thesis' artificial potential field on a map (a point vessel).
+    Apf(Box<apf::ApfArgs>),
+    /// Compare the lattice planner and the potential field on seeded pairs of every bundled
+    /// map: a markdown table, a picture, every pair's results.
+    Compare(Box<compare::CompareArgs>),
     /// Generate, inspect, convert and check motion-primitive files and specs.
     #[command(subcommand)]
     Primitives(primitives::PrimitivesCommand),
@@ -153,6 +160,8 @@ pub fn main() -> ExitCode {
         Some(Command::Primitives(command)) => primitives::run(&command),
         Some(Command::Plan(args)) => plan::run(&args),
         Some(Command::Follow(args)) => follow::run(&args),
+        Some(Command::Apf(args)) => apf::run(&args),
+        Some(Command::Compare(args)) => compare::run(&args),
         None => default_run(),
     };
     match result {

@@ -87,24 +87,30 @@ pub struct PlanArgs {
 
 /// Parses `X,Y,HEADING_DEG[,SPEED]` (the engine checks the numbers are finite).
 pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
+    parse_pose_from(text, what, 3)
+}
+
+/// As [`parse_pose`], with at least `min` numbers (2: the heading may be left out, 0°).
+pub fn parse_pose_from(text: &str, what: &str, min: usize) -> Result<MapPose, CliError> {
+    let form = if min < 3 {
+        "X,Y[,HEADING_DEG[,SPEED]]"
+    } else {
+        "X,Y,HEADING_DEG[,SPEED]"
+    };
     let values: Vec<f64> = text
         .split(',')
         .map(|v| v.trim().parse::<f64>())
         .collect::<Result<_, _>>()
-        .map_err(|e| {
-            CliError::bad_input(format!(
-                "--{what} {text:?}: {e} (expected X,Y,HEADING_DEG[,SPEED])"
-            ))
-        })?;
-    if !(3..=4).contains(&values.len()) {
+        .map_err(|e| CliError::bad_input(format!("--{what} {text:?}: {e} (expected {form})")))?;
+    if !(min..=4).contains(&values.len()) {
         return Err(CliError::bad_input(format!(
-            "--{what} {text:?}: expected 3 or 4 numbers X,Y,HEADING_DEG[,SPEED]"
+            "--{what} {text:?}: expected {min} to 4 numbers {form}"
         )));
     }
     Ok(MapPose {
         x_m: values[0],
         y_m: values[1],
-        heading_rad: values[2].to_radians(),
+        heading_rad: values.get(2).copied().unwrap_or(0.0).to_radians(),
         speed_m_s: values.get(3).copied().unwrap_or(0.0),
     })
 }

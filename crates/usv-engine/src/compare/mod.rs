@@ -113,6 +113,17 @@ pub struct Sailed {
     pub cross_track_max_m: f64,
     /// The hull's smallest clearance (m).
     pub min_clearance_m: f64,
+    /// It arrived at the path's end.
+    pub arrived: bool,
+    /// Hull contacts.
+    pub collisions: usize,
+}
+
+impl Sailed {
+    /// Arrived without touching anything (whatever the cross-track error).
+    pub fn arrived_clear(&self) -> bool {
+        self.arrived && self.collisions == 0
+    }
 }
 
 /// One planner on one pair.
@@ -286,6 +297,8 @@ fn sailed(run: &follow::FollowRun) -> Sailed {
         verdict: run.metrics.verdict(),
         cross_track_max_m: run.metrics.cross_track_max_m,
         min_clearance_m: run.metrics.min_clearance_m,
+        arrived: run.metrics.arrived,
+        collisions: run.metrics.collisions,
     }
 }
 

@@ -20,8 +20,12 @@ pub struct Summary {
     pub failures: Vec<(String, usize)>,
     /// Reached paths sailed.
     pub sailed: usize,
+    /// Of those, runs that arrived without hull contact.
+    pub arrived_clear: usize,
     /// Of those, sound runs (arrived, inside the margin, no contact).
     pub sound: usize,
+    /// Mean of the runs' largest cross-track errors (m).
+    pub mean_cross_track_max_m: Option<f64>,
 }
 
 const FAILURES: [&str; 6] = [
@@ -64,10 +68,13 @@ pub fn summarise<'a>(attempts: impl IntoIterator<Item = &'a Attempt>) -> Summary
             .filter(|(_, n)| *n > 0)
             .collect(),
         sailed: sailed.len(),
+        arrived_clear: sailed.iter().filter(|s| s.arrived_clear()).count(),
         sound: sailed
             .iter()
             .filter(|s| s.verdict == Verdict::Sound)
             .count(),
+        mean_cross_track_max_m: (!sailed.is_empty())
+            .then(|| sailed.iter().map(|s| s.cross_track_max_m).sum::<f64>() / sailed.len() as f64),
     }
 }
 
@@ -107,12 +114,13 @@ impl Comparison {
     }
 
     /// The markdown table: per map and planner, then over all maps. Success is reaching the
-    /// goal; lengths are over each planner's own successes; "sailed sound" counts the
-    /// closed-loop runs of those paths that arrived inside the margin without contact.
+    /// goal; lengths are over each planner's own successes; the closed-loop columns count
+    /// the runs of those paths that arrived without hull contact, and those that were
+    /// also sound (inside the plan's margin), with the mean largest cross-track error.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| map | planner | success | mean length (m) | median planning time (ms) | failures | sailed sound |\n\
-             | --- | --- | --- | --- | --- | --- | --- |\n",
+            "| map | planner | success | mean length (m) | median planning time (ms) | failures | sailed: arrived, no contact | sound | mean max cross-track (m) |\n\
+             | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n",
         );
         let maps = self.maps();
         let rows = maps.iter().map(|m| Some(*m)).chain([None]);
@@ -130,7 +138,7 @@ impl Comparison {
                 };
                 let _ = writeln!(
                     s,
-                    "| {} | {} | {}/{} | {} | {} | {} | {} |",
+                    "| {} | {} | {}/{} | {} | {} | {} | {} | {} | {} |",
                     map.map_or("**all**".to_string(), |m| format!("`{m}`")),
                     planner.label(),
                     sum.reached,
@@ -142,8 +150,15 @@ impl Comparison {
                     if sum.sailed == 0 {
                         "–".to_string()
                     } else {
+                        format!("{}/{}", sum.arrived_clear, sum.sailed)
+                    },
+                    if sum.sailed == 0 {
+                        "–".to_string()
+                    } else {
                         format!("{}/{}", sum.sound, sum.sailed)
                     },
+                    sum.mean_cross_track_max_m
+                        .map_or("–".into(), |x| format!("{x:.1}")),
                 );
             }
         }

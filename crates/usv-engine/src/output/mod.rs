@@ -1,6 +1,7 @@
 //! Writers of plans, closed-loop runs and analyses to files: JSON, CSV, SVG, MCAP.
 
 pub mod analysis;
+pub mod apf;
 pub mod follow;
 pub mod follow_mcap;
 pub mod mcap;
