@@ -6,6 +6,7 @@
 
 use pyo3::prelude::*;
 
+mod apf;
 mod arrays;
 mod errors;
 mod follow;
@@ -31,5 +32,7 @@ fn _usv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<planner::PyPlanner>()?;
     m.add_class::<follow::PyFollowRun>()?;
     m.add_function(wrap_pyfunction!(follow::sail, m)?)?;
+    m.add_class::<apf::PyApfPath>()?;
+    m.add_function(wrap_pyfunction!(apf::apf, m)?)?;
     Ok(())
 }

@@ -128,7 +128,9 @@ pub fn descend<O: FieldObstacles + ?Sized>(
         }
         obstacles.closest_points(p[0], p[1], range_m, &mut closest);
         let f = field_at(options, p, goal, &closest);
-        if !(f[0].hypot(f[1]) > 1e-12) {
+        let strength = f[0].hypot(f[1]);
+        // a vanishing (or NaN) field has no direction: an exact minimum
+        if strength.is_nan() || strength <= 1e-12 {
             let outcome = ApfOutcome::Stuck {
                 x_m: p[0],
                 y_m: p[1],

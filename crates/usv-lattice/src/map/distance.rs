@@ -197,6 +197,8 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
 /// let nearest = nearest_blocked_cells(&blocked, 3, 2);
 /// assert!(nearest.iter().all(|&n| n == Some(5)));
 /// ```
+// The sweeps index the blocked cells, the distances and the rows in lock-step.
+#[allow(clippy::needless_range_loop)]
 pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u32>> {
     let n = w * h;
     assert_eq!(blocked.len(), n, "blocked cells and dimensions disagree");

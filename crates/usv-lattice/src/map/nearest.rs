@@ -172,6 +172,12 @@ impl ObstacleComponents {
     /// map-frame point `(x_m, y_m)`, in obstacle order (none for a point off the map).
     pub fn closest_points(&self, x_m: f64, y_m: f64, out: &mut Vec<ClosestPoint>) {
         out.clear();
+        self.for_each_closest(x_m, y_m, |c| out.push(c));
+    }
+
+    /// Calls `f` with the closest point of every obstacle within the range of `(x_m, y_m)`,
+    /// in obstacle order (as [`Self::closest_points`], without a buffer).
+    pub fn for_each_closest(&self, x_m: f64, y_m: f64, mut f: impl FnMut(ClosestPoint)) {
         let (dx, dy) = (x_m - self.origin.x_m, y_m - self.origin.y_m);
         let gx = (self.cos_yaw * dx + self.sin_yaw * dy) / self.resolution;
         let gy = (-self.sin_yaw * dx + self.cos_yaw * dy) / self.resolution;
@@ -204,7 +210,7 @@ impl ObstacleComponents {
                 continue;
             }
             let (u, v) = (qx * self.resolution, qy * self.resolution);
-            out.push(ClosestPoint {
+            f(ClosestPoint {
                 obstacle: id as u32,
                 x_m: self.origin.x_m + self.cos_yaw * u - self.sin_yaw * v,
                 y_m: self.origin.y_m + self.sin_yaw * u + self.cos_yaw * v,

@@ -10,6 +10,7 @@ True
 """
 
 from usv._usv import (
+    ApfPath,
     BudgetExhaustedError,
     FileFormatError,
     FollowRun,
@@ -24,11 +25,13 @@ from usv._usv import (
     UsvError,
     Vessel,
     __version__,
+    apf,
     generate_primitives,
     sail,
 )
 
 __all__ = [
+    "ApfPath",
     "BudgetExhaustedError",
     "FileFormatError",
     "FollowRun",
@@ -43,6 +46,7 @@ __all__ = [
     "UsvError",
     "Vessel",
     "__version__",
+    "apf",
     "generate_primitives",
     "sail",
 ]

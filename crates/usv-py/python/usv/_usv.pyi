@@ -532,3 +532,51 @@ def sail(
     default a `Path`'s footprint margin, else 2 m. The other settings as in
     `Planner.follow`. The GIL is released while it runs.
     """
+
+class ApfPath:
+    """A descent of the thesis' potential field: its points and how it ended."""
+
+    @property
+    def outcome(self) -> str:
+        """"reached", "stuck" (a local minimum), "collided" or "out_of_steps"."""
+    @property
+    def reached(self) -> bool: ...
+    @property
+    def position(self) -> tuple[float, float] | None:
+        """Where it got stuck (mean of the stuck window) or ran into something."""
+    @property
+    def off_map(self) -> bool:
+        """It collided with the map's edge rather than an obstacle."""
+    @property
+    def points(self) -> npt.NDArray[np.float64]:
+        """(N, 2) float64 [x_m, y_m], the start first."""
+    @property
+    def headings(self) -> npt.NDArray[np.float64]:
+        """(N,) float64 headings (rad)."""
+    @property
+    def steps(self) -> int: ...
+    @property
+    def length_m(self) -> float: ...
+    @property
+    def planning_time_s(self) -> float: ...
+    def __len__(self) -> int: ...
+
+def apf(
+    map: Map,
+    start: Sequence[float],
+    goal: Sequence[float],
+    *,
+    kappa_max_rad_m: float | None = None,
+    step_m: float = 1.0,
+    gain: float = 0.4,
+    width_px: float = 14.4,
+    metres_per_pixel: float = 1.0,
+    goal_tolerance_m: float = 1.0,
+    max_steps: int = 10000,
+    stuck_window: int = 200,
+    stuck_progress_m: float = 1.0,
+    thesis_polygons: bool = False,
+) -> ApfPath:
+    """Descends the thesis' potential field on `map` from `start` to `goal` (map frame,
+    (x_m, y_m[, heading_rad[, speed_m_s]])); bad input raises `InvalidInputError` as
+    `Planner.plan` does."""
