@@ -64,16 +64,19 @@ impl PyApfPath {
         self.path.headings_rad.clone().into_pyarray(py)
     }
 
+    /// Steps taken.
     #[getter]
     fn steps(&self) -> usize {
         self.path.steps()
     }
 
+    /// Length (m): steps × step.
     #[getter]
     fn length_m(&self) -> f64 {
         self.path.length_m
     }
 
+    /// Wall time of the descent (s).
     #[getter]
     fn planning_time_s(&self) -> f64 {
         self.path.planning_time_s
@@ -107,13 +110,13 @@ fn pose(values: &[f64], what: &str) -> PyResult<MapPose> {
     })
 }
 
-/// Descends the thesis' potential field on `map` from `start` to `goal` (map frame,
+/// Descends the thesis' potential field (defaults: its gain 0.4 and width 14.4 pixels) on `map` from `start` to `goal` (map frame,
 /// headings in radians; the start heading matters with `kappa_max_rad_m`). With
 /// `thesis_polygons=True` it repels from the thesis' seven polygons instead of the map's
 /// cells. Bad input raises `InvalidInputError` as `Planner.plan` does.
 #[pyfunction]
-#[pyo3(signature = (map, start, goal, *, kappa_max_rad_m = None, step_m = 1.0, gain = field::THESIS_GAIN,
-    width_px = field::THESIS_WIDTH_PX, metres_per_pixel = 1.0, goal_tolerance_m = 1.0, max_steps = 10_000,
+#[pyo3(signature = (map, start, goal, *, kappa_max_rad_m = None, step_m = 1.0, gain = 0.4,
+    width_px = 14.4, metres_per_pixel = 1.0, goal_tolerance_m = 1.0, max_steps = 10_000,
     stuck_window = 200, stuck_progress_m = 1.0, thesis_polygons = false))]
 #[allow(clippy::too_many_arguments)]
 pub fn apf(

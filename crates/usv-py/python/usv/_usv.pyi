@@ -24,6 +24,8 @@ __all__ = [
     "Planner",
     "FollowRun",
     "sail",
+    "ApfPath",
+    "apf",
 ]
 
 __version__: str
@@ -533,6 +535,7 @@ def sail(
     `Planner.follow`. The GIL is released while it runs.
     """
 
+@final
 class ApfPath:
     """A descent of the thesis' potential field: its points and how it ended."""
 
