@@ -681,6 +681,57 @@ fn usvp_reader_checks_indices_behind_valid_checksums() {
     assert!(msg.contains("pose count"), "{msg}");
 }
 
+/// The file with its `SPEC` section's payload replaced (checksums and lengths fixed up).
+fn with_spec(bytes: &[u8], spec: &str) -> Vec<u8> {
+    let (start, len) = sections(bytes)[0];
+    let mut out = bytes[..start - 20].to_vec();
+    out.extend_from_slice(b"SPEC");
+    out.extend_from_slice(&1u16.to_le_bytes());
+    out.extend_from_slice(&0u16.to_le_bytes());
+    out.extend_from_slice(&(spec.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32(spec.as_bytes()).to_le_bytes());
+    out.extend_from_slice(spec.as_bytes());
+    out.extend_from_slice(&bytes[start + len..]);
+    out
+}
+
+/// Regression (found building the `.usvp` fuzz targets; the input is
+/// `fuzz/regressions/usvp/unresolved-limits-dev-zero.usvp`): a stored spec whose `[limits]`
+/// leaves a limit out made the reader load the vessel it names — any file, relative to the
+/// working directory — and run the model analysis (0.2 s a load): `/dev/zero` grew the
+/// process until it was killed. A stored spec is resolved; one that is not is a
+/// typed error naming `limits`, and no file is opened.
+#[test]
+fn usvp_spec_with_unresolved_limits_is_refused_without_loading_a_vessel() {
+    let set = thesis_set();
+    let bytes = usvp_bytes(&set);
+    let spec = set.spec.to_toml_string();
+    assert!(!spec.contains("[limits]"));
+    // The import states no acceleration or curvature rate: with `[limits]` naming a vessel
+    // "file" that never ends, they are left out.
+    let limits = "\n[limits]\nvessel = \"/dev/zero\"\nfraction = 0.5\n";
+    let unresolved = format!("{spec}{limits}");
+    let bad = with_spec(&bytes, &unresolved);
+    match read_usvp(&bad) {
+        Err(FormatError::Spec { source, .. }) => {
+            let msg = source.to_string();
+            assert!(
+                msg.contains("`limits`") && msg.contains("not resolved"),
+                "{msg}"
+            );
+        }
+        other => panic!("expected a spec error, got {other:?}"),
+    }
+    // The same spec, resolved (every limit stated), still reads.
+    let resolved = format!("{spec}{limits}").replace(
+        "[[speeds]]\n",
+        "[[speeds]]\nmax_curvature_rate_1_m2 = 1.0\nmax_accel_m_s2 = 0.2\n",
+    );
+    let ok = read_usvp(&with_spec(&bytes, &resolved)).unwrap();
+    assert_eq!(ok.primitives, set.primitives);
+    assert_eq!(ok.spec.limits.as_ref().unwrap().vessel, "/dev/zero");
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 

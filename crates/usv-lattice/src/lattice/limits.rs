@@ -37,7 +37,7 @@ use usv_dynamics::model::Model;
 use usv_dynamics::vessel::Vessel;
 
 use super::LatticeSpec;
-use super::spec::{SpecError, SpeedLevel, invalid};
+use super::spec::{LimitsSpec, SpecError, SpeedLevel, invalid};
 
 /// What the model sustains at one speed: the figures a level's limits are a fraction of, and
 /// that `usv primitives check` compares them with.
@@ -144,15 +144,28 @@ impl LatticeSpec {
     /// every level states all its limits (a stored, already resolved spec). Loading a spec
     /// from TOML calls this.
     pub fn resolve_limits(&mut self, base_dir: &Path) -> Result<(), SpecError> {
-        let Some(limits) = &self.limits else {
+        self.resolve_limits_with(|limits| {
+            let vessel = load_vessel(&limits.vessel, base_dir, "limits.vessel")?;
+            model_limits(&vessel, "limits.vessel")
+        })
+    }
+
+    /// As [`LatticeSpec::resolve_limits`], with the model's figures for `[limits]` from
+    /// `limits_of` (called at most once, and only when some level leaves out a limit) in
+    /// place of loading the vessel and running its analysis: e.g. figures computed once for
+    /// many specs, or a loader that refuses files.
+    pub fn resolve_limits_with(
+        &mut self,
+        limits_of: impl FnOnce(&LimitsSpec) -> Result<LatticeLimits, SpecError>,
+    ) -> Result<(), SpecError> {
+        let Some(limits) = self.limits.clone() else {
             return Ok(());
         };
         self.validate_limits()?;
         if !self.speeds.iter().any(lacks_limits) {
             return Ok(());
         }
-        let vessel = load_vessel(&limits.vessel, base_dir, "limits.vessel")?;
-        self.resolve_limits_from(&model_limits(&vessel, "limits.vessel")?)
+        self.resolve_limits_from(&limits_of(&limits)?)
     }
 
     /// Fills every limit a level leaves out with its fraction (the level's

@@ -337,6 +337,30 @@ impl LatticeSpec {
         Ok(spec)
     }
 
+    /// Parses a spec from TOML text, resolves its `[limits]` with the figures `limits_of`
+    /// gives ([`LatticeSpec::resolve_limits_with`]: nothing is loaded from disk) and
+    /// validates it.
+    pub fn from_toml_str_with(
+        text: &str,
+        limits_of: impl FnOnce(&LimitsSpec) -> Result<usv_dynamics::kinematic::LatticeLimits, SpecError>,
+    ) -> Result<Self, SpecError> {
+        let mut spec = Self::parse(text)?;
+        spec.resolve_limits_with(limits_of)?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    /// Parses and validates a spec as a primitive file stores it (the `.usvp` `SPEC`
+    /// section): already resolved, so `[limits]` is never resolved here. A stored spec that
+    /// leaves a limit out is refused ([`SpecError::InvalidField`] naming `limits`) rather
+    /// than loading the vessel it names: a file from elsewhere must not make the reader open
+    /// other files (a vessel path such as `/dev/zero`) or run the model analysis.
+    pub fn from_stored_toml_str(text: &str) -> Result<Self, SpecError> {
+        let spec = Self::parse(text)?;
+        spec.validate()?;
+        Ok(spec)
+    }
+
     fn parse(text: &str) -> Result<Self, SpecError> {
         toml::from_str(text).map_err(|e| SpecError::Toml {
             path: "<string>".into(),

@@ -205,7 +205,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
         primitive: None,
         message: "spec is not UTF-8".into(),
     })?;
-    let spec = LatticeSpec::from_toml_str(text).map_err(|source| FormatError::Spec {
+    let spec = LatticeSpec::from_stored_toml_str(text).map_err(|source| FormatError::Spec {
         format: ".usvp SPEC",
         source,
     })?;
