@@ -6,6 +6,8 @@ pub mod cost;
 pub mod error;
 pub mod files;
 pub mod follow;
+#[cfg(feature = "fuzzing")]
+pub mod fuzz_checks;
 pub mod inspect;
 pub mod options;
 pub mod output;
