@@ -472,7 +472,7 @@ pub fn ros_yaml(data: &[u8]) {
 }
 
 /// An image map: byte 0 chooses how it is read (bits 0–1 the mode, bit 2 negate, bit 3
-/// unknown cells free), the rest is the file. A map that decodes is written as PNG
+/// unknown cells free), the rest is the file (at most 2¹⁸ cells, 4096 a side). A map that decodes is written as PNG
 /// ([`OccupancyMap::to_png_bytes`]) and reads back with the same size and cells.
 fn image(data: &[u8]) {
     let Some((&how, file)) = data.split_first() else {
@@ -487,9 +487,13 @@ fn image(data: &[u8]) {
         },
         ..Interpretation::default()
     };
+    // Smaller size limits than the defaults (20 000 a side, 10⁸ cells), so that each input
+    // decodes and re-encodes in about a millisecond: the code paths are the same, and the
+    // size check itself is exercised at this limit.
     let options = LoadOptions {
         unknown_is_occupied: how & 8 == 0,
-        ..LoadOptions::default()
+        max_side: 4096,
+        max_cells: 1 << 18,
     };
     let name = Path::new("fuzz-image");
     let Ok(map) = OccupancyMap::from_image_bytes(
@@ -524,8 +528,8 @@ fn image(data: &[u8]) {
     );
 }
 
-/// PNG map image (byte 0: the interpretation, see the replay test's notes): decode, then
-/// the PNG round trip.
+/// PNG map image (byte 0: the interpretation, see [`image`]): decode, then the PNG round
+/// trip.
 pub fn png(data: &[u8]) {
     image(data);
 }

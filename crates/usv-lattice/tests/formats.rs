@@ -732,6 +732,46 @@ fn usvp_spec_with_unresolved_limits_is_refused_without_loading_a_vessel() {
     assert_eq!(ok.spec.limits.as_ref().unwrap().vessel, "/dev/zero");
 }
 
+/// One SBPL primitive (heading 0 to 1, end cell (5, 2)) of the thesis file; `spike` moves
+/// its fifth pose 60 m to the side.
+fn spiked_mprim(spike: bool) -> String {
+    let fifth = if spike {
+        "2.3610 60.5393 0.3558"
+    } else {
+        "2.3610 0.5393 0.3558"
+    };
+    format!(
+        "resolution_m: 1.000000\nnumberofangles: 8\ntotalnumberofprimitives: 1\nprimID: 0\n\
+         startangle_c: 0\nendpose_c: 5 2 1\nadditionalactioncostmult: 1\nintermediateposes: 10\n\
+         0.0000 0.0000 0.0000\n0.6081 0.0371 0.1219\n1.2072 0.1479 0.2438\n\
+         1.7900 0.3259 0.3406\n{fifth}\n2.9345 0.7461 0.3470\n3.5016 0.9694 0.4196\n\
+         4.0418 1.2510 0.5416\n4.5438 1.5963 0.6635\n5.0000 2.0000 0.7854\n"
+    )
+}
+
+/// Regression (fuzz target `mprim`, `fuzz/regressions/mprim/`; `nav2` found the same): a
+/// pose far from its neighbours while the heading turns gave a conservative swath reaching
+/// 30 m from the poses, which the import accepted and the `.usvp` writer then refused ("swath
+/// cell … farther than the footprint reach"): `usv primitives convert` failed on a set it
+/// had read. The import now refuses it, naming the primitive; the same primitive without
+/// the spike imports and writes.
+#[test]
+fn an_imported_primitive_the_usvp_writer_would_refuse_is_refused_at_import() {
+    let opts = ImportOptions::new(footprint());
+    let m = read_mprim(&spiked_mprim(true)).unwrap();
+    match mprim_to_primitive_set(&m, &opts) {
+        Err(FormatError::Invalid {
+            format: ".mprim",
+            primitive: Some(0),
+            message,
+        }) => assert!(message.contains("swath cell"), "{message}"),
+        other => panic!("expected the import to refuse primitive 0, got {other:?}"),
+    }
+    let m = read_mprim(&spiked_mprim(false)).unwrap();
+    let set = mprim_to_primitive_set(&m, &opts).unwrap();
+    assert_eq!(read_usvp(&usvp_bytes(&set)).unwrap(), set);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 

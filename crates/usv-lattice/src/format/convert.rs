@@ -253,31 +253,33 @@ pub(crate) fn build_set(
         let change = (raw.end_heading as i64 - raw.start_heading as i64).rem_euclid(n);
         let change = if 2 * change > n { change - n } else { change };
         changes.push(change as i32);
-        primitives.push(Primitive {
-            start: MotionState {
-                heading: raw.start_heading as u16,
-                curvature: 0,
-                speed: 0,
+        primitives.push((
+            raw.id,
+            Primitive {
+                start: MotionState {
+                    heading: raw.start_heading as u16,
+                    curvature: 0,
+                    speed: 0,
+                },
+                end: EndState {
+                    dx_cells: raw.dx,
+                    dy_cells: raw.dy,
+                    heading: raw.end_heading as u16,
+                    curvature: 0,
+                    speed: 0,
+                },
+                curvature_knots_1_m: Vec::new(),
+                length_m,
+                duration_s,
+                // The multiplier stays in the time cost too, so that planning an imported set
+                // on time weights its primitives as SBPL does.
+                cost: f64::from(raw.cost_multiplier) * duration_s,
+                cost_multiplier: raw.cost_multiplier,
+                poses,
+                swath: cells,
             },
-            end: EndState {
-                dx_cells: raw.dx,
-                dy_cells: raw.dy,
-                heading: raw.end_heading as u16,
-                curvature: 0,
-                speed: 0,
-            },
-            curvature_knots_1_m: Vec::new(),
-            length_m,
-            duration_s,
-            // The multiplier stays in the time cost too, so that planning an imported set
-            // on time weights its primitives as SBPL does.
-            cost: f64::from(raw.cost_multiplier) * duration_s,
-            cost_multiplier: raw.cost_multiplier,
-            poses,
-            swath: cells,
-        });
+        ));
     }
-    primitives.sort_by_key(|p| (p.start, p.end));
     changes.sort_unstable();
     changes.dedup();
     if changes.is_empty() {
@@ -330,5 +332,22 @@ pub(crate) fn build_set(
         .map_err(|e: toml::de::Error| bad(format!("derived spec: {e}")))?;
     spec.validate()
         .map_err(|source| FormatError::Spec { format, source })?;
+    // What the set could not store as `.usvp` is refused here, naming the primitive: e.g. a
+    // pose far from its neighbours while the heading turns, whose conservative swath then
+    // reaches farther from the poses than a set holds.
+    for (id, p) in &primitives {
+        super::usvp::check_storable(&spec, footprint.reach_m(), p).map_err(|e| {
+            FormatError::Invalid {
+                format,
+                primitive: Some(*id),
+                message: match e {
+                    FormatError::Invalid { message, .. } => message,
+                    other => other.to_string(),
+                },
+            }
+        })?;
+    }
+    let mut primitives: Vec<Primitive> = primitives.into_iter().map(|(_, p)| p).collect();
+    primitives.sort_by_key(|p| (p.start, p.end));
     Ok(PrimitiveSet::new(spec, primitives))
 }

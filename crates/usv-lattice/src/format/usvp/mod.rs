@@ -116,6 +116,21 @@ pub fn read_usvp_file(path: &Path) -> Result<PrimitiveSet, FormatError> {
     read_usvp(&bytes).map_err(|e| e.in_file(path))
 }
 
+/// Checks one primitive of a set with `spec`, swept with a footprint of reach `reach_m`, as
+/// the writer will (indices, extents, finite values, swath cells near the poses): so that
+/// an importer refuses, naming the primitive, what could not be stored as `.usvp`.
+pub(crate) fn check_storable(
+    spec: &LatticeSpec,
+    reach_m: f64,
+    p: &Primitive,
+) -> Result<(), FormatError> {
+    let checker = Checker::new(spec, reach_m)?;
+    checker
+        .check(p)
+        .and_then(|bbox| checker.check_cells(&p.swath, bbox))
+        .map_err(|message| invalid(message, None))
+}
+
 fn invalid(message: impl Into<String>, primitive: Option<usize>) -> FormatError {
     FormatError::Invalid {
         format: ".usvp",
