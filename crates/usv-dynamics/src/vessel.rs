@@ -34,6 +34,10 @@ pub const MAX_THRUSTERS: usize = 8;
 /// The preset names accepted by [`Vessel::preset`].
 pub const PRESETS: [&str; 2] = ["gunnerus", "gunnerus-2019"];
 
+/// Largest vessel TOML file [`Vessel::from_toml_file`] reads, bytes (a preset serialises to
+/// about 3 KB).
+pub const MAX_VESSEL_FILE_BYTES: u64 = 1 << 20;
+
 /// An error in vessel data, naming the offending field.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum VesselError {
@@ -406,12 +410,25 @@ impl Vessel {
         })
     }
 
-    /// Reads and validates a vessel TOML file.
+    /// Reads and validates a vessel TOML file (at most [`MAX_VESSEL_FILE_BYTES`]: a larger
+    /// one, or one that never ends such as `/dev/zero`, is [`VesselError::Io`]).
     pub fn from_toml_file(path: &Path) -> Result<Self, VesselError> {
-        let text = std::fs::read_to_string(path).map_err(|e| VesselError::Io {
+        use std::io::Read;
+        let io = |message: String| VesselError::Io {
             path: path.display().to_string(),
-            message: e.to_string(),
-        })?;
+            message,
+        };
+        let file = std::fs::File::open(path).map_err(|e| io(e.to_string()))?;
+        let mut bytes = Vec::new();
+        file.take(MAX_VESSEL_FILE_BYTES + 1)
+            .read_to_end(&mut bytes)
+            .map_err(|e| io(e.to_string()))?;
+        if bytes.len() as u64 > MAX_VESSEL_FILE_BYTES {
+            return Err(io(format!(
+                "larger than {MAX_VESSEL_FILE_BYTES} bytes (a vessel file is a few KB)"
+            )));
+        }
+        let text = String::from_utf8(bytes).map_err(|e| io(format!("not UTF-8: {e}")))?;
         Self::from_toml_str(&text)
     }
 
@@ -623,6 +640,35 @@ impl Vessel {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Regression: a vessel file was read whole, so a path that never ends (`/dev/zero`,
+    /// reachable from a lattice spec's `[limits] vessel = ...`) grew the process until it
+    /// was killed. Now it is read up to the cap, and refused.
+    #[test]
+    fn an_endless_or_huge_vessel_file_is_refused_at_the_cap() {
+        let endless = Path::new("/dev/zero");
+        if endless.exists() {
+            match Vessel::from_toml_file(endless) {
+                Err(VesselError::Io { message, .. }) => {
+                    assert!(message.contains("larger than"), "{message}")
+                }
+                other => panic!("expected an I/O error at the cap, got {other:?}"),
+            }
+        }
+        let dir = std::env::temp_dir().join(format!("usv-vessel-cap-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join("padded.toml");
+        let mut text = Vessel::gunnerus().to_toml_string();
+        std::fs::write(&path, &text).unwrap();
+        assert_eq!(Vessel::from_toml_file(&path).unwrap(), Vessel::gunnerus());
+        text.push_str(&"#".repeat(MAX_VESSEL_FILE_BYTES as usize));
+        std::fs::write(&path, &text).unwrap();
+        assert!(matches!(
+            Vessel::from_toml_file(&path),
+            Err(VesselError::Io { .. })
+        ));
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn presets_validate_and_round_trip_through_toml() {

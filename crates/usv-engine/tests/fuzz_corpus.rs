@@ -65,3 +65,54 @@ fn corpus_and_regressions_replay_without_a_failure() {
     }
     assert!(replayed >= TARGETS.len(), "{replayed} files replayed");
 }
+
+/// Inputs too large for the fuzzers' length limits (libFuzzer keeps inputs near the seeds'
+/// size): nesting 200 000 deep in every text format, and a map YAML nested by indentation
+/// up to its 1 MiB cap. Each parser refuses it (a recursion limit, not a stack overflow).
+#[test]
+fn deep_nesting_in_every_text_format_is_refused_without_a_stack_overflow() {
+    let deep = 200_000;
+    let checks: [(&str, fn(&[u8]), String); 7] = [
+        (
+            "ros_yaml",
+            usv_engine::fuzz_checks::ros_yaml,
+            format!("image: m.pgm\nresolution: {}", "[".repeat(deep)),
+        ),
+        (
+            "ros_yaml",
+            usv_engine::fuzz_checks::ros_yaml,
+            (0..1300)
+                .map(|k| format!("{}- \n", " ".repeat(k)))
+                .collect(),
+        ),
+        (
+            "lattice_spec",
+            usv_engine::fuzz_checks::lattice_spec,
+            format!("name = {}", "[".repeat(deep)),
+        ),
+        (
+            "lattice_spec",
+            usv_engine::fuzz_checks::lattice_spec,
+            format!("name = {}", "{a = ".repeat(deep / 4)),
+        ),
+        (
+            "vessel_toml",
+            usv_engine::fuzz_checks::vessel_toml,
+            format!("name = {}", "[".repeat(deep)),
+        ),
+        (
+            "plan_json",
+            usv_engine::fuzz_checks::plan_json,
+            format!("{{\"poses\": {}", "[".repeat(deep)),
+        ),
+        (
+            "nav2",
+            usv_engine::fuzz_checks::nav2,
+            format!("{{\"primitives\": {}", "[".repeat(deep)),
+        ),
+    ];
+    for (name, check, text) in checks {
+        let result = std::panic::catch_unwind(|| check(text.as_bytes()));
+        assert!(result.is_ok(), "{name}: deep nesting failed its check");
+    }
+}
