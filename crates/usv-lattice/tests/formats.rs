@@ -681,6 +681,97 @@ fn usvp_reader_checks_indices_behind_valid_checksums() {
     assert!(msg.contains("pose count"), "{msg}");
 }
 
+/// The file with its `SPEC` section's payload replaced (checksums and lengths fixed up).
+fn with_spec(bytes: &[u8], spec: &str) -> Vec<u8> {
+    let (start, len) = sections(bytes)[0];
+    let mut out = bytes[..start - 20].to_vec();
+    out.extend_from_slice(b"SPEC");
+    out.extend_from_slice(&1u16.to_le_bytes());
+    out.extend_from_slice(&0u16.to_le_bytes());
+    out.extend_from_slice(&(spec.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32(spec.as_bytes()).to_le_bytes());
+    out.extend_from_slice(spec.as_bytes());
+    out.extend_from_slice(&bytes[start + len..]);
+    out
+}
+
+/// Regression (found building the `.usvp` fuzz targets; the input is
+/// `fuzz/regressions/usvp/unresolved-limits-dev-zero.usvp`): a stored spec whose `[limits]`
+/// leaves a limit out made the reader load the vessel it names — any file, relative to the
+/// working directory — and run the model analysis (0.2 s a load): `/dev/zero` grew the
+/// process until it was killed. A stored spec is resolved; one that is not is a
+/// typed error naming `limits`, and no file is opened.
+#[test]
+fn usvp_spec_with_unresolved_limits_is_refused_without_loading_a_vessel() {
+    let set = thesis_set();
+    let bytes = usvp_bytes(&set);
+    let spec = set.spec.to_toml_string();
+    assert!(!spec.contains("[limits]"));
+    // The import states no acceleration or curvature rate: with `[limits]` naming a vessel
+    // "file" that never ends, they are left out.
+    let limits = "\n[limits]\nvessel = \"/dev/zero\"\nfraction = 0.5\n";
+    let unresolved = format!("{spec}{limits}");
+    let bad = with_spec(&bytes, &unresolved);
+    match read_usvp(&bad) {
+        Err(FormatError::Spec { source, .. }) => {
+            let msg = source.to_string();
+            assert!(
+                msg.contains("`limits`") && msg.contains("not resolved"),
+                "{msg}"
+            );
+        }
+        other => panic!("expected a spec error, got {other:?}"),
+    }
+    // The same spec, resolved (every limit stated), still reads.
+    let resolved = format!("{spec}{limits}").replace(
+        "[[speeds]]\n",
+        "[[speeds]]\nmax_curvature_rate_1_m2 = 1.0\nmax_accel_m_s2 = 0.2\n",
+    );
+    let ok = read_usvp(&with_spec(&bytes, &resolved)).unwrap();
+    assert_eq!(ok.primitives, set.primitives);
+    assert_eq!(ok.spec.limits.as_ref().unwrap().vessel, "/dev/zero");
+}
+
+/// One SBPL primitive (heading 0 to 1, end cell (5, 2)) of the thesis file; `spike` moves
+/// its fifth pose 60 m to the side.
+fn spiked_mprim(spike: bool) -> String {
+    let fifth = if spike {
+        "2.3610 60.5393 0.3558"
+    } else {
+        "2.3610 0.5393 0.3558"
+    };
+    format!(
+        "resolution_m: 1.000000\nnumberofangles: 8\ntotalnumberofprimitives: 1\nprimID: 0\n\
+         startangle_c: 0\nendpose_c: 5 2 1\nadditionalactioncostmult: 1\nintermediateposes: 10\n\
+         0.0000 0.0000 0.0000\n0.6081 0.0371 0.1219\n1.2072 0.1479 0.2438\n\
+         1.7900 0.3259 0.3406\n{fifth}\n2.9345 0.7461 0.3470\n3.5016 0.9694 0.4196\n\
+         4.0418 1.2510 0.5416\n4.5438 1.5963 0.6635\n5.0000 2.0000 0.7854\n"
+    )
+}
+
+/// Regression (fuzz target `mprim`, `fuzz/regressions/mprim/`; `nav2` found the same): a
+/// pose far from its neighbours while the heading turns gave a conservative swath reaching
+/// 30 m from the poses, which the import accepted and the `.usvp` writer then refused ("swath
+/// cell … farther than the footprint reach"): `usv primitives convert` failed on a set it
+/// had read. The import now refuses it, naming the primitive; the same primitive without
+/// the spike imports and writes.
+#[test]
+fn an_imported_primitive_the_usvp_writer_would_refuse_is_refused_at_import() {
+    let opts = ImportOptions::new(footprint());
+    let m = read_mprim(&spiked_mprim(true)).unwrap();
+    match mprim_to_primitive_set(&m, &opts) {
+        Err(FormatError::Invalid {
+            format: ".mprim",
+            primitive: Some(0),
+            message,
+        }) => assert!(message.contains("swath cell"), "{message}"),
+        other => panic!("expected the import to refuse primitive 0, got {other:?}"),
+    }
+    let m = read_mprim(&spiked_mprim(false)).unwrap();
+    let set = mprim_to_primitive_set(&m, &opts).unwrap();
+    assert_eq!(read_usvp(&usvp_bytes(&set)).unwrap(), set);
+}
+
 proptest! {
     #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
 
