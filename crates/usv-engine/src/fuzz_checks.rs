@@ -34,9 +34,12 @@ use crate::files::primitives::import_options;
 use crate::output::PlanReport;
 use crate::planner::{MapPose, PathStep};
 
+/// A target's check: panics when the input breaks the reader's promise.
+pub type Check = fn(&[u8]);
+
 /// Every target: its name (the `fuzz/fuzz_targets/<name>.rs` file and the corpus folders)
 /// and its check.
-pub const TARGETS: &[(&str, fn(&[u8]))] = &[
+pub const TARGETS: &[(&str, Check)] = &[
     ("usvp", usvp),
     ("usvp_structured", usvp_structured),
     ("mprim", mprim),

@@ -5,7 +5,7 @@
 
 use std::path::{Path, PathBuf};
 
-use usv_engine::fuzz_checks::TARGETS;
+use usv_engine::fuzz_checks::{Check, TARGETS};
 
 fn fuzz_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz")
@@ -72,7 +72,7 @@ fn corpus_and_regressions_replay_without_a_failure() {
 #[test]
 fn deep_nesting_in_every_text_format_is_refused_without_a_stack_overflow() {
     let deep = 200_000;
-    let checks: [(&str, fn(&[u8]), String); 7] = [
+    let checks: [(&str, Check, String); 7] = [
         (
             "ros_yaml",
             usv_engine::fuzz_checks::ros_yaml,
