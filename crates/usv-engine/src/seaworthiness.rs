@@ -50,8 +50,9 @@ pub struct SuiteOptions {
     pub min_distance_m: f64,
     /// The planner's options (default: no extra margin).
     pub planner: PlannerOptions,
-    /// The search's time limit per case (s).
-    pub plan_time_limit_s: f64,
+    /// The search's budget per case (expansions): a count, not a time, so that the cases
+    /// drawn and their plans are the same on a busy machine as on an idle one.
+    pub plan_max_expansions: u64,
     /// The follower.
     pub follower: FollowerConfig,
     /// Wind speed of the windy condition (m/s).
@@ -68,7 +69,7 @@ impl Default for SuiteOptions {
             min_clearance_m: 20.0,
             min_distance_m: 150.0,
             planner: PlannerOptions::default(),
-            plan_time_limit_s: 2.0,
+            plan_max_expansions: 2_000_000,
             follower: FollowerConfig::default(),
             wind_m_s: 10.0,
             current_m_s: 0.5,
@@ -153,7 +154,7 @@ pub fn draw_cases(
     let mut cases = Vec::new();
     let mut unplannable = 0;
     let plan_options = PlanOptions {
-        time_limit_s: Some(options.plan_time_limit_s),
+        max_expansions: Some(options.plan_max_expansions),
         ..PlanOptions::default()
     };
     for (index, (_, map)) in maps.iter().enumerate() {
@@ -214,7 +215,7 @@ pub fn sail_cases(
         .map(|(_, m)| Planner::new(m.clone(), set.clone(), &options.planner))
         .collect::<Result<Vec<_>>>()?;
     let plan_options = PlanOptions {
-        time_limit_s: Some(options.plan_time_limit_s),
+        max_expansions: Some(options.plan_max_expansions),
         ..PlanOptions::default()
     };
     let rows: Vec<Result<Vec<SuiteRow>>> = cases

@@ -2,10 +2,13 @@
 //! follows the schedule (pivots, speed-0 legs) or stays put (the end of the path), and
 //! the model-tuned heading loop it steers with.
 //!
-//! The hold is a PD on the position error in BODY axes, its forces bounded at a quarter of
-//! the total thrust; the heading follows a reference model through the heading autopilot,
-//! and the allocation produces surge, sway and yaw, so that the azimuths turn the vessel
-//! with differential thrust.
+//! The hold is a PID on the position error in BODY axes, its forces bounded at a quarter of
+//! the total thrust (sway at what the thrusters give in pure sway); the heading follows a
+//! reference model through the heading autopilot, and the allocation produces surge, sway
+//! and yaw, so that the azimuths turn the vessel with differential thrust. The integral
+//! learns the force that wind and current need; at the end of the path, once that force is
+//! more than the hull can push sideways, the bow turns into it (weathervaning, as a
+//! vessel without a bow thruster keeps station) and the surge holds the position.
 
 use crate::control::allocation::{Allocated, Allocation, Dofs};
 use crate::control::heading::{HeadingAutopilot, HeadingReference};
@@ -246,7 +249,20 @@ impl PivotClock {
     }
 }
 
-/// The position hold's gains: a PD at a bandwidth on the surge and sway masses.
+/// The integral's time constant in units of the PD's period, 1/ω: Fossen's rule of thumb
+/// for a PID's integral, K_i = K_p ω / 10.
+const INTEGRAL_PERIODS: f64 = 10.0;
+
+/// The hold's integral learns only while the hull closes in on its point slower than
+/// this (m/s).
+const CLOSING_M_S: f64 = 0.1;
+
+/// At the end of the path the bow turns into the force the integral has learnt once it
+/// exceeds this fraction of the sway the hold may ask.
+const WEATHERVANE_FRACTION: f64 = 0.5;
+
+/// The position hold: a PID at a bandwidth on the surge and sway masses, and the
+/// disturbance force it has learnt.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub(crate) struct PositionHold {
     /// Surge and sway mass with added mass (kg).
@@ -261,6 +277,11 @@ pub(crate) struct PositionHold {
     max_sway_n: f64,
     /// Bandwidth of the PD (rad/s).
     bandwidth_rad_s: f64,
+    /// The integral of the position error in NED (north, east; m·s), bounded so that its
+    /// force stays within the surge limit.
+    integral_m_s: [f64; 2],
+    /// The heading the bow has turned into at the end of the path, once it has (rad).
+    weathervane_rad: Option<f64>,
 }
 
 impl PositionHold {
@@ -272,13 +293,21 @@ impl PositionHold {
             max_thrust_n: model.max_total_thrust_n(),
             max_sway_n: 0.5 * allocation.max_pure_force(1),
             bandwidth_rad_s,
+            integral_m_s: [0.0; 2],
+            weathervane_rad: None,
         }
+    }
+
+    /// A new path: its end is held anew; the learnt disturbance stays, as the wind and
+    /// current do.
+    pub(crate) fn restart(&mut self) {
+        self.weathervane_rad = None;
     }
 
     /// Holds `target`'s position and tracks its heading through `reference` and
     /// `autopilot`, allocated on all three horizontal degrees of freedom.
     pub(crate) fn command(
-        &self,
+        &mut self,
         target: &HoldTarget,
         reference: &mut HeadingReference,
         autopilot: &mut HeadingAutopilot,
@@ -289,16 +318,72 @@ impl PositionHold {
         let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
         let (s, c) = psi.sin_cos();
         let (dn, de) = (target.position.0 - n, target.position.1 - e);
-        // position error and velocity in BODY axes
+        let w = self.bandwidth_rad_s;
+        let limit = 0.25 * self.max_thrust_n;
+        // the integral's force per m·s, on the heavier of the two masses (the bound holds
+        // whichever way the hull points)
+        let ki = self.mass_kg[0].max(self.mass_kg[1]) * w.powi(3) / INTEGRAL_PERIODS;
+        let z_max = limit / ki;
+        // learnt at the end of the path only (on a pivot the hull slides off its point
+        // while it turns, and the wound-up integral threw it further on the next leg), and
+        // only while the hull does not close in on its point: an approach is the PD's work,
+        // and integrating it made the hull overshoot and weathervane in calm water
+        let (vn, ve) = (
+            state.nu[0] * c - state.nu[1] * s,
+            state.nu[0] * s + state.nu[1] * c,
+        );
+        let distance_m = dn.hypot(de);
+        let closing_m_s = if distance_m > 0.0 {
+            (dn * vn + de * ve) / distance_m
+        } else {
+            0.0
+        };
+        let [zn, ze] = &mut self.integral_m_s;
+        if target.mode == FollowerMode::Holding && closing_m_s < CLOSING_M_S {
+            *zn += dn * dt_s;
+            *ze += de * dt_s;
+        }
+        let norm = zn.hypot(*ze);
+        if norm > z_max {
+            (*zn, *ze) = (*zn * z_max / norm, *ze * z_max / norm);
+        }
+        let (zn, ze) = (*zn, *ze);
+        // position error, velocity and integral in BODY axes
         let ex = dn * c + de * s;
         let ey = -dn * s + de * c;
-        let w = self.bandwidth_rad_s;
-        let pd = |m: f64, err: f64, vel: f64| m * (w * w * err - 2.0 * w * vel);
-        let limit = 0.25 * self.max_thrust_n;
-        let x = pd(self.mass_kg[0], ex, state.nu[0]).clamp(-limit, limit);
-        let y = pd(self.mass_kg[1], ey, state.nu[1]).clamp(-self.max_sway_n, self.max_sway_n);
-        reference.update(target.heading_rad, target.rate_rad_s, dt_s);
+        let zx = zn * c + ze * s;
+        let zy = -zn * s + ze * c;
+        let pid = |m: f64, err: f64, vel: f64, z: f64| {
+            m * (w * w * err - 2.0 * w * vel + w.powi(3) / INTEGRAL_PERIODS * z)
+        };
+        let x = pid(self.mass_kg[0], ex, state.nu[0], zx).clamp(-limit, limit);
+        let y = pid(self.mass_kg[1], ey, state.nu[1], zy).clamp(-self.max_sway_n, self.max_sway_n);
+        // the force wind and current need, learnt by the integral: once it is beyond what
+        // the hull pushes sideways and the hull drifts off, the end of the path is held
+        // bow into it, and surge holds the position. The integral alone sets the bow: it
+        // turns slowly, and it also learns the error across the bow that sway no longer
+        // corrects. Steering by the PD's share too, or by the stern when nearer, made the
+        // bow chase the error round the point and the hull go astern under rudder (a
+        // limit cycle of 100 m).
+        if target.mode == FollowerMode::Holding
+            && (self.weathervane_rad.is_some()
+                || (closing_m_s < 0.0
+                    && ki * zn.hypot(ze) > WEATHERVANE_FRACTION * self.max_sway_n))
+        {
+            self.weathervane_rad = Some(ze.atan2(zn));
+        }
+        let heading_rad = match (target.mode, self.weathervane_rad) {
+            (FollowerMode::Holding, Some(into)) => into,
+            _ => target.heading_rad,
+        };
+        reference.update(heading_rad, target.rate_rad_s, dt_s);
         let moment = autopilot.moment(psi, state.nu[5], reference, dt_s);
+        if target.mode == FollowerMode::Holding && self.weathervane_rad.is_some() {
+            // along the force the azimuths steer as a rudder does (sway left free): their
+            // side force 15 m aft turns the hull, where differential thrust 2.7 m off the
+            // centre line could not hold it against the wind
+            return allocation.allocate([x, 0.0, moment], Dofs::SurgeYaw, state);
+        }
         allocation.allocate([x, y, moment], Dofs::SurgeSwayYaw, state)
     }
 }

@@ -222,6 +222,7 @@ impl LosFollower {
         self.t0_s = t_s;
         self.leg = 0;
         self.pivot_clock = PivotClock::default();
+        self.position_hold.restart();
         self.hint = 0;
         self.reference.reset(state.eta[5], state.nu[5]);
         self.autopilot.integral = 0.0;

@@ -359,6 +359,7 @@ impl TrolleyPidFollower {
         self.t0_s = t_s;
         self.leg = 0;
         self.pivot_clock = PivotClock::default();
+        self.position_hold.restart();
         let first = self.path.legs()[0];
         let p = self
             .path
