@@ -59,6 +59,8 @@ fn flag(field: Field) -> &'static str {
         Field::Goal => "--goal",
         Field::Epsilon => "--epsilon",
         Field::TimeLimit => "--time-limit",
+        Field::MaxExpansions => "--max-expansions",
+        Field::MaxStates => "--max-states",
         Field::GoalTolerance => "--goal-tolerance",
         Field::GoalHeadingTolerance => "--goal-heading-tolerance",
         Field::SafetyMargin => "--safety-margin",

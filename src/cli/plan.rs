@@ -45,6 +45,10 @@ pub struct PlanArgs {
     /// Expansion budget.
     #[arg(long)]
     pub max_expansions: Option<u64>,
+    /// Stored-state budget (≥ 1): the search stops before storing more states, which
+    /// bounds its memory (50-70 bytes a state).
+    #[arg(long)]
+    pub max_states: Option<u64>,
     /// Goal position tolerance (metres; default: half a lattice cell diagonal).
     #[arg(long)]
     pub goal_tolerance: Option<f64>,
@@ -152,6 +156,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         anytime: args.anytime,
         time_limit_s: args.time_limit,
         max_expansions: args.max_expansions,
+        max_states: args.max_states,
         goal_tolerance_m: args.goal_tolerance,
         goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
         cancel: None,

@@ -29,6 +29,10 @@ pub enum Field {
     Epsilon,
     /// The planning time budget (seconds).
     TimeLimit,
+    /// The planning expansion budget.
+    MaxExpansions,
+    /// The planning stored-state budget.
+    MaxStates,
     /// The goal position tolerance (metres).
     GoalTolerance,
     /// The goal heading tolerance (radians).
@@ -91,6 +95,8 @@ impl Field {
             Self::Goal => "goal pose",
             Self::Epsilon => "heuristic inflation ε",
             Self::TimeLimit => "time limit (s)",
+            Self::MaxExpansions => "expansion budget",
+            Self::MaxStates => "stored-state budget",
             Self::GoalTolerance => "goal tolerance (m)",
             Self::GoalHeadingTolerance => "goal heading tolerance (rad)",
             Self::SafetyMargin => "safety margin (m)",

@@ -47,6 +47,10 @@ pub struct PlanOptions {
     pub time_limit_s: Option<f64>,
     /// Expansion budget of the search.
     pub max_expansions: Option<u64>,
+    /// Stored-state budget of the search (≥ 1): it stops before storing more, so its memory
+    /// stays near this × the bytes per state (`search_memory_bytes / states_stored` of a
+    /// plan: 50-70 B on the bundled maps).
+    pub max_states: Option<u64>,
     /// A goal cell within this distance of the goal point counts (0: the snapped cell);
     /// `None`: half a lattice cell diagonal, so that any goal point has a lattice point
     /// within reach (see [`default_goal_tolerance_m`](crate::planner::default_goal_tolerance_m)).
@@ -64,6 +68,7 @@ impl Default for PlanOptions {
             anytime: false,
             time_limit_s: None,
             max_expansions: None,
+            max_states: None,
             goal_tolerance_m: None,
             goal_heading_tolerance_rad: 0.0,
             cancel: None,
@@ -72,7 +77,8 @@ impl Default for PlanOptions {
 }
 
 impl PlanOptions {
-    /// Checks every value and returns the time budget as a [`Duration`].
+    /// Checks every value and returns the time budget as a [`Duration`] (the state budget
+    /// is checked too: at least 1, and addressable).
     ///
     /// ```
     /// use usv_engine::PlanOptions;
@@ -93,6 +99,7 @@ impl PlanOptions {
             non_negative(Field::GoalTolerance, t)?;
         }
         non_negative(Field::GoalHeadingTolerance, self.goal_heading_tolerance_rad)?;
+        self.max_states_usize()?;
         self.time_limit_s
             .map(|t| {
                 non_negative(Field::TimeLimit, t)?;
@@ -101,6 +108,49 @@ impl PlanOptions {
             })
             .transpose()
     }
+}
+
+impl PlanOptions {
+    /// The state budget as the search takes it.
+    pub(crate) fn max_states_usize(&self) -> Result<Option<usize>> {
+        self.max_states
+            .map(|n| {
+                if n == 0 {
+                    return Err(Error::InvalidValue {
+                        field: Field::MaxStates,
+                        value: n.to_string(),
+                        reason: "must be ≥ 1 (the start is a state)",
+                    });
+                }
+                usize::try_from(n).map_err(|_| Error::InvalidValue {
+                    field: Field::MaxStates,
+                    value: n.to_string(),
+                    reason: "too large for this machine's addresses",
+                })
+            })
+            .transpose()
+    }
+}
+
+/// A count given as a signed integer (a face whose integers are signed and wide, as
+/// Python's, passes them as `i128`): it must be ≥ 0 and fit 64 bits.
+///
+/// ```
+/// use usv_engine::{Field, options::count};
+/// assert_eq!(count(Field::MaxExpansions, 7).unwrap(), 7);
+/// assert!(count(Field::MaxExpansions, -1).is_err());
+/// assert!(count(Field::MaxStates, i128::MAX).is_err());
+/// ```
+pub fn count(field: Field, value: i128) -> Result<u64> {
+    u64::try_from(value).map_err(|_| Error::InvalidValue {
+        field,
+        value: value.to_string(),
+        reason: if value < 0 {
+            "must be a whole number ≥ 0"
+        } else {
+            "too large (at most 2^64 − 1)"
+        },
+    })
 }
 
 /// Checks a start or goal pose: every coordinate finite.

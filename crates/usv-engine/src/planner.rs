@@ -234,6 +234,7 @@ impl Planner {
         let config = SearchConfig {
             mode,
             max_expansions: options.max_expansions,
+            max_states: options.max_states_usize()?,
             time_budget,
             cancel: options.cancel.clone(),
             ..SearchConfig::default()

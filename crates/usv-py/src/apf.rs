@@ -3,10 +3,11 @@
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 
-use usv_engine::MapPose;
 use usv_engine::apf as field;
 use usv_engine::apf::{ApfOptions, ApfOutcome, ApfPath, PolygonScene, Steering};
+use usv_engine::{Field, MapPose};
 
+use crate::args::count_usize;
 use crate::arrays::rows_to_array;
 use crate::errors::{engine_error, invalid};
 use crate::map::PyMap;
@@ -130,12 +131,14 @@ pub fn apf(
     width_px: f64,
     metres_per_pixel: f64,
     goal_tolerance_m: f64,
-    max_steps: usize,
-    stuck_window: usize,
+    max_steps: i128,
+    stuck_window: i128,
     stuck_progress_m: f64,
     thesis_polygons: bool,
 ) -> PyResult<PyApfPath> {
     let (start, goal) = (pose(&start, "start")?, pose(&goal, "goal")?);
+    let max_steps = count_usize(Field::MaxSteps, max_steps)?;
+    let stuck_window = count_usize(Field::StuckWindow, stuck_window)?;
     let options = ApfOptions {
         gain,
         width_px,

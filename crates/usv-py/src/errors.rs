@@ -67,6 +67,8 @@ fn argument(field: Field) -> &'static str {
         Field::Goal => "goal",
         Field::Epsilon => "epsilon",
         Field::TimeLimit => "time_limit",
+        Field::MaxExpansions => "max_expansions",
+        Field::MaxStates => "max_states",
         Field::GoalTolerance => "goal_tolerance_m",
         Field::GoalHeadingTolerance => "goal_heading_tolerance_rad",
         Field::SafetyMargin => "safety_margin_m",

@@ -16,6 +16,7 @@ use usv_engine::options::validate_pose;
 use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
 use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
+use crate::args::count;
 use crate::arrays::rows_to_array;
 use crate::errors::{engine_error, invalid, to_py};
 use crate::follow::{PyFollowRun, RunSettings, VesselArg, replan_options};
@@ -262,7 +263,8 @@ struct Settings {
     epsilon: f64,
     anytime: bool,
     time_limit: Option<f64>,
-    max_expansions: Option<u64>,
+    max_expansions: Option<i128>,
+    max_states: Option<i128>,
     goal_tolerance_m: Option<f64>,
     goal_heading_tolerance_rad: f64,
 }
@@ -273,7 +275,8 @@ impl PyPlanner {
             epsilon: s.epsilon,
             anytime: s.anytime,
             time_limit_s: s.time_limit,
-            max_expansions: s.max_expansions,
+            max_expansions: count(Field::MaxExpansions, s.max_expansions)?,
+            max_states: count(Field::MaxStates, s.max_states)?,
             goal_tolerance_m: s.goal_tolerance_m,
             goal_heading_tolerance_rad: s.goal_heading_tolerance_rad,
             cancel: None,
@@ -338,8 +341,13 @@ impl PyPlanner {
     }
 
     /// Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
+    /// `time_limit` (s) stops the search, the goal heuristic's set-up included, within a
+    /// few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
+    /// memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
+    /// far when a budget runs out; otherwise `BudgetExhaustedError`.
     #[pyo3(signature = (start, goal, *, epsilon = 1.0, anytime = false, time_limit = None,
-        max_expansions = None, goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
+        max_expansions = None, max_states = None, goal_tolerance_m = None,
+        goal_heading_tolerance_rad = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -349,7 +357,8 @@ impl PyPlanner {
         epsilon: f64,
         anytime: bool,
         time_limit: Option<f64>,
-        max_expansions: Option<u64>,
+        max_expansions: Option<i128>,
+        max_states: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
     ) -> PyResult<PyPath> {
@@ -362,6 +371,7 @@ impl PyPlanner {
             anytime,
             time_limit,
             max_expansions,
+            max_states,
             goal_tolerance_m,
             goal_heading_tolerance_rad,
         })?;
@@ -384,7 +394,8 @@ impl PyPlanner {
 
     /// Plans every (start, goal) pair in parallel; results in order, a failure as its exception.
     #[pyo3(signature = (queries, *, epsilon = 1.0, anytime = false, time_limit = None,
-        max_expansions = None, goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
+        max_expansions = None, max_states = None, goal_tolerance_m = None,
+        goal_heading_tolerance_rad = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan_many(
         &self,
@@ -393,7 +404,8 @@ impl PyPlanner {
         epsilon: f64,
         anytime: bool,
         time_limit: Option<f64>,
-        max_expansions: Option<u64>,
+        max_expansions: Option<i128>,
+        max_states: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
     ) -> PyResult<Vec<Py<PyAny>>> {
@@ -412,6 +424,7 @@ impl PyPlanner {
             anytime,
             time_limit,
             max_expansions,
+            max_states,
             goal_tolerance_m,
             goal_heading_tolerance_rad,
         })?;

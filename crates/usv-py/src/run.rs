@@ -11,7 +11,7 @@ use pyo3::prelude::*;
 use crate::errors::UsvError;
 
 /// How often the waiting thread looks for a pending signal (Ctrl-C).
-const SIGNAL_POLL: Duration = Duration::from_millis(20);
+const SIGNAL_POLL: Duration = Duration::from_millis(10);
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
@@ -32,7 +32,8 @@ where
 }
 
 /// Runs `f(cancel)` on a worker thread with the GIL released, while this thread checks
-/// for Python signals every 20 ms. On a signal (Ctrl-C: `KeyboardInterrupt`) it raises
+/// for Python signals every 10 ms (so that Ctrl-C stops a call within 20 ms:
+/// the poll, then the engine's own check of the flag). On a signal (Ctrl-C: `KeyboardInterrupt`) it raises
 /// `cancel`, waits for `f` to return, and raises the signal's exception.
 pub fn interruptible<T, F>(py: Python<'_>, f: F) -> PyResult<T>
 where

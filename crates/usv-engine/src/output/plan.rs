@@ -98,7 +98,12 @@ impl PlanReport {
                     }
                     _ => None,
                 },
-                states_stored: None,
+                states_stored: match e {
+                    Error::Search(SearchError::BudgetExhausted { states_stored, .. }) => {
+                        Some(*states_stored)
+                    }
+                    _ => None,
+                },
                 search_memory_bytes: None,
                 epsilon_bound: None,
                 start_snap_m: None,

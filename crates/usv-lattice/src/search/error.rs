@@ -4,6 +4,39 @@ use thiserror::Error;
 
 use crate::primitive::MotionState;
 
+/// The budget of a search that ran out (see [`super::SearchConfig`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Budget {
+    /// The wall-time budget (`time_budget`), in the 2D heuristic's set-up or in the search.
+    Time,
+    /// The expansion budget (`max_expansions`).
+    Expansions,
+    /// The stored-state budget (`max_states`), which bounds the search's memory.
+    States,
+}
+
+impl std::fmt::Display for Budget {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Self::Time => "time",
+            Self::Expansions => "expansion",
+            Self::States => "stored-state",
+        })
+    }
+}
+
+/// The message of a budget error: the wall time only for the time budget, so that a search
+/// stopped by a count says the same words (and writes the same bytes) on every run.
+fn budget_message(budget: Budget, expansions: u64, states_stored: usize, elapsed_s: f64) -> String {
+    let spent = format!("{expansions} expansions and {states_stored} states stored");
+    match budget {
+        Budget::Time => {
+            format!("time budget exhausted after {elapsed_s:.3} s ({spent}), no solution yet")
+        }
+        _ => format!("{budget} budget exhausted after {spent}, no solution yet"),
+    }
+}
+
 /// Why a search failed. Each variant carries the facts needed to act on it.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SearchError {
@@ -45,11 +78,15 @@ pub enum SearchError {
         /// States expanded.
         expansions: u64,
     },
-    /// The time or expansion budget ran out before any solution was found.
-    #[error("budget exhausted after {expansions} expansions and {elapsed_s:.3} s, no solution yet")]
+    /// A budget (time, expansions or stored states) ran out before any solution was found.
+    #[error("{}", budget_message(*budget, *expansions, *states_stored, *elapsed_s))]
     BudgetExhausted {
+        /// Which budget ran out.
+        budget: Budget,
         /// States expanded.
         expansions: u64,
+        /// States stored when the search stopped.
+        states_stored: usize,
         /// Wall time spent (seconds).
         elapsed_s: f64,
     },

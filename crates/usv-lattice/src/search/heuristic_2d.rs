@@ -90,6 +90,29 @@ impl Queue {
     }
 }
 
+/// The distances of the Dijkstra, one per map cell, stored XOR the bits of −∞ so that
+/// "nothing yet" (−∞) is all zero bits: the vector comes from the allocator's zeroed pages
+/// (`vec![0; n]`), touched only where the Dijkstra goes, instead of being filled up front
+/// (32 MB on a 2 km map at 1 m: milliseconds that no clock check could interrupt).
+#[derive(Debug, Clone)]
+struct Distances(Vec<u64>);
+
+const NONE_BITS: u64 = f64::NEG_INFINITY.to_bits();
+
+impl Distances {
+    fn new(n: usize) -> Self {
+        Self(vec![0; n])
+    }
+    #[inline(always)]
+    fn get(&self, i: usize) -> f64 {
+        f64::from_bits(self.0[i] ^ NONE_BITS)
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, x: f64) {
+        self.0[i] = x.to_bits() ^ NONE_BITS;
+    }
+}
+
 /// Backward Dijkstra from the goal cells over a relaxation of the lattice (see
 /// [`Relaxation`]), run on demand: a cell's value is settled the first time it is
 /// asked for.
@@ -98,16 +121,21 @@ pub(crate) struct Grid2d {
     width: i32,
     height: i32,
     /// Settled: the distance (≥ 0). Tentative: `−(distance) − 1` (−∞ if none yet).
-    dist: Vec<f64>,
+    dist: Distances,
     queue: Queue,
     exhausted: bool,
     pub(crate) settled_count: usize,
-    /// Checked every 4096 settled cells: stop settling when the deadline passes or the flag
+    /// Checked every [`CHECK_CELLS`] settled cells: stop settling when the deadline passes or the flag
     /// is raised (values are then lower bounds, still admissible) and set `interrupted`.
     pub(crate) deadline: Option<Instant>,
     pub(crate) cancel: Option<Arc<AtomicBool>>,
     pub(crate) interrupted: bool,
 }
+
+/// Cells settled between checks of the clock and the flag: a few hundred microseconds with
+/// the grid relaxation, about a millisecond with a large displacement relaxation (whose
+/// moves check swaths), against a clock read of about 25 ns.
+const CHECK_CELLS: usize = 256;
 
 #[inline]
 fn tentative(x: f64) -> f64 {
@@ -150,7 +178,7 @@ impl Grid2d {
         let mut g = Self {
             width: w,
             height: h,
-            dist: vec![f64::NEG_INFINITY; n],
+            dist: Distances::new(n),
             queue,
             exhausted: false,
             settled_count: 0,
@@ -161,8 +189,8 @@ impl Grid2d {
         for &[c, r] in seeds {
             if c >= 0 && r >= 0 && c < w && r < h {
                 let i = r as usize * w as usize + c as usize;
-                if g.dist[i] < -1.0 {
-                    g.dist[i] = tentative(0.0);
+                if g.dist.get(i) < -1.0 {
+                    g.dist.set(i, tentative(0.0));
                     g.queue.push(0.0, i as u32);
                 }
             }
@@ -187,7 +215,7 @@ impl Grid2d {
             return f64::INFINITY;
         }
         let i = row as usize * self.width as usize + col as usize;
-        let x = self.dist[i];
+        let x = self.dist.get(i);
         if x >= 0.0 {
             return x;
         }
@@ -196,7 +224,7 @@ impl Grid2d {
         }
         if !self.interrupted {
             self.settle_until(lattice, obstacles, i, limit);
-            let x = self.dist[i];
+            let x = self.dist.get(i);
             if x >= 0.0 {
                 return x;
             }
@@ -230,13 +258,13 @@ impl Grid2d {
                 break;
             };
             let v = v as usize;
-            if self.dist[v] >= 0.0 {
+            if self.dist.get(v) >= 0.0 {
                 continue;
             }
-            let d = tentative(self.dist[v]);
-            self.dist[v] = d;
+            let d = tentative(self.dist.get(v));
+            self.dist.set(v, d);
             self.settled_count += 1;
-            if self.settled_count.is_multiple_of(4096) && self.should_stop() {
+            if self.settled_count.is_multiple_of(CHECK_CELLS) && self.should_stop() {
                 self.interrupted = true;
             }
             let (vc, vr) = ((v % w as usize) as i32, (v / w as usize) as i32);
@@ -248,12 +276,12 @@ impl Grid2d {
                     }
                     let u = ur as usize * w as usize + uc as usize;
                     let nd = d + step;
-                    let x = self.dist[u];
+                    let x = self.dist.get(u);
                     // Settled (x ≥ 0) or no better: skip. Tentative nd' = −x − 1.
                     if x >= 0.0 || nd >= tentative(x) || obstacles.occupied(uc, ur) {
                         continue;
                     }
-                    self.dist[u] = tentative(nd);
+                    self.dist.set(u, tentative(nd));
                     self.queue.push(nd, u as u32);
                 }
             } else {
@@ -269,7 +297,7 @@ impl Grid2d {
                     }
                     let u = ur as usize * w as usize + uc as usize;
                     let nd = d + m.cost;
-                    let x = self.dist[u];
+                    let x = self.dist.get(u);
                     if x >= 0.0 || nd >= tentative(x) {
                         continue;
                     }
@@ -277,7 +305,7 @@ impl Grid2d {
                     if (cl.is_nan() || cl <= m.reach) && !obstacles.cells_free(uc, ur, &m.cells) {
                         continue;
                     }
-                    self.dist[u] = tentative(nd);
+                    self.dist.set(u, tentative(nd));
                     self.queue.push(nd, u as u32);
                 }
             }

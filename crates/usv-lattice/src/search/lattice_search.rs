@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering as AtomicOrdering;
 use std::time::Instant;
 
 use super::endpoint::{Endpoint, check_free, check_on_map};
-use super::error::SearchError;
+use super::error::{Budget, SearchError};
 use super::goal::{Goal, snap};
 use super::graph::LatticeGraph;
 use super::heuristic_cache::HeuristicCache;
@@ -231,19 +231,13 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
         loop {
             let stop = s.improve();
             match stop {
-                Stop::Cancelled => {
-                    return Err(SearchError::Cancelled {
-                        expansions: s.expansions,
-                    });
-                }
-                Stop::Budget => {
+                Stop::Cancelled => return Err(s.failure(&stop)),
+                Stop::Budget(budget) => {
                     let Some((cost, gi)) = s.best_goal else {
-                        return Err(SearchError::BudgetExhausted {
-                            expansions: s.expansions,
-                            elapsed_s: started.elapsed().as_secs_f64(),
-                        });
+                        return Err(s.failure(&stop));
                     };
-                    let bound = s.bound(cost, false, false);
+                    // ARA*: the best path so far. Out of time, the bound must not walk OPEN.
+                    let bound = s.bound(cost, false, false, budget == Budget::Time);
                     let (edges, gs, cost) = s.path(gi);
                     return Ok(make_plan(edges, gs, cost, &s, bound));
                 }
@@ -258,10 +252,22 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
                         let bound = if s.eps <= 1.0 && s.reopen {
                             1.0
                         } else {
-                            s.bound(cost, matches!(stop, Stop::Exhausted), true)
+                            s.bound(cost, matches!(stop, Stop::Exhausted), true, false)
                         };
                         let (edges, gs, cost) = s.path(gi);
                         return Ok(make_plan(edges, gs, cost, &s, bound));
+                    }
+                    // Re-keying OPEN for the next ε walks all of it: not when out of time or
+                    // cancelled (the iteration's solution is returned, or the flag honoured).
+                    match s.interrupted() {
+                        Some(Stop::Cancelled) => return Err(s.failure(&Stop::Cancelled)),
+                        Some(_) => {
+                            let exhausted = matches!(stop, Stop::Exhausted);
+                            let bound = s.bound(cost, exhausted, true, true);
+                            let (edges, gs, cost) = s.path(gi);
+                            return Ok(make_plan(edges, gs, cost, &s, bound));
+                        }
+                        None => {}
                     }
                     let SearchMode::Anytime { decrement, .. } = cfg.mode else {
                         unreachable!("only the anytime mode iterates")

@@ -94,7 +94,7 @@ pub mod synthetic;
 pub use crate::primitive::free_space::{FreeSpaceTable, TableError};
 pub use cost::{CostModel, SbplCost};
 pub use endpoint::{Endpoint, check_free, check_on_map};
-pub use error::SearchError;
+pub use error::{Budget, SearchError};
 pub use graph::{Edge, LatticeGraph};
 pub use heuristic_cache::HeuristicCache;
 pub use lattice_search::LatticeSearch;

@@ -99,7 +99,11 @@ pub struct SearchConfig {
     pub mode: SearchMode,
     /// Stop after this many expansions.
     pub max_expansions: Option<u64>,
-    /// Stop after this much wall time (checked every `check_interval` expansions).
+    /// Stop before storing more than this many states (the search's memory grows with
+    /// them: about 50-70 bytes each, see `Plan::memory_bytes`).
+    pub max_states: Option<usize>,
+    /// Stop after this much wall time, counted from the call (checked every
+    /// `check_interval` expansions, and every few hundred cells the 2D heuristic settles).
     pub time_budget: Option<Duration>,
     /// Raised by another thread to stop the search (checked every `check_interval`).
     pub cancel: Option<Arc<AtomicBool>>,
@@ -111,16 +115,19 @@ pub struct SearchConfig {
     pub check_interval: u32,
 }
 
-/// A* without budgets, with the table, checking every 1024 expansions.
+/// A* without budgets, with the table, checking every 64 expansions (a clock read costs
+/// about 25 ns, an expansion 0.3-3 µs: the checks cost well under 1 %, and a deadline is
+/// noticed within a fraction of a millisecond).
 impl Default for SearchConfig {
     fn default() -> Self {
         Self {
             mode: SearchMode::AStar,
             max_expansions: None,
+            max_states: None,
             time_budget: None,
             cancel: None,
             use_table: true,
-            check_interval: 1024,
+            check_interval: 64,
         }
     }
 }

@@ -6,7 +6,7 @@ use std::sync::atomic::Ordering as AtomicOrdering;
 use std::time::Instant;
 
 use super::cost::proximity_penalty;
-use super::error::SearchError;
+use super::error::{Budget, SearchError};
 use super::goal::Goal;
 use super::graph::LatticeGraph;
 use super::heuristic_2d::Grid2d;
@@ -85,8 +85,8 @@ pub(super) enum Stop {
     Done,
     /// OPEN ran empty.
     Exhausted,
-    /// The expansion or time budget ran out.
-    Budget,
+    /// A budget ran out.
+    Budget(Budget),
     /// The cancellation flag was raised.
     Cancelled,
 }
@@ -119,6 +119,8 @@ pub(super) struct Run<'s, 'a, O: Obstacles> {
     started: Instant,
     cfg: &'s SearchConfig,
     check_mask: u64,
+    /// `cfg.max_states`, or no limit.
+    max_states: usize,
 }
 
 /// The width, in cost, of a bucket of the open list: 1/32 of the median edge cost. Measured
@@ -223,6 +225,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             started,
             cfg,
             check_mask: u64::from(cfg.check_interval.max(1).next_power_of_two()) - 1,
+            max_states: cfg.max_states.unwrap_or(usize::MAX),
         }
     }
 
@@ -281,17 +284,46 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             .is_some_and(|c| c.load(AtomicOrdering::Relaxed))
     }
 
-    /// The error for a search interrupted before it started expanding.
+    /// Why the search must stop now, if it must: the cancellation flag or the clock.
+    pub(super) fn interrupted(&self) -> Option<Stop> {
+        if self.cancelled() {
+            Some(Stop::Cancelled)
+        } else if self
+            .cfg
+            .time_budget
+            .is_some_and(|t| self.started.elapsed() >= t)
+        {
+            Some(Stop::Budget(Budget::Time))
+        } else {
+            None
+        }
+    }
+
+    /// The error for a search stopped by `stop` before it found a solution.
+    pub(super) fn failure(&self, stop: &Stop) -> SearchError {
+        match stop {
+            Stop::Cancelled => SearchError::Cancelled {
+                expansions: self.expansions,
+            },
+            Stop::Budget(budget) => SearchError::BudgetExhausted {
+                budget: *budget,
+                expansions: self.expansions,
+                states_stored: self.node_count(),
+                elapsed_s: self.started.elapsed().as_secs_f64(),
+            },
+            Stop::Done | Stop::Exhausted => SearchError::NoPath {
+                expansions: self.expansions,
+            },
+        }
+    }
+
+    /// The error for a search whose 2D heuristic stopped settling (its set-up was
+    /// interrupted by the flag or the clock) before it started expanding.
     pub(super) fn interruption(&self) -> SearchError {
         if self.cancelled() {
-            SearchError::Cancelled {
-                expansions: self.expansions,
-            }
+            self.failure(&Stop::Cancelled)
         } else {
-            SearchError::BudgetExhausted {
-                expansions: self.expansions,
-                elapsed_s: self.started.elapsed().as_secs_f64(),
-            }
+            self.failure(&Stop::Budget(Budget::Time))
         }
     }
 
@@ -318,24 +350,17 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                     return if self.cancelled() {
                         Stop::Cancelled
                     } else {
-                        Stop::Budget
+                        Stop::Budget(Budget::Time)
                     };
                 }
-                if let Some(c) = &self.cfg.cancel
-                    && c.load(AtomicOrdering::Relaxed)
-                {
-                    return Stop::Cancelled;
-                }
-                if let Some(t) = self.cfg.time_budget
-                    && self.started.elapsed() >= t
-                {
-                    return Stop::Budget;
+                if let Some(stop) = self.interrupted() {
+                    return stop;
                 }
             }
             if let Some(m) = self.cfg.max_expansions
                 && self.expansions >= m
             {
-                return Stop::Budget;
+                return Stop::Budget(Budget::Expansions);
             }
             let Some(top) = self.open.peek().map(OpenEntry::from_key) else {
                 return Stop::Exhausted;
@@ -428,6 +453,11 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                         }
                         ni
                     }
+                    Probe::Vacant(_) if self.nodes.len() >= self.max_states => {
+                        // Stop before the store grows past the budget (the states already
+                        // stored keep the best goal found so far, if any).
+                        return Stop::Budget(Budget::States);
+                    }
                     Probe::Vacant(place) => {
                         let new_idx = self.nodes.len() as u32;
                         let nodes = &self.nodes;
@@ -469,20 +499,28 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
     }
 
     /// `cost / min(g + h over OPEN ∪ INCONS)`, at least 1; for an iteration that ended
-    /// (`finished`) with re-opening, also at most ε.
-    pub(super) fn bound(&mut self, cost: f64, exhausted: bool, finished: bool) -> f64 {
+    /// (`finished`) with re-opening, also at most ε. `quick`: the search is out of time
+    /// (or cancelled), so OPEN is bounded by its smallest key alone (`g + h ≥ (g + ε·h)/ε`),
+    /// a looser bound that costs no walk over OPEN (millions of entries on a large map).
+    pub(super) fn bound(&mut self, cost: f64, exhausted: bool, finished: bool, quick: bool) -> f64 {
         if exhausted && self.reopen {
             return 1.0;
         }
         let mut lb = f64::INFINITY;
-        let entries: Vec<OpenEntry> = self.open.iter().map(OpenEntry::from_key).collect();
-        for e in entries {
-            let n = self.nodes[e.idx as usize];
-            if g32(n.g) != e.g || n.stamp() == self.iter {
-                continue;
+        if quick {
+            if let Some(top) = self.open.peek() {
+                lb = f64::from_bits(OpenEntry::from_key(top).f) / self.eps.max(1.0);
             }
-            let k = StateKey(n.key);
-            lb = lb.min(n.g + self.h(k.col(), k.row(), k.local()));
+        } else {
+            let entries: Vec<OpenEntry> = self.open.iter().map(OpenEntry::from_key).collect();
+            for e in entries {
+                let n = self.nodes[e.idx as usize];
+                if g32(n.g) != e.g || n.stamp() == self.iter {
+                    continue;
+                }
+                let k = StateKey(n.key);
+                lb = lb.min(n.g + self.h(k.col(), k.row(), k.local()));
+            }
         }
         for i in self.incons.clone() {
             let n = self.nodes[i as usize];

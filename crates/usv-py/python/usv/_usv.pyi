@@ -321,6 +321,7 @@ class Planner:
         anytime: bool = False,
         time_limit: float | None = None,
         max_expansions: int | None = None,
+        max_states: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
     ) -> Path:
@@ -333,6 +334,7 @@ class Planner:
         anytime: bool = False,
         time_limit: float | None = None,
         max_expansions: int | None = None,
+        max_states: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
     ) -> list[Path | UsvError]:
