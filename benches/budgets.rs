@@ -1,0 +1,272 @@
+//! How well the search keeps its time budget and how fast it honours cancellation, on a
+//! large generated map: 2 km × 2 km at 1 m (4 million cells) with seeded islands, the
+//! shipped `gunnerus` set, corner to corner. `cargo bench --bench budgets`.
+//!
+//! Before the criterion runs it prints, per search mode (A*, weighted A* ε = 2, ARA* from
+//! ε = 3) and time limit, the overshoot (when `plan` returned minus the limit) over repeated
+//! plans: *cold* with a new goal heuristic each time (so short limits end in the 2D
+//! heuristic's Dijkstra over the map, the set-up phase) and *warm* with the goal heuristic
+//! kept (the limit ends in the search); then the latency from raising the cancellation flag
+//! (from another thread) to `plan` returning, in the set-up and in the search. Criterion then
+//! times the overshoot of a 50 ms limit per mode (`iter_custom`: the time it reports is the
+//! overshoot alone).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, SamplingMode};
+
+use usv_engine::files::read_file;
+use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
+use usv_engine::lattice::search::HeuristicCache;
+use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
+
+const SIDE: u32 = 2000;
+
+/// Round islands (radius 8-60 m) at seeded places, clear of the start and goal corners.
+fn island_map(seed: u64) -> OccupancyMap {
+    let n = SIDE as usize;
+    let mut cells = vec![Occupancy::Free; n * n];
+    let mut s = seed;
+    let mut next = move || {
+        s = s
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (s >> 33) as f64 / f64::from(1u32 << 31)
+    };
+    for _ in 0..220 {
+        let (cx, cy, r) = (next() * 2000.0, next() * 2000.0, 8.0 + next() * 52.0);
+        let clear = |x: f64, y: f64| (x - cx).hypot(y - cy) > r + 120.0;
+        if !clear(100.0, 100.0) || !clear(1900.0, 1900.0) {
+            continue;
+        }
+        let (x0, x1) = ((cx - r).max(0.0) as usize, ((cx + r) as usize).min(n - 1));
+        let (y0, y1) = ((cy - r).max(0.0) as usize, ((cy + r) as usize).min(n - 1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if (x as f64 + 0.5 - cx).hypot(y as f64 + 0.5 - cy) <= r {
+                    cells[y * n + x] = Occupancy::Occupied;
+                }
+            }
+        }
+    }
+    OccupancyMap::from_cells(SIDE, SIDE, 1.0, Origin::new(0.0, 0.0), cells).expect("map")
+}
+
+fn pose(x_m: f64, y_m: f64) -> MapPose {
+    MapPose {
+        x_m,
+        y_m,
+        heading_rad: std::f64::consts::FRAC_PI_4,
+        speed_m_s: 0.0,
+    }
+}
+
+fn modes() -> [(&'static str, PlanOptions); 3] {
+    let base = PlanOptions::default();
+    [
+        ("A*", base.clone()),
+        (
+            "weighted A* (ε 2)",
+            PlanOptions {
+                epsilon: 2.0,
+                ..base.clone()
+            },
+        ),
+        (
+            "ARA* (ε 3 → 1)",
+            PlanOptions {
+                epsilon: 3.0,
+                anytime: true,
+                ..base
+            },
+        ),
+    ]
+}
+
+struct Setup {
+    planner: Planner,
+    start: MapPose,
+    goal: MapPose,
+}
+
+impl Setup {
+    /// Plans once under `options`; returns the wall time of the call and whether a path
+    /// came back.
+    fn timed(&self, options: &PlanOptions, cache: &mut HeuristicCache) -> (Duration, bool) {
+        let t0 = Instant::now();
+        let r = self
+            .planner
+            .plan_with_cache(&self.start, &self.goal, options, cache);
+        (t0.elapsed(), r.is_ok())
+    }
+
+    /// The overshoot (ms, negative if it returned early) of a plan limited to `limit`.
+    fn overshoot_ms(
+        &self,
+        options: &PlanOptions,
+        limit: Duration,
+        cache: &mut HeuristicCache,
+    ) -> (f64, bool) {
+        let options = PlanOptions {
+            time_limit_s: Some(limit.as_secs_f64()),
+            ..options.clone()
+        };
+        let (t, found) = self.timed(&options, cache);
+        ((t.as_secs_f64() - limit.as_secs_f64()) * 1e3, found)
+    }
+
+    /// Raises the flag `after` the call starts, from another thread; the latency (ms) from
+    /// raising it to the call's return.
+    fn cancel_latency_ms(
+        &self,
+        options: &PlanOptions,
+        after: Duration,
+        cache: &mut HeuristicCache,
+    ) -> f64 {
+        let flag = Arc::new(AtomicBool::new(false));
+        let options = PlanOptions {
+            cancel: Some(flag.clone()),
+            ..options.clone()
+        };
+        std::thread::scope(|scope| {
+            let raiser = scope.spawn(|| {
+                std::thread::sleep(after);
+                flag.store(true, Ordering::Relaxed);
+                Instant::now()
+            });
+            let r = self
+                .planner
+                .plan_with_cache(&self.start, &self.goal, &options, cache);
+            let returned = Instant::now();
+            let raised = raiser.join().expect("raiser");
+            // A plan that finished before the flag has no latency to report.
+            if r.is_ok() && returned < raised {
+                return f64::NAN;
+            }
+            returned.saturating_duration_since(raised).as_secs_f64() * 1e3
+        })
+    }
+}
+
+fn summary(mut v: Vec<f64>) -> String {
+    v.retain(|x| x.is_finite());
+    if v.is_empty() {
+        return "–".into();
+    }
+    v.sort_by(f64::total_cmp);
+    format!(
+        "median {:6.2} ms, max {:6.2} ms",
+        v[v.len() / 2],
+        v[v.len() - 1]
+    )
+}
+
+const SAMPLES: usize = 12;
+
+fn report(setup: &Setup) {
+    println!("\n== time budget: overshoot (returned at − limit), {SAMPLES} plans each ==");
+    for (name, options) in modes() {
+        for limit_ms in [10u64, 50, 200, 1000] {
+            let limit = Duration::from_millis(limit_ms);
+            for warm in [false, true] {
+                let mut cache = HeuristicCache::new(1);
+                if warm {
+                    // Settle the goal heuristic fully first (an unlimited plan would take
+                    // minutes: a long limit settles enough of it).
+                    setup.overshoot_ms(&options, Duration::from_secs(3), &mut cache);
+                }
+                let mut found = 0;
+                let v: Vec<f64> = (0..SAMPLES)
+                    .map(|_| {
+                        if !warm {
+                            cache = HeuristicCache::new(1);
+                        }
+                        let (o, f) = setup.overshoot_ms(&options, limit, &mut cache);
+                        found += usize::from(f);
+                        o
+                    })
+                    .collect();
+                println!(
+                    "{name:18} limit {limit_ms:5} ms {:4}: {} ({found}/{SAMPLES} with a path)",
+                    if warm { "warm" } else { "cold" },
+                    summary(v)
+                );
+            }
+        }
+    }
+    println!(
+        "\n== cancellation: flag raised by another thread → plan returned, {SAMPLES} plans each =="
+    );
+    for (name, options) in modes() {
+        let cold: Vec<f64> = (0..SAMPLES)
+            .map(|_| {
+                setup.cancel_latency_ms(
+                    &options,
+                    Duration::from_millis(5),
+                    &mut HeuristicCache::new(1),
+                )
+            })
+            .collect();
+        let mut cache = HeuristicCache::new(1);
+        setup.overshoot_ms(&options, Duration::from_secs(3), &mut cache);
+        let warm: Vec<f64> = (0..SAMPLES)
+            .map(|_| setup.cancel_latency_ms(&options, Duration::from_millis(300), &mut cache))
+            .collect();
+        println!(
+            "{name:18} in the set-up (5 ms): {}; in the search (300 ms, warm): {}",
+            summary(cold),
+            summary(warm)
+        );
+    }
+}
+
+fn main() {
+    let set = read_file(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("primitives/gunnerus.usvp"),
+        None,
+    )
+    .expect("shipped set");
+    let t0 = Instant::now();
+    let planner = Planner::new(island_map(2026), set, &PlannerOptions::default()).expect("planner");
+    println!(
+        "planner on the {SIDE} × {SIDE} map ready in {:.2} s",
+        t0.elapsed().as_secs_f64()
+    );
+    let setup = Setup {
+        planner,
+        start: pose(100.0, 100.0),
+        goal: pose(1900.0, 1900.0),
+    };
+    report(&setup);
+
+    let mut crit = Criterion::default()
+        .configure_from_args()
+        .sample_size(10)
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2));
+    let mut group = crit.benchmark_group("budgets");
+    group.sampling_mode(SamplingMode::Flat);
+    for (name, options) in modes() {
+        let id = format!("overshoot of a 50 ms limit, cold/{name}");
+        group.bench_function(id, |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                for _ in 0..iters {
+                    let mut cache = HeuristicCache::new(1);
+                    let limit = Duration::from_millis(50);
+                    let opts = PlanOptions {
+                        time_limit_s: Some(limit.as_secs_f64()),
+                        ..options.clone()
+                    };
+                    let (t, _) = setup.timed(&opts, &mut cache);
+                    total += t.saturating_sub(limit);
+                }
+                total
+            })
+        });
+    }
+    group.finish();
+    crit.final_summary();
+}
