@@ -129,3 +129,213 @@ fn bad_numeric_flags_exit_4_and_name_the_flag() {
         );
     }
 }
+
+/// Hostile values for a number flag: NaN, ±∞, negative, zero, huge (also beyond f64 and
+/// u64), empty and not a number.
+const HOSTILE: [&str; 10] = [
+    "nan",
+    "inf",
+    "-inf",
+    "-1",
+    "0",
+    "1e300",
+    "",
+    "abc",
+    "1e400",
+    "99999999999999999999999",
+];
+
+/// Runs `usv ARGS… FLAG=VALUE` and checks the outcome: a value not in `accepted` exits 4
+/// with a message naming the flag; an accepted one exits with one of the documented codes
+/// (0, 2 no path, 3 budget, 4 a typed refusal of the resulting problem); never a panic.
+fn check_flag(args: &[&str], flag: &str, values: &[&str], accepted: &[&str]) {
+    for value in values {
+        let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+            .args(args)
+            .arg(format!("{flag}={value}"))
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{flag}={value}: {err}");
+        let code = out.status.code();
+        if accepted.contains(value) {
+            assert!(
+                matches!(code, Some(0 | 2 | 3 | 4)),
+                "{flag}={value}: exit {code:?}: {err}"
+            );
+        } else {
+            assert_eq!(code, Some(4), "{flag}={value}: {err}");
+            assert!(err.contains(flag), "{flag}={value}: {err}");
+        }
+    }
+}
+
+#[test]
+fn every_hostile_number_of_plan_and_apf_is_refused_naming_its_flag() {
+    let (map, set) = (data("maps/canal.yaml"), data("primitives/thesis.usvp"));
+    let (map, set) = (map.to_str().unwrap(), set.to_str().unwrap());
+    let plan = [
+        "plan",
+        "--map",
+        map,
+        "--primitives",
+        set,
+        "--start",
+        "120,100,10",
+        "--goal",
+        "880,150,32",
+    ];
+    const HUGE: [&str; 2] = ["1e300", "99999999999999999999999"];
+    let zero_or_huge = ["0", HUGE[0], HUGE[1]];
+    for (flag, accepted) in [
+        // Zero is a budget that is spent at once (exit 3), not a silent default.
+        ("--time-limit", &["0"][..]),
+        ("--max-expansions", &["0"][..]),
+        ("--max-states", &[][..]),
+        ("--epsilon", &HUGE[..]),
+        ("--goal-tolerance", &zero_or_huge[..]),
+        ("--goal-heading-tolerance", &zero_or_huge[..]),
+        // A huge margin blocks the start: a typed refusal (exit 4) of the problem.
+        ("--safety-margin", &zero_or_huge[..]),
+        ("--sbpl-cost", &zero_or_huge[..]),
+    ] {
+        check_flag(&plan, flag, &HOSTILE, accepted);
+    }
+    for flag in ["--start", "--goal"] {
+        let poses = [
+            "nan,100,10",
+            "120,-inf,10",
+            "",
+            "abc",
+            "1,2",
+            "1,2,3,4,5",
+            "1e400,100,10",
+            "120,100,10,nan",
+        ];
+        check_flag(&plan, flag, &poses, &[]);
+        // Far off the map: refused as such (exit 4), not with an overflow.
+        check_flag(&plan, flag, &["1e300,1e300,0"], &["1e300,1e300,0"]);
+    }
+    for (budget, code) in [("--time-limit=0", 3), ("--max-expansions=0", 3)] {
+        let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+            .args(plan)
+            .arg(budget)
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(code), "{budget}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("budget exhausted"), "{budget}: {err}");
+    }
+
+    let apf = [
+        "apf", "--map", map, "--start", "120,100", "--goal", "880,150",
+    ];
+    for (flag, accepted) in [
+        ("--kappa-max", &HUGE[..]),
+        // A step longer than the map ends the descent at once (collided: exit 2).
+        ("--step", &HUGE[..]),
+        ("--gain", &zero_or_huge[..]),
+        ("--width-px", &HUGE[..]),
+        ("--metres-per-pixel", &HUGE[..]),
+        ("--goal-tolerance", &zero_or_huge[..]),
+        ("--max-steps", &[][..]),
+        ("--stuck-window", &[][..]),
+        ("--stuck-progress", &zero_or_huge[..]),
+    ] {
+        check_flag(&apf, flag, &HOSTILE, accepted);
+    }
+
+    // `usv follow`: every refusal comes before the sailing (the accepted values would sail
+    // for seconds each, so only refused ones are run here).
+    let dir = std::env::temp_dir().join(format!("usv-hostile-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("plan.json");
+    let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+        .args(plan)
+        .arg("--json")
+        .arg(&path)
+        .arg("--force")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0));
+    let follow = [
+        "follow",
+        "--map",
+        map,
+        "--primitives",
+        set,
+        "--path",
+        path.to_str().unwrap(),
+    ];
+    let refused = |accepted: &[&str]| -> Vec<&str> {
+        HOSTILE
+            .iter()
+            .copied()
+            .filter(|v| !accepted.contains(v))
+            .collect()
+    };
+    for (flag, accepted) in [
+        ("--dt", &[][..]),
+        ("--record-interval", &[][..]),
+        ("--replan-cross-track", &zero_or_huge[..]),
+        ("--safety-margin", &zero_or_huge[..]),
+    ] {
+        check_flag(&follow, flag, &refused(accepted), &[]);
+    }
+    let directions = [
+        "nan,10", "10,nan", "-1,10", "inf,10", "1e300,10", "10,inf", "", "abc", "1", "1,2,3",
+    ];
+    for flag in ["--wind", "--current"] {
+        check_flag(&follow, flag, &directions, &[]);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn a_map_too_large_or_truncated_is_refused_at_load_with_a_typed_error() {
+    let dir = std::env::temp_dir().join(format!("usv-big-map-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    // Headers that promise 9·10⁸ cells (above the 10⁸ cap) and 10⁸ cells with two bytes
+    // of data: neither may allocate what the header says.
+    for (name, header, words) in [
+        ("huge.pgm", "P5\n30000 30000\n255\n", "above"),
+        ("short.pgm", "P5\n10000 10000\n255\n", "truncated"),
+    ] {
+        let image = dir.join(name);
+        let mut bytes = header.as_bytes().to_vec();
+        bytes.extend([0, 0]);
+        std::fs::write(&image, bytes).unwrap();
+        let yaml = dir.join(format!("{name}.yaml"));
+        std::fs::write(
+            &yaml,
+            format!("image: {name}\nresolution: 1.0\norigin: [0.0, 0.0, 0.0]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n"),
+        )
+        .unwrap();
+        for map in [
+            vec![
+                "--map".into(),
+                image.clone(),
+                "--resolution".into(),
+                "1".into(),
+            ],
+            vec!["--map".into(), yaml.clone()],
+        ] {
+            let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+                .arg("plan")
+                .args(&map)
+                .arg("--primitives")
+                .arg(data("primitives/thesis.usvp"))
+                .args(["--start", "1,1,0", "--goal", "5,5,0"])
+                .output()
+                .unwrap();
+            let err = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(4), "{name}: {err}");
+            assert!(
+                err.contains(name),
+                "{name}: the message names the file: {err}"
+            );
+            assert!(err.to_lowercase().contains(words), "{name}: {err}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -48,6 +48,11 @@ pub struct FollowOptions {
     pub replan: Option<ReplanOptions>,
 }
 
+/// The strongest wind a run takes (m/s).
+pub const MAX_WIND_M_S: f64 = 150.0;
+/// The strongest current a run takes (m/s).
+pub const MAX_CURRENT_M_S: f64 = 20.0;
+
 impl Default for FollowOptions {
     fn default() -> Self {
         Self {
@@ -79,6 +84,31 @@ impl FollowOptions {
         finite(Field::Wind, env.wind.direction_from_rad)?;
         non_negative(Field::Current, env.current.speed_m_s)?;
         finite(Field::Current, env.current.direction_rad)?;
+        // Above any wind or current at sea (gusts of about 113 m/s and tidal races of about
+        // 8 m/s are the strongest measured), and far from where the model's forces (∝ speed²)
+        // overflow: a 1e300 m/s wind made the run's poses NaN instead of an error naming it.
+        for (field, speed, max, reason) in [
+            (
+                Field::Wind,
+                env.wind.speed_m_s,
+                MAX_WIND_M_S,
+                "must be at most 150 m/s",
+            ),
+            (
+                Field::Current,
+                env.current.speed_m_s,
+                MAX_CURRENT_M_S,
+                "must be at most 20 m/s",
+            ),
+        ] {
+            if speed > max {
+                return Err(Error::InvalidValue {
+                    field,
+                    value: speed.to_string(),
+                    reason,
+                });
+            }
+        }
         // a step below 0.1 ms would take hours of wall time per simulated minute
         for (field, value, min, max, reason) in [
             (

@@ -203,10 +203,14 @@ impl Goal {
         let mut seeds = vec![self.cell];
         let m = lattice.cells_per_lattice_cell();
         if self.tol_cells > 0.0 {
-            let t = self.tol_cells.ceil() as i32 + 1;
+            // The window, clipped to the map: a tolerance wider than the map seeds all of
+            // it (and must not overflow the cell arithmetic: 1e300 m is a valid tolerance).
+            let (w, h) = (obstacles.width(), obstacles.height());
+            let t = self.tol_cells.ceil().min(f64::from(w.max(h))) as i32 + 1;
             let (pc, pr) = (self.point[0].round() as i32, self.point[1].round() as i32);
-            for row in pr - t..=pr + t {
-                for col in pc - t..=pc + t {
+            let (pc, pr) = (pc.clamp(0, w - 1), pr.clamp(0, h - 1));
+            for row in (pr - t).max(0)..=(pr + t).min(h - 1) {
+                for col in (pc - t).max(0)..=(pc + t).min(w - 1) {
                     // Only lattice points hold states: other cells would seed the 2D
                     // heuristic on cells no state ever stands on (m² more work).
                     if (col, row) != (self.cell[0], self.cell[1])

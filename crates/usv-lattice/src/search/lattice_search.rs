@@ -272,6 +272,8 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
                     let SearchMode::Anytime { decrement, .. } = cfg.mode else {
                         unreachable!("only the anytime mode iterates")
                     };
+                    // The iteration just finished proves its solution within its ε.
+                    let proven = s.eps;
                     s.eps = (s.eps - decrement).max(1.0);
                     if s.iter >= 254 {
                         s.eps = 1.0;
@@ -279,7 +281,13 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
                     if s.eps <= 1.0 {
                         s.reopen = true;
                     }
-                    s.next_iteration();
+                    if !s.next_iteration() {
+                        if matches!(s.interrupted(), Some(Stop::Cancelled)) {
+                            return Err(s.failure(&Stop::Cancelled));
+                        }
+                        let (edges, gs, cost) = s.path(gi);
+                        return Ok(make_plan(edges, gs, cost, &s, proven));
+                    }
                 }
             }
         }

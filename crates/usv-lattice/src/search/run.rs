@@ -541,23 +541,41 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
     }
 
     /// Moves INCONS into OPEN, re-keys OPEN with the new ε and starts a new iteration.
-    pub(super) fn next_iteration(&mut self) {
+    /// Returns false, leaving the run unfit to go on, if the flag or the clock stops it
+    /// midway: the walk over OPEN (millions of entries on a large map) is checked every
+    /// 4096 entries, so that a budget holds here too.
+    pub(super) fn next_iteration(&mut self) -> bool {
+        // Each node once (OPEN may hold stale duplicates, INCONS overlaps it), marked in a
+        // bit set rather than sorted: the new OPEN pops in key order (f, g, index), whatever
+        // order its keys come in, so no sort is needed for a deterministic search.
+        let mut seen = vec![0u64; self.nodes.len().div_ceil(64)];
+        let mut first = |i: u32| {
+            let (word, bit) = (i as usize / 64, i % 64);
+            let new = seen[word] >> bit & 1 == 0;
+            seen[word] |= 1 << bit;
+            new
+        };
         let mut ids: Vec<u32> = Vec::with_capacity(self.open.len() + self.incons.len());
         for e in self.open.take_all().into_iter().map(OpenEntry::from_key) {
             let n = &self.nodes[e.idx as usize];
-            if g32(n.g) == e.g && n.stamp() != self.iter {
+            if g32(n.g) == e.g && n.stamp() != self.iter && first(e.idx) {
                 ids.push(e.idx);
             }
         }
-        ids.append(&mut self.incons);
-        ids.sort_unstable();
-        ids.dedup();
+        for i in std::mem::take(&mut self.incons) {
+            if first(i) {
+                ids.push(i);
+            }
+        }
         self.iter += 1;
         let mut entries = Vec::with_capacity(ids.len());
-        for i in ids {
+        for (k, i) in ids.into_iter().enumerate() {
+            if k % 4096 == 4095 && self.interrupted().is_some() {
+                return false;
+            }
             let n = self.nodes[i as usize];
-            let k = StateKey(n.key);
-            let hv = self.h(k.col(), k.row(), k.local());
+            let key = StateKey(n.key);
+            let hv = self.h(key.col(), key.row(), key.local());
             if hv.is_finite() {
                 entries.push(
                     OpenEntry {
@@ -570,6 +588,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             }
         }
         self.open = OpenList::from_keys(open_bucket_cost(self.lattice), entries);
+        true
     }
 
     /// The path to a node by parent pointers, and its cost recomputed edge by edge. (In
