@@ -325,7 +325,11 @@ class Planner:
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
     ) -> Path:
-        """Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s)."""
+        """Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
+        `time_limit` (s) stops the search, the goal heuristic's set-up included, within a
+        few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
+        memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
+        far when a budget runs out; otherwise `BudgetExhaustedError`."""
     def plan_many(
         self,
         queries: Sequence[tuple[_PoseLike, _PoseLike]],
