@@ -245,6 +245,19 @@ fn decode_png(
     check_size(path, w as u64, h as u64, options)?;
     let interlaced = header.interlaced;
     let mut reader = decoder.read_info().map_err(png_err)?;
+    // the png crate's palette expansion slices the palette in whole RGB entries and
+    // panics on a PLTE chunk whose length is not a multiple of 3 (found by fuzzing)
+    if let Some(palette) = &reader.info().palette
+        && palette.len() % 3 != 0
+    {
+        return Err(MapError::UnsupportedImage {
+            path: path.to_path_buf(),
+            reason: format!(
+                "palette (PLTE) of {} bytes is not a whole number of RGB entries",
+                palette.len()
+            ),
+        });
+    }
     let kind = match reader.output_color_type().0 {
         png::ColorType::Grayscale => PixelKind::Gray,
         png::ColorType::GrayscaleAlpha => PixelKind::GrayAlpha,
@@ -529,6 +542,27 @@ mod tests {
         // p = 0.5: ratio (0.5 - 0.196) / (0.65 - 0.196) = 0.6696 → 1 + 65.6 → 66.
         let (c, v) = classify(127.5, &scale);
         assert_eq!((c, v), (Occupancy::Unknown, 66));
+    }
+
+    /// Found by the `png` fuzz target: an indexed image whose PLTE chunk holds 10 bytes
+    /// made the png crate's palette expansion panic; it is a typed error now.
+    #[test]
+    fn a_palette_of_partial_rgb_entries_is_refused_not_a_panic() {
+        // the target's first byte picks the interpretation; the image follows
+        let input =
+            include_bytes!("../../../../fuzz/regressions/png/plte-not-whole-rgb-entries.png");
+        let err = decode_png(
+            &input[1..],
+            Path::new("crash.png"),
+            &Interpretation::default(),
+            &LoadOptions::default(),
+        )
+        .err()
+        .expect("refused");
+        assert!(
+            matches!(&err, MapError::UnsupportedImage { reason, .. } if reason.contains("palette")),
+            "{err}"
+        );
     }
 
     #[test]
