@@ -54,6 +54,27 @@ fn open_map() -> GridObstacles {
     GridObstacles::new(SIZE, SIZE, 1.0, occ)
 }
 
+/// The open map with Nav2-style graded costs around its obstacles (an inflation layer):
+/// 252·exp(−0.25·(d − 1)) out to 12 cells from the nearest obstacle cell, 0 beyond.
+fn graded_map(map: &GridObstacles) -> GridObstacles {
+    let costs = (0..SIZE * SIZE)
+        .map(|i| {
+            let (c, r) = (i % SIZE, i / SIZE);
+            if map.occupied(c, r) {
+                254
+            } else {
+                let d = map.clearance_cells(c, r);
+                if d <= 12.0 {
+                    (252.0 * (-0.25 * (d - 1.0)).exp()).min(252.0) as u8
+                } else {
+                    0
+                }
+            }
+        })
+        .collect();
+    GridObstacles::with_costs(SIZE, SIZE, 1.0, costs)
+}
+
 fn query(set: &PrimitiveSet, from: [i32; 3], to: [i32; 3]) -> Query {
     let hs = set.spec.heading_set().unwrap();
     let p = |s: [i32; 3]| {
@@ -112,6 +133,75 @@ fn config(mode: SearchMode, table: bool) -> SearchConfig {
         use_table: table,
         ..SearchConfig::default()
     }
+}
+
+/// Warm A* (table on) on `map`: best of 5 wall time, expansions, cost.
+fn warm_plan<O: Obstacles>(
+    lattice: &LatticeGraph,
+    table: &FreeSpaceTable,
+    map: &O,
+    q: &Query,
+) -> (f64, u64, f64) {
+    let planner = LatticeSearch::new(lattice, map)
+        .unwrap()
+        .with_table(table)
+        .unwrap();
+    let cfg = config(SearchMode::AStar, true);
+    let mut cache = HeuristicCache::default();
+    let _ = planner.plan(q, &cfg, &mut cache);
+    let mut best = f64::INFINITY;
+    let mut last = None;
+    for _ in 0..5 {
+        let t = Instant::now();
+        let p = planner.plan(q, &cfg, &mut cache).unwrap();
+        best = best.min(t.elapsed().as_secs_f64());
+        last = Some(p);
+    }
+    let p = last.unwrap();
+    (best, p.expansions, p.cost)
+}
+
+/// The time per expansion of warm A* on the binary map and on its graded twin. With cell
+/// cost weight 0 the graded search expands exactly the binary search's states (every
+/// multiplier is 1) but reads every swath's costs: the per-expansion overhead of graded
+/// maps alone. With weight 2 (and SBPL's rule) the search itself differs.
+fn report_graded(map: &GridObstacles, graded: &GridObstacles, cases: &[Case]) {
+    println!("== graded costs: the same map with an inflation layer ==");
+    for c in cases {
+        let (tb, nb, cb) = warm_plan(&c.lattice, &c.table, map, &c.query);
+        let per = |t: f64, n: u64| t / n as f64 * 1e9;
+        println!(
+            "  {:22} binary           : cost {cb:11.2} | warm {:8.2} ms | {nb:7} exp | {:6.1} ns/exp",
+            c.name,
+            tb * 1e3,
+            per(tb, nb)
+        );
+        if c.lattice.cost_model().sbpl.is_none() {
+            let mut zero = c.lattice.cost_model().clone();
+            zero.cell_cost.weight = 0.0;
+            let set = synthetic_set("nonuniform16", 1.0, 1.0, 0.3, true);
+            let l0 = LatticeGraph::new(&set, &zero).unwrap();
+            let (t0, n0, c0) = warm_plan(&l0, &c.table, graded, &c.query);
+            assert_eq!((n0, c0), (nb, cb), "weight 0 searches as on the binary map");
+            println!(
+                "  {:22} graded, weight 0 : cost {c0:11.2} | warm {:8.2} ms | {n0:7} exp | {:6.1} ns/exp | {:.3}× binary per expansion",
+                c.name,
+                t0 * 1e3,
+                per(t0, n0),
+                per(t0, n0) / per(tb, nb)
+            );
+        }
+        let (tg, ng, cg) = warm_plan(&c.lattice, &c.table, graded, &c.query);
+        println!(
+            "  {:22} graded           : cost {cg:11.2} | warm {:8.2} ms | {ng:7} exp | {:6.1} ns/exp | {:.3}× binary per expansion (a {:.0}× larger search)",
+            c.name,
+            tg * 1e3,
+            per(tg, ng),
+            per(tg, ng) / per(tb, nb),
+            ng as f64 / nb as f64
+        );
+    }
+    println!();
 }
 
 /// Prints expansions/s (warm 2D heuristic, so the search alone), latency (cold), memory.
@@ -263,8 +353,10 @@ fn bench_plan<O: Obstacles>(
 
 fn main() {
     let map = open_map();
+    let graded = graded_map(&map);
     let cases = cases();
     report(&map, &cases);
+    report_graded(&map, &graded, &cases);
     let mut crit = Criterion::default().configure_from_args().sample_size(10);
     for c in &cases {
         let planner = LatticeSearch::new(&c.lattice, &map)
@@ -297,6 +389,18 @@ fn main() {
             let name = format!("plan/{name}/A*-grid16/warm");
             bench_plan(&mut crit, &name, &grid16, q, &cfg, true);
         }
+        let graded_planner = LatticeSearch::new(&c.lattice, &graded)
+            .unwrap()
+            .with_table(&c.table)
+            .unwrap();
+        bench_plan(
+            &mut crit,
+            &format!("plan/{name}/graded/A*/warm"),
+            &graded_planner,
+            q,
+            &cfg,
+            true,
+        );
         let wcfg = config(SearchMode::Weighted { epsilon: 2.0 }, true);
         bench_plan(
             &mut crit,

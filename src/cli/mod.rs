@@ -63,6 +63,8 @@ fn flag(field: Field) -> &'static str {
         Field::GoalHeadingTolerance => "--goal-heading-tolerance",
         Field::SafetyMargin => "--safety-margin",
         Field::SbplTurnTime => "--sbpl-cost",
+        Field::CellCostWeight => "--cost-weight",
+        Field::CellCostShape => "--cost-shape",
         Field::MapResolution => "--resolution",
         Field::Heading => "--heading",
         Field::Wind => "--wind",

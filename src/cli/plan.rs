@@ -6,10 +6,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 
+use usv_engine::cost::cell_cost_shape;
 use usv_engine::files::{load_map, read_file};
 use usv_engine::follow;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
+use usv_engine::lattice::search::CellCostRule;
 use usv_engine::output::{FollowOutputs, PlanOutputs, PlanReport, write_plan_outputs};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
@@ -58,6 +60,15 @@ pub struct PlanArgs {
     /// Extra inflation of the obstacles (metres), on top of the footprint's margin.
     #[arg(long, default_value_t = 0.0)]
     pub safety_margin: f64,
+    /// On a graded map, the weight w of cell costs: an edge over cells costing at most c
+    /// (0..252) takes 1 + w·c/252 times its time (Nav2's cost_penalty). SBPL's rule
+    /// (--sbpl-cost) multiplies by c + 1 instead.
+    #[arg(long, default_value_t = 2.0)]
+    pub cost_weight: f64,
+    /// How the multiplier grows with the cell cost: linear (1 + w·c/252) or quadratic
+    /// (1 + w·(c/252)²).
+    #[arg(long, default_value = "linear")]
+    pub cost_shape: String,
     #[arg(long)]
     pub json: Option<PathBuf>,
     #[arg(long)]
@@ -146,6 +157,10 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let planner_options = PlannerOptions {
         safety_margin_m: args.safety_margin,
         sbpl_time_to_turn_45_deg_s: args.sbpl_cost,
+        cell_cost: CellCostRule {
+            weight: args.cost_weight,
+            shape: cell_cost_shape(&args.cost_shape)?,
+        },
     };
     let options = PlanOptions {
         epsilon: args.epsilon,

@@ -1,8 +1,9 @@
 //! The cost model both faces plan with: time (the set's own primitive costs), or SBPL's
-//! xytheta rule when a time to turn 45° on the spot is given.
+//! xytheta rule when a time to turn 45° on the spot is given; on a graded map, cell costs
+//! multiply either (see [`CostModel`]).
 
 use usv_lattice::primitive::PrimitiveSet;
-use usv_lattice::search::CostModel;
+use usv_lattice::search::{CellCostRule, CellCostShape, CostModel};
 
 use crate::error::{Field, Result};
 use crate::options::non_negative;
@@ -31,17 +32,51 @@ pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
     costs
 }
 
+/// The largest cell cost weight accepted (an edge may cost up to `1 + w` times its time).
+pub const MAX_CELL_COST_WEIGHT: f64 = 1e6;
+
 /// The cost model for `set`: time, or SBPL's rule when `sbpl_time_to_turn_45_deg_s` is
-/// given (see [`sbpl_costs`]); the turn time must be finite and ≥ 0.
+/// given (see [`sbpl_costs`]), with the time-mode cell cost rule `cell_cost`; the turn time
+/// and the cell cost weight must be finite and ≥ 0.
 pub fn cost_model(
     set: &PrimitiveSet,
     sbpl_time_to_turn_45_deg_s: Option<f64>,
+    cell_cost: CellCostRule,
 ) -> Result<CostModel> {
-    match sbpl_time_to_turn_45_deg_s {
-        None => Ok(CostModel::default()),
+    check_cell_cost(&cell_cost)?;
+    let mut model = match sbpl_time_to_turn_45_deg_s {
+        None => CostModel::default(),
         Some(t45) => {
             non_negative(Field::SbplTurnTime, t45)?;
-            Ok(sbpl_costs(set, t45))
+            sbpl_costs(set, t45)
         }
+    };
+    model.cell_cost = cell_cost;
+    Ok(model)
+}
+
+/// Checks the cell cost weight: finite, in `[0, MAX_CELL_COST_WEIGHT]`.
+pub(crate) fn check_cell_cost(rule: &CellCostRule) -> Result<()> {
+    non_negative(Field::CellCostWeight, rule.weight)?;
+    if rule.weight > MAX_CELL_COST_WEIGHT {
+        return Err(crate::error::Error::InvalidValue {
+            field: Field::CellCostWeight,
+            value: rule.weight.to_string(),
+            reason: "must be at most 1e6",
+        });
+    }
+    Ok(())
+}
+
+/// The cell cost shape by its name at the faces: `linear` or `quadratic`.
+pub fn cell_cost_shape(name: &str) -> Result<CellCostShape> {
+    match name {
+        "linear" => Ok(CellCostShape::Linear),
+        "quadratic" => Ok(CellCostShape::Quadratic),
+        other => Err(crate::error::Error::InvalidValue {
+            field: Field::CellCostShape,
+            value: other.to_string(),
+            reason: "expected linear or quadratic",
+        }),
     }
 }

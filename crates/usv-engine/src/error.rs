@@ -37,6 +37,10 @@ pub enum Field {
     SafetyMargin,
     /// SBPL's time to turn 45° on the spot (seconds).
     SbplTurnTime,
+    /// The weight of cell costs in time mode.
+    CellCostWeight,
+    /// How cell costs grow an edge's cost (linear or quadratic).
+    CellCostShape,
     /// The cell size of a plain image map (metres).
     MapResolution,
     /// A start heading index of a primitive set.
@@ -95,6 +99,8 @@ impl Field {
             Self::GoalHeadingTolerance => "goal heading tolerance (rad)",
             Self::SafetyMargin => "safety margin (m)",
             Self::SbplTurnTime => "SBPL time to turn 45° on the spot (s)",
+            Self::CellCostWeight => "cell cost weight",
+            Self::CellCostShape => "cell cost shape",
             Self::MapResolution => "map resolution (m per cell)",
             Self::Heading => "start heading index",
             Self::Wind => "wind (speed m/s, direction from)",

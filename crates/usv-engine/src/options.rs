@@ -6,6 +6,8 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Duration;
 
+use usv_lattice::search::CellCostRule;
+
 use crate::error::{Error, Field, Result};
 use crate::pose::MapPose;
 
@@ -17,6 +19,9 @@ pub struct PlannerOptions {
     /// Price edges with SBPL's rule, turning 45° on the spot in this many seconds (SBPL's
     /// `timetoturn45degsinplace`); `None`: the set's own (time) costs.
     pub sbpl_time_to_turn_45_deg_s: Option<f64>,
+    /// On a graded map, how cell costs raise a time-mode edge's cost (weight `w` in
+    /// `[0, 1e6]`, linear or quadratic); SBPL's rule multiplies by `max cell cost + 1`.
+    pub cell_cost: CellCostRule,
 }
 
 impl PlannerOptions {
@@ -32,7 +37,7 @@ impl PlannerOptions {
         if let Some(t45) = self.sbpl_time_to_turn_45_deg_s {
             non_negative(Field::SbplTurnTime, t45)?;
         }
-        Ok(())
+        crate::cost::check_cell_cost(&self.cell_cost)
     }
 }
 

@@ -100,7 +100,7 @@ impl Planner {
     pub fn new(map: OccupancyMap, set: PrimitiveSet, options: &PlannerOptions) -> Result<Self> {
         // `cost_model` checks the turn time and `with_cost_model` the margin, as
         // `PlannerOptions::validate` does for a face that checks before loading files.
-        let costs = cost_model(&set, options.sbpl_time_to_turn_45_deg_s)?;
+        let costs = cost_model(&set, options.sbpl_time_to_turn_45_deg_s, options.cell_cost)?;
         Self::with_cost_model(map, set, options.safety_margin_m, &costs)
     }
 

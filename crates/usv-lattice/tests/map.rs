@@ -58,6 +58,17 @@ fn load_with(
 }
 
 /// Cells of a map in image order (north row first), for readable expectations.
+fn cost_image_order(m: &OccupancyMap) -> Vec<u8> {
+    let (w, h) = (m.width() as i32, m.height() as i32);
+    let mut v = Vec::new();
+    for row in (0..h).rev() {
+        for col in 0..w {
+            v.push(m.cost(col, row).unwrap());
+        }
+    }
+    v
+}
+
 fn image_order(m: &OccupancyMap) -> Vec<Occupancy> {
     let (w, h) = (m.width() as i32, m.height() as i32);
     let mut v = Vec::new();
@@ -136,12 +147,13 @@ fn scale_and_raw_modes_keep_values() {
     let dir = temp_dir("modes");
     let img = pgm_p5(4, 2, 255, &GREYS);
     let s = load_with(&dir, "m.pgm", &img, &yaml("m.pgm", "mode: scale\n")).unwrap();
+    // Scale maps are graded: the in-between values are traversable at Nav2's static-layer
+    // cost (v/100·254, truncated), so the classes follow the costs.
     assert_eq!(
         image_order(&s),
-        vec![
-            Occupied, Occupied, Unknown, Unknown, Unknown, Free, Free, Free
-        ]
+        vec![Occupied, Occupied, Free, Free, Free, Free, Free, Free]
     );
+    assert!(s.is_graded());
     // map_server: value = 1 + 98·(p − free)/(occ − free), truncated.
     let val = |v: u8| {
         let p = (255.0 - v as f64) / 255.0;
@@ -151,15 +163,32 @@ fn scale_and_raw_modes_keep_values() {
         ros_image_order(&s),
         vec![100, 100, val(90), val(128), val(205), 0, 0, 0]
     );
+    let cost = |v: i8| (f64::from(v) / 100.0 * 254.0) as u8;
+    assert_eq!(
+        cost_image_order(&s),
+        vec![
+            254,
+            254,
+            cost(val(90)),
+            cost(val(128)),
+            cost(val(205)),
+            0,
+            0,
+            0
+        ]
+    );
     // raw: the grey level itself (255 reads as −1 in the int8 grid).
     let raw_img = pgm_p5(4, 2, 255, &[0, 19, 50, 65, 66, 100, 101, 255]);
     let r = load_with(&dir, "m.pgm", &raw_img, &yaml("m.pgm", "mode: raw\n")).unwrap();
     assert_eq!(ros_image_order(&r), vec![0, 19, 50, 65, 66, 100, 101, -1]);
+    // Raw values are costs as Nav2's static layer reads them: ≥ 100 lethal, 255 unknown.
+    assert_eq!(
+        cost_image_order(&r),
+        vec![0, 48, 127, 165, 167, 254, 254, 255]
+    );
     assert_eq!(
         image_order(&r),
-        vec![
-            Free, Free, Unknown, Unknown, Occupied, Occupied, Unknown, Unknown
-        ]
+        vec![Free, Free, Free, Free, Free, Occupied, Occupied, Unknown]
     );
     // Trinary maps report the class values.
     let t = load_with(&dir, "m.pgm", &img, &yaml("m.pgm", "mode: trinary\n")).unwrap();
@@ -201,7 +230,7 @@ fn png_channels_average_as_map_server() {
     let ga = [128, 0, 128, 255, 255, 0, 0, 0];
     let ga_png = png_bytes(4, 1, png::ColorType::GrayscaleAlpha, &ga);
     let m = load_with(&dir, "a.png", &ga_png, &yaml("a.png", "mode: scale\n")).unwrap();
-    assert_eq!(image_order(&m), vec![Unknown, Unknown, Free, Occupied]);
+    assert_eq!(image_order(&m), vec![Unknown, Free, Free, Occupied]);
     let v = ros_image_order(&m);
     assert_eq!(v[0], -1);
     assert!(v[1] > 0 && v[1] < 100, "{}", v[1]);

@@ -71,6 +71,8 @@ fn argument(field: Field) -> &'static str {
         Field::GoalHeadingTolerance => "goal_heading_tolerance_rad",
         Field::SafetyMargin => "safety_margin_m",
         Field::SbplTurnTime => "sbpl_cost_t45_s",
+        Field::CellCostWeight => "cost_weight",
+        Field::CellCostShape => "cost_shape",
         Field::MapResolution => "resolution",
         Field::Heading => "heading",
         Field::Wind => "wind",

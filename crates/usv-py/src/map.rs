@@ -96,15 +96,27 @@ impl PyMap {
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
-    /// From a 2D array: bool (True = occupied), or uint8 (0 free, 255 unknown, else occupied).
+    /// From a 2D array: bool (True = occupied), or uint8 read as `semantics` says:
+    /// "occupancy" (0 free, 255 unknown, else occupied) or "costs" (Nav2 costs: 0..252
+    /// traversable at that cost, 253 inscribed, 254 lethal, 255 unknown).
     #[staticmethod]
-    #[pyo3(signature = (cells, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true))]
+    #[pyo3(signature = (cells, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true, semantics = "occupancy"))]
     fn from_array(
         cells: &Bound<'_, PyUntypedArray>,
         resolution: f64,
         origin: Vec<f64>,
         unknown_is_occupied: bool,
+        semantics: &str,
     ) -> PyResult<Self> {
+        let as_costs = match semantics {
+            "occupancy" => false,
+            "costs" => true,
+            other => {
+                return Err(invalid(format!(
+                    "semantics = {other:?}: expected \"occupancy\" or \"costs\""
+                )));
+            }
+        };
         if cells.ndim() != 2 {
             return Err(PyValueError::new_err(format!(
                 "cells: expected a 2-D array (rows, cols), got shape {:?}",
@@ -117,6 +129,28 @@ impl PyMap {
                 "cells: expected at least one row and one column, got shape {:?}",
                 cells.shape()
             )));
+        }
+        let (w, h) = (
+            u32::try_from(width).map_err(|_| invalid("cells: too many columns"))?,
+            u32::try_from(height).map_err(|_| invalid("cells: too many rows"))?,
+        );
+        if as_costs {
+            let Ok(a) = cells.cast::<PyArray2<u8>>() else {
+                return Err(PyTypeError::new_err(format!(
+                    "cells: semantics \"costs\" expects dtype uint8, got {}",
+                    cells.dtype()
+                )));
+            };
+            let image_rows: Vec<u8> = a.readonly().as_array().iter().copied().collect();
+            let map = OccupancyMap::from_costs(
+                w,
+                h,
+                resolution,
+                origin_of(origin)?,
+                flip_rows(&image_rows, width),
+            )
+            .map_err(invalid)?;
+            return Ok(with_unknown(map, unknown_is_occupied));
         }
         let image_rows: Vec<Occupancy> = if let Ok(a) = cells.cast::<PyArray2<bool>>() {
             let a = a.readonly();
@@ -139,10 +173,6 @@ impl PyMap {
                 cells.dtype()
             )));
         };
-        let (w, h) = (
-            u32::try_from(width).map_err(|_| invalid("cells: too many columns"))?,
-            u32::try_from(height).map_err(|_| invalid("cells: too many rows"))?,
-        );
         let map = OccupancyMap::from_cells(
             w,
             h,
@@ -166,6 +196,41 @@ impl PyMap {
         Array2::from_shape_vec((h, w), flip_rows(&codes, w))
             .expect("width × height cells")
             .into_pyarray(py)
+    }
+
+    /// (height, width) uint8 Nav2 costs: 0..252 traversable at that cost, 253 inscribed,
+    /// 254 lethal, 255 unknown (a map without a cost layer: 0, 254, 255).
+    fn costs<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<u8>> {
+        let (w, h) = (self.map.width() as usize, self.map.height() as usize);
+        Array2::from_shape_vec((h, w), flip_rows(&self.map.costs(), w))
+            .expect("width × height cells")
+            .into_pyarray(py)
+    }
+
+    /// Whether some cell the planner may enter costs more than 0 (edges are then priced by
+    /// cell cost).
+    #[getter]
+    fn is_graded(&self) -> bool {
+        self.map.is_graded()
+    }
+
+    /// A copy whose cost layer holds Nav2's inflation: 253 within `inscribed_radius_m` of an
+    /// obstacle cell centre, 252·exp(−k·(d − inscribed_radius_m)) out to
+    /// `inflation_radius_m` (k = `cost_scaling_factor`), each cell keeping the larger of its
+    /// own cost and the inflation's.
+    #[pyo3(signature = (inscribed_radius_m, inflation_radius_m, cost_scaling_factor = 10.0))]
+    fn inflate_costs(
+        &self,
+        py: Python<'_>,
+        inscribed_radius_m: f64,
+        inflation_radius_m: f64,
+        cost_scaling_factor: f64,
+    ) -> PyResult<Self> {
+        let map = self.map.clone();
+        let out = py.detach(|| {
+            map.inflate_costs(inscribed_radius_m, inflation_radius_m, cost_scaling_factor)
+        });
+        Ok(Self::new(out.map_err(invalid)?))
     }
 
     /// Cells per row.
@@ -240,11 +305,15 @@ impl PyMap {
             .into_pyarray(py)
     }
 
-    /// Writes a ROS map_server YAML and its PNG beside it.
+    /// Writes a ROS map_server YAML and its PNG beside it (and, for a map with a cost
+    /// layer, its costs as STEM.cost.png).
     #[pyo3(signature = (path, overwrite = false))]
     fn save_yaml(&self, path: PathBuf, overwrite: bool) -> PyResult<()> {
         check_overwrite(&path, overwrite)?;
         check_overwrite(&path.with_extension("png"), overwrite)?;
+        if self.map.has_cost_layer() {
+            check_overwrite(&path.with_extension("cost.png"), overwrite)?;
+        }
         self.map.save_ros_yaml(&path).map_err(to_py)
     }
 
@@ -256,6 +325,7 @@ impl PyMap {
             && a.origin() == b.origin()
             && a.unknown_is_occupied() == b.unknown_is_occupied()
             && a.cells() == b.cells()
+            && a.costs() == b.costs()
     }
 
     fn __repr__(&self) -> String {
@@ -277,10 +347,22 @@ impl PyMap {
         origin: Vec<f64>,
         cells: &[u8],
         unknown_is_occupied: bool,
+        costs: Option<&[u8]>,
     ) -> PyResult<Self> {
-        let cells = cells.iter().map(|&v| occupancy_of_code(v)).collect();
-        let map = OccupancyMap::from_cells(width, height, resolution, origin_of(origin)?, cells)
-            .map_err(invalid)?;
+        let map = match costs {
+            Some(costs) => OccupancyMap::from_costs(
+                width,
+                height,
+                resolution,
+                origin_of(origin)?,
+                costs.to_vec(),
+            ),
+            None => {
+                let cells = cells.iter().map(|&v| occupancy_of_code(v)).collect();
+                OccupancyMap::from_cells(width, height, resolution, origin_of(origin)?, cells)
+            }
+        }
+        .map_err(invalid)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
@@ -289,7 +371,15 @@ impl PyMap {
         slf: &Bound<'py, Self>,
     ) -> PyResult<(
         Bound<'py, PyAny>,
-        (u32, u32, f64, (f64, f64, f64), Bound<'py, PyBytes>, bool),
+        (
+            u32,
+            u32,
+            f64,
+            (f64, f64, f64),
+            Bound<'py, PyBytes>,
+            bool,
+            Option<Bound<'py, PyBytes>>,
+        ),
     )> {
         let this = slf.get();
         let codes: Vec<u8> = this
@@ -307,6 +397,9 @@ impl PyMap {
                 this.origin(),
                 PyBytes::new(slf.py(), &codes),
                 this.map.unknown_is_occupied(),
+                this.map
+                    .has_cost_layer()
+                    .then(|| PyBytes::new(slf.py(), &this.map.costs())),
             ),
         ))
     }

@@ -2,6 +2,8 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use usv_engine::cost::cell_cost_shape;
+use usv_engine::lattice::search::CellCostRule;
 
 use numpy::PyArray2;
 use pyo3::prelude::*;
@@ -297,18 +299,26 @@ impl PyPlanner {
 #[pymethods]
 impl PyPlanner {
     #[new]
-    #[pyo3(signature = (map, primitives, *, safety_margin_m = 0.0, sbpl_cost_t45_s = None))]
+    #[pyo3(signature = (map, primitives, *, safety_margin_m = 0.0, sbpl_cost_t45_s = None, cost_weight = 2.0, cost_shape = "linear"))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         py: Python<'_>,
         map: PyRef<'_, PyMap>,
         primitives: Bound<'_, PyPrimitiveSet>,
         safety_margin_m: f64,
         sbpl_cost_t45_s: Option<f64>,
+        cost_weight: f64,
+        cost_shape: &str,
     ) -> PyResult<Self> {
         let options = PlannerOptions {
             safety_margin_m,
             sbpl_time_to_turn_45_deg_s: sbpl_cost_t45_s,
+            cell_cost: CellCostRule {
+                weight: cost_weight,
+                shape: cell_cost_shape(cost_shape).map_err(to_py)?,
+            },
         };
+        options.validate().map_err(to_py)?;
         let set = primitives.get().set.clone();
         let occupancy = map.map.clone();
         let planner = crate::run::without_gil(py, || {

@@ -52,6 +52,9 @@ impl OccupancyMap {
                 if let Some(v) = &mut out.values {
                     v[i] = 100;
                 }
+                if let Some(c) = &mut out.costs {
+                    c[i] = super::LETHAL_COST;
+                }
             }
         }
         out

@@ -214,6 +214,28 @@ pub enum MapError {
         /// The vertex, metres.
         vertex: [f64; 2],
     },
+    /// A cost image's size differs from the occupancy map's.
+    #[error("cost image {path} is {width} x {height} cells, the map {map_width} x {map_height}")]
+    CostImageSize {
+        /// The cost image.
+        path: PathBuf,
+        /// Its width, pixels.
+        width: u32,
+        /// Its height, pixels.
+        height: u32,
+        /// The map's width, cells.
+        map_width: u32,
+        /// The map's height, cells.
+        map_height: u32,
+    },
+    /// A parameter of the cost inflation is NaN, infinite or negative.
+    #[error("cost inflation: {name} = {value} must be finite and >= 0")]
+    BadInflation {
+        /// The parameter.
+        name: &'static str,
+        /// Its value.
+        value: f64,
+    },
     /// A clearance query's range is NaN or negative.
     #[error("clearance range {value} m must be >= 0 (or infinite)")]
     BadClearanceRange {
@@ -234,6 +256,7 @@ impl MapError {
             | MissingKey { path, .. }
             | BadValue { path, .. }
             | UnknownMode { path, .. }
+            | CostImageSize { path, .. }
             | BadResolution { path, .. }
             | BadOrigin { path, .. }
             | ThresholdOutOfRange { path, .. }
@@ -249,6 +272,7 @@ impl MapError {
             CellCount { .. }
             | OutlineTooShort { .. }
             | OutlineNotFinite { .. }
+            | BadInflation { .. }
             | BadClearanceRange { .. } => None,
         }
     }

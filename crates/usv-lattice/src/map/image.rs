@@ -474,6 +474,12 @@ fn decode_pgm(
 
 /// The map as 8-bit grey PNG in map_saver levels, north row first.
 pub(crate) fn encode_png(map: &OccupancyMap) -> Result<Vec<u8>, MapError> {
+    let grey: Vec<u8> = map.cells().iter().map(|c| c.map_saver_grey()).collect();
+    encode_grey_png(map, &grey)
+}
+
+/// An 8-bit grey PNG of one byte per cell (row-major from the south), image row 0 north.
+pub(crate) fn encode_grey_png(map: &OccupancyMap, grey: &[u8]) -> Result<Vec<u8>, MapError> {
     let name = Path::new("<png>");
     let enc_err = |source| MapError::PngEncode {
         path: name.to_path_buf(),
@@ -482,11 +488,7 @@ pub(crate) fn encode_png(map: &OccupancyMap) -> Result<Vec<u8>, MapError> {
     let (w, h) = (map.width() as usize, map.height() as usize);
     let mut pixels = Vec::with_capacity(w * h);
     for row in (0..h).rev() {
-        pixels.extend(
-            map.cells()[row * w..(row + 1) * w]
-                .iter()
-                .map(|c| c.map_saver_grey()),
-        );
+        pixels.extend_from_slice(&grey[row * w..(row + 1) * w]);
     }
     let mut out = Vec::new();
     {

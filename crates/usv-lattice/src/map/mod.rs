@@ -65,6 +65,7 @@
 //! [`HullClearance`]. [`HullClearanceMap`] prepares a map for many such queries.
 
 mod clearance;
+mod cost;
 pub(crate) mod distance;
 mod error;
 mod hull_clearance;
@@ -76,8 +77,12 @@ pub mod thesis;
 #[cfg(feature = "test-support")]
 pub mod scenes;
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
+pub use cost::{
+    INSCRIBED_COST, LETHAL_COST, MAX_TRAVERSABLE_COST, UNKNOWN_COST, cost_of_ros_value,
+    inflation_cost,
+};
 pub use distance::{DistanceField, Outside, nearest_blocked_cells};
 pub use error::MapError;
 pub use hull_clearance::{HullClearance, HullClearanceMap, HullOutline};
@@ -238,6 +243,8 @@ pub struct OccupancyMap {
     cells: Vec<Occupancy>,
     /// ROS values of scale/raw maps (None: derived from the class).
     values: Option<Vec<i8>>,
+    /// The cost layer (None: derived from the class); see [`cost`].
+    costs: Option<Vec<u8>>,
     unknown_is_occupied: bool,
     /// 1 where the planner must not go; row-major from the south-west corner.
     blocked: Vec<u8>,
@@ -337,6 +344,7 @@ impl OccupancyMap {
             sin_yaw: origin.yaw_rad.sin(),
             cells,
             values,
+            costs: None,
             unknown_is_occupied,
             blocked: Vec::new(),
         };
@@ -419,13 +427,21 @@ impl OccupancyMap {
                 image,
             });
         }
-        Self::from_image_with(
+        let map = Self::from_image_with(
             &image,
             meta.resolution,
             meta.origin,
             &meta.interpretation,
             options,
-        )
+        )?;
+        match meta.cost_image_path(path) {
+            None => Ok(map),
+            Some(costs) if !costs.exists() => Err(MapError::MissingImage {
+                yaml: path.to_path_buf(),
+                image: costs,
+            }),
+            Some(costs) => map.with_cost_image(costs, options),
+        }
     }
 
     /// Reads a plain PNG or PGM image as a map with the given resolution and origin, the
@@ -474,7 +490,7 @@ impl OccupancyMap {
         check_origin(name, origin)?;
         check_interpretation(name, interpretation)?;
         let decoded = image::decode(bytes, name, interpretation, options)?;
-        Ok(Self::build(
+        let mut map = Self::build(
             decoded.width,
             decoded.height,
             resolution_m,
@@ -482,7 +498,10 @@ impl OccupancyMap {
             decoded.cells,
             decoded.values,
             options.unknown_is_occupied,
-        ))
+        );
+        // Scale and raw maps are graded: their values become Nav2 costs.
+        map.costs_from_ros_values();
+        Ok(map)
     }
 
     /// Cells across (east, before rotation by the origin's yaw).
@@ -684,6 +703,9 @@ impl OccupancyMap {
                 if let Some(v) = &mut out.values {
                     v[i] = 100;
                 }
+                if let Some(c) = &mut out.costs {
+                    c[i] = LETHAL_COST;
+                }
             }
         }
         out
@@ -696,24 +718,38 @@ impl OccupancyMap {
     }
 
     /// Writes the map as a ROS map: `yaml_path` and a PNG beside it with the same stem
-    /// (trinary, thresholds 0.65 / 0.196, negate 0). Deterministic.
+    /// (trinary, thresholds 0.65 / 0.196, negate 0), and for a map with a cost layer its
+    /// costs as `STEM.cost.png` (the `cost_image` key). Deterministic.
     pub fn save_ros_yaml(&self, yaml_path: impl AsRef<Path>) -> Result<(), MapError> {
         let yaml_path = yaml_path.as_ref();
+        let write = |path: &Path, bytes: Vec<u8>| {
+            std::fs::write(path, bytes).map_err(|source| MapError::Io {
+                path: path.to_path_buf(),
+                source,
+            })
+        };
+        let name = |path: &Path| -> PathBuf {
+            path.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+                .into()
+        };
         let png_path = yaml_path.with_extension("png");
-        let png_name = png_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let png = self.to_png_bytes()?;
-        std::fs::write(&png_path, png).map_err(|source| MapError::Io {
-            path: png_path.clone(),
-            source,
-        })?;
+        write(&png_path, self.to_png_bytes()?)?;
+        let cost_image = match &self.costs {
+            Some(costs) => {
+                let cost_path = yaml_path.with_extension("cost.png");
+                write(&cost_path, image::encode_grey_png(self, costs)?)?;
+                Some(name(&cost_path))
+            }
+            None => None,
+        };
         let yaml = RosMapYaml {
-            image: png_name.into(),
+            image: name(&png_path),
             resolution: self.resolution,
             origin: self.origin,
             interpretation: Interpretation::default(),
+            cost_image,
         }
         .to_yaml_string();
         std::fs::write(yaml_path, yaml).map_err(|source| MapError::Io {

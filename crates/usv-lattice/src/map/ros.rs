@@ -8,6 +8,7 @@
 //! occupied_thresh: 0.65
 //! free_thresh: 0.196
 //! mode: trinary               # optional: trinary (default), scale, raw
+//! cost_image: harbour_cost.png # optional (usv's own key): a grey level per cell, its cost
 //! ```
 
 use std::path::{Path, PathBuf};
@@ -30,6 +31,9 @@ pub struct RosMapYaml {
     pub origin: Origin,
     /// `negate`, thresholds (in [0, 1], free < occupied) and `mode`.
     pub interpretation: Interpretation,
+    /// `cost_image`: an image of the map's size whose grey levels are Nav2 cell costs
+    /// (relative to the YAML file's folder unless absolute), laid over the occupancy.
+    pub cost_image: Option<PathBuf>,
 }
 
 fn describe(v: &Yaml) -> String {
@@ -133,31 +137,41 @@ impl RosMapYaml {
             mode,
         };
         check_interpretation(path, &interpretation)?;
+        let cost_image = match get("cost_image") {
+            None => None,
+            Some(Yaml::Value(Scalar::String(s))) if !s.is_empty() => {
+                Some(PathBuf::from(s.as_ref()))
+            }
+            Some(v) => return Err(bad("cost_image", v, "expected a file name")),
+        };
         Ok(RosMapYaml {
             image,
             resolution,
             origin,
             interpretation,
+            cost_image,
         })
     }
 
     /// The image path resolved against the folder of `yaml_path`.
     pub fn image_path(&self, yaml_path: &Path) -> PathBuf {
-        if self.image.is_absolute() {
-            self.image.clone()
-        } else {
-            yaml_path
-                .parent()
-                .unwrap_or_else(|| Path::new(""))
-                .join(&self.image)
-        }
+        resolve(&self.image, yaml_path)
     }
 
-    /// The YAML text (keys in map_saver's order).
+    /// The cost image path, if any, resolved against the folder of `yaml_path`.
+    pub fn cost_image_path(&self, yaml_path: &Path) -> Option<PathBuf> {
+        self.cost_image.as_ref().map(|c| resolve(c, yaml_path))
+    }
+
+    /// The YAML text (keys in map_saver's order, then `cost_image` if there is one).
     pub fn to_yaml_string(&self) -> String {
         let i = &self.interpretation;
+        let costs = match &self.cost_image {
+            Some(c) => format!("cost_image: {}\n", c.display()),
+            None => String::new(),
+        };
         format!(
-            "image: {}\nresolution: {:?}\norigin: [{:?}, {:?}, {:?}]\nnegate: {}\noccupied_thresh: {:?}\nfree_thresh: {:?}\nmode: {}\n",
+            "image: {}\nresolution: {:?}\norigin: [{:?}, {:?}, {:?}]\nnegate: {}\noccupied_thresh: {:?}\nfree_thresh: {:?}\nmode: {}\n{costs}",
             self.image.display(),
             self.resolution,
             self.origin.x_m,
@@ -168,6 +182,17 @@ impl RosMapYaml {
             i.free_thresh,
             i.mode.as_str(),
         )
+    }
+}
+
+fn resolve(file: &Path, yaml_path: &Path) -> PathBuf {
+    if file.is_absolute() {
+        file.to_path_buf()
+    } else {
+        yaml_path
+            .parent()
+            .unwrap_or_else(|| Path::new(""))
+            .join(file)
     }
 }
 

@@ -49,6 +49,14 @@ pub struct SbplCost {
 /// All penalties are ≥ 0, so the heuristics (built from the fixed part) stay admissible.
 /// They come on top of whatever the generator already folded into `p.cost` (the spec's
 /// [`crate::lattice::spec::CostSpec`]); leave them at 0 to search on `p.cost` alone.
+///
+/// On a graded map ([`super::Obstacles::graded`]) the base cost plus the curvature and
+/// reversing penalties is multiplied by [`Self::cell_multiplier`] of `c`, the highest cell
+/// cost (0..=252) under the edge's swath: `1 + w·c/252` ([`CellCostShape::Linear`], Nav2's
+/// `cost_penalty` form) or `1 + w·(c/252)²` ([`CellCostShape::Quadratic`]) with
+/// `w = cell_cost.weight`, and `c + 1` under SBPL's rule (its `GetActionCost`). The
+/// multiplier of a free cell (c = 0) is 1 in every mode, so the heuristics stay admissible;
+/// on a binary map every edge keeps its cost exactly.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CostModel {
     /// `None`: the primitive's own `cost`.
@@ -61,6 +69,47 @@ pub struct CostModel {
     pub proximity_weight: f64,
     /// Clearance (metres) from which on a move has no proximity penalty.
     pub proximity_distance_m: f64,
+    /// How cell costs raise an edge's cost in time mode (SBPL's rule ignores it).
+    pub cell_cost: CellCostRule,
+}
+
+/// How the highest cell cost `c` under an edge grows its multiplier in time mode.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CellCostShape {
+    /// `1 + w·c/252` (Nav2's `cost_penalty`).
+    #[default]
+    Linear,
+    /// `1 + w·(c/252)²`.
+    Quadratic,
+}
+
+impl CellCostShape {
+    /// The spelling at the faces: `linear` or `quadratic`.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            CellCostShape::Linear => "linear",
+            CellCostShape::Quadratic => "quadratic",
+        }
+    }
+}
+
+/// The time-mode cell cost rule: weight and shape.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CellCostRule {
+    /// `w` (finite, ≥ 0; 0 ignores cell costs).
+    pub weight: f64,
+    /// Linear or quadratic in the cell cost.
+    pub shape: CellCostShape,
+}
+
+/// Nav2's default `cost_penalty` (2.0), linear.
+impl Default for CellCostRule {
+    fn default() -> Self {
+        CellCostRule {
+            weight: 2.0,
+            shape: CellCostShape::Linear,
+        }
+    }
 }
 
 /// The primitives' own costs, without penalties.
@@ -72,6 +121,7 @@ impl Default for CostModel {
             reverse_weight: 0.0,
             proximity_weight: 0.0,
             proximity_distance_m: 0.0,
+            cell_cost: CellCostRule::default(),
         }
     }
 }
@@ -86,6 +136,24 @@ impl CostModel {
                 multipliers: Vec::new(),
             }),
             ..Self::default()
+        }
+    }
+
+    /// The factor of an edge's cost whose swath's highest cell cost is `c` (0..=252; see
+    /// the type's documentation). 1 for `c = 0`.
+    pub fn cell_multiplier(&self, c: u8) -> f64 {
+        let c = c.min(crate::map::MAX_TRAVERSABLE_COST);
+        if self.sbpl.is_some() {
+            return f64::from(c) + 1.0;
+        }
+        if c == 0 {
+            return 1.0;
+        }
+        let x = f64::from(c) / f64::from(crate::map::MAX_TRAVERSABLE_COST);
+        let w = self.cell_cost.weight;
+        match self.cell_cost.shape {
+            CellCostShape::Linear => 1.0 + w * x,
+            CellCostShape::Quadratic => 1.0 + w * x * x,
         }
     }
 
@@ -150,6 +218,7 @@ impl CostModel {
         check("reverse_weight", self.reverse_weight)?;
         check("proximity_weight", self.proximity_weight)?;
         check("proximity_distance_m", self.proximity_distance_m)?;
+        check("cell_cost_weight", self.cell_cost.weight)?;
         if let Some(s) = &self.sbpl
             && !(s.nominal_speed_m_s.is_finite()
                 && s.nominal_speed_m_s > 0.0

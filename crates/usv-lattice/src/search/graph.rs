@@ -41,6 +41,9 @@ pub struct Edge {
     groups: (u32, u32),
 }
 
+/// Swaths of at most this many cells are walked whole by [`LatticeGraph::swath_cost`].
+const SHORT_SWATH_CELLS: u32 = 24;
+
 /// A primitive set pre-indexed for search under a cost model.
 #[derive(Debug, Clone)]
 pub struct LatticeGraph {
@@ -78,6 +81,8 @@ pub struct LatticeGraph {
     median_edge_cost: f64,
     fingerprint: u64,
     cost_model: CostModel,
+    /// [`CostModel::cell_multiplier`] of every cell cost.
+    cell_multipliers: Box<[f64; 256]>,
 }
 
 fn median_positive(costs: impl Iterator<Item = f64>) -> f64 {
@@ -356,6 +361,7 @@ impl LatticeGraph {
             median_edge_cost,
             fingerprint,
             cost_model: costs.clone(),
+            cell_multipliers: Box::new(std::array::from_fn(|c| costs.cell_multiplier(c as u8))),
         })
     }
 
@@ -482,6 +488,40 @@ impl LatticeGraph {
                     &self.group_cells[g.cells.0 as usize..(g.cells.0 + g.cells.1) as usize],
                 )
         })
+    }
+
+    /// The highest traversal cost ([`Obstacles::cell_cost`]) of `e`'s swath placed at
+    /// `(col, row)`, [`super::BLOCKED`] if a cell is blocked. Blocks whose probe's cost
+    /// clearance proves them free of cost are not walked. The swath must lie inside the map.
+    #[inline]
+    pub fn swath_cost<O: Obstacles>(&self, obstacles: &O, col: i32, row: i32, e: &Edge) -> u8 {
+        // A short swath is walked whole: cheaper than a clearance look-up per block.
+        if e.swath.1 <= SHORT_SWATH_CELLS {
+            return obstacles.cells_max_cost(col, row, self.swath(e));
+        }
+        let groups = &self.groups[e.groups.0 as usize..(e.groups.0 + e.groups.1) as usize];
+        let mut max = 0;
+        for g in groups {
+            let [px, py] = g.probe;
+            if obstacles.cost_clearance_cells(col + i32::from(px), row + i32::from(py))
+                > g.radius_cells
+            {
+                continue;
+            }
+            let cells = &self.group_cells[g.cells.0 as usize..(g.cells.0 + g.cells.1) as usize];
+            let c = obstacles.cells_max_cost(col, row, cells);
+            if c == super::BLOCKED {
+                return c;
+            }
+            max = max.max(c);
+        }
+        max
+    }
+
+    /// [`CostModel::cell_multiplier`] of a cell cost, from a table.
+    #[inline(always)]
+    pub fn cell_multiplier(&self, c: u8) -> f64 {
+        self.cell_multipliers[usize::from(c)]
     }
 
     /// The swath cells of an edge, relative to its start cell.

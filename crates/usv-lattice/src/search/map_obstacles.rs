@@ -1,6 +1,6 @@
 //! The search's view of an [`OccupancyMap`]: its blocked cells and their distance field.
 
-use super::obstacles::Obstacles;
+use super::obstacles::{BLOCKED, CostLayer, Obstacles};
 use std::sync::Arc;
 
 use crate::map::{DistanceField, OccupancyMap, Outside};
@@ -23,16 +23,29 @@ use crate::map::{DistanceField, OccupancyMap, Outside};
 pub struct MapObstacles {
     map: Arc<OccupancyMap>,
     field: DistanceField,
+    /// The traversal costs of a graded map.
+    costs: Option<CostLayer>,
 }
 
 impl MapObstacles {
     /// Wraps `map`, computing its distance field (obstacles inside the map only; leaving
-    /// the map is checked by the search itself).
+    /// the map is checked by the search itself) and, for a graded map
+    /// ([`OccupancyMap::is_graded`]), its traversal costs and their distance field.
     pub fn new(map: OccupancyMap) -> Self {
         let field = DistanceField::new(&map, Outside::Free);
+        let costs = if map.has_cost_layer() {
+            CostLayer::new(
+                map.traversal_costs(),
+                map.width() as usize,
+                map.height() as usize,
+            )
+        } else {
+            None
+        };
         Self {
             map: Arc::new(map),
             field,
+            costs,
         }
     }
 
@@ -73,6 +86,39 @@ impl Obstacles for MapObstacles {
     #[inline]
     fn clearance_cells(&self, col: i32, row: i32) -> f64 {
         f64::from(self.field.distance(col, row)) / self.map.resolution()
+    }
+
+    #[inline]
+    fn graded(&self) -> bool {
+        self.costs.is_some()
+    }
+
+    #[inline]
+    fn cell_cost(&self, col: i32, row: i32) -> u8 {
+        match (self.map.index(col, row), &self.costs) {
+            (None, _) => BLOCKED,
+            (Some(i), Some(l)) => l.costs[i],
+            (Some(i), None) if self.map.blocked_cells()[i] != 0 => BLOCKED,
+            (Some(_), None) => 0,
+        }
+    }
+
+    #[inline]
+    fn cost_clearance_cells(&self, col: i32, row: i32) -> f64 {
+        match (&self.costs, self.map.index(col, row)) {
+            (Some(l), Some(i)) => f64::from(l.clearance[i]),
+            (Some(_), None) => 0.0,
+            (None, _) => self.clearance_cells(col, row),
+        }
+    }
+
+    #[inline]
+    fn cells_max_cost(&self, col: i32, row: i32, offsets: &[[i16; 2]]) -> u8 {
+        match &self.costs {
+            Some(l) => l.max_cost(self.map.width() as i32, col, row, offsets),
+            None if self.cells_free(col, row, offsets) => 0,
+            None => BLOCKED,
+        }
     }
 
     #[inline]

@@ -92,14 +92,14 @@ pub mod synthetic;
 /// The free-space heuristic table and its errors (defined with the primitive set; see
 /// [`crate::primitive::free_space`]).
 pub use crate::primitive::free_space::{FreeSpaceTable, TableError};
-pub use cost::{CostModel, SbplCost};
+pub use cost::{CellCostRule, CellCostShape, CostModel, SbplCost};
 pub use endpoint::{Endpoint, check_free, check_on_map};
 pub use error::SearchError;
 pub use graph::{Edge, LatticeGraph};
 pub use heuristic_cache::HeuristicCache;
 pub use lattice_search::LatticeSearch;
 pub use map_obstacles::MapObstacles;
-pub use obstacles::{GridObstacles, Obstacles};
+pub use obstacles::{BLOCKED, GridObstacles, Obstacles};
 pub use plan::{PathSample, Plan, PlanEdge};
 pub use query::{GoalQuery, PoseQuery, Query, SearchConfig, SearchMode, SnapOffset};
 pub use relaxation::Relaxation;

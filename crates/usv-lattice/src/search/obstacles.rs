@@ -37,6 +37,97 @@ pub trait Obstacles {
     fn in_map(&self, col: i32, row: i32) -> bool {
         col >= 0 && row >= 0 && col < self.width() && row < self.height()
     }
+
+    /// Whether some cell the planner may enter costs more than 0. Only then are edges
+    /// priced by cell cost (see [`super::CostModel`]); otherwise the search runs exactly as
+    /// on a binary map.
+    #[inline]
+    fn graded(&self) -> bool {
+        false
+    }
+
+    /// The traversal cost of a cell: 0..=252, or [`BLOCKED`] where the planner must not go
+    /// (an obstacle, an unknown cell that counts as one, outside the map).
+    #[inline]
+    fn cell_cost(&self, col: i32, row: i32) -> u8 {
+        if self.occupied(col, row) { BLOCKED } else { 0 }
+    }
+
+    /// Distance in cells from the centre of `(col, row)` to the nearest cell centre that
+    /// costs more than 0 or is blocked; as [`Self::clearance_cells`], it must not
+    /// overestimate and may ignore the map border.
+    #[inline]
+    fn cost_clearance_cells(&self, col: i32, row: i32) -> f64 {
+        self.clearance_cells(col, row)
+    }
+
+    /// The highest [`Self::cell_cost`] of the cells `(col + dx, row + dy)` ([`BLOCKED`] if one
+    /// is blocked). Called only when all the cells are inside the map.
+    #[inline]
+    fn cells_max_cost(&self, col: i32, row: i32, offsets: &[[i16; 2]]) -> u8 {
+        let mut max = 0;
+        for &[dx, dy] in offsets {
+            let c = self.cell_cost(col + i32::from(dx), row + i32::from(dy));
+            if c == BLOCKED {
+                return BLOCKED;
+            }
+            max = max.max(c);
+        }
+        max
+    }
+}
+
+/// The traversal cost of a cell the planner must not enter.
+pub const BLOCKED: u8 = 255;
+
+/// A grid's traversal costs and their distance field, for a graded [`GridObstacles`] or
+/// [`super::MapObstacles`].
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct CostLayer {
+    /// Traversal cost per cell (0..=252, [`BLOCKED`]), row-major.
+    pub costs: Vec<u8>,
+    /// Distance (cells) to the nearest cell that costs more than 0 or is blocked.
+    pub clearance: Vec<f32>,
+}
+
+impl CostLayer {
+    /// The layer of traversal costs, or `None` if no cell costs anything between 0 and
+    /// [`BLOCKED`] (a binary grid).
+    pub fn new(costs: Vec<u8>, width: usize, height: usize) -> Option<Self> {
+        if !costs.iter().any(|&c| c != 0 && c != BLOCKED) {
+            return None;
+        }
+        let mask: Vec<u8> = costs.iter().map(|&c| u8::from(c != 0)).collect();
+        let clearance = squared_distance_cells_with(&mask, width, height, Outside::Free)
+            .into_iter()
+            .map(|d2| {
+                if d2 == crate::map::distance::INF_SQ {
+                    f32::INFINITY
+                } else {
+                    // Rounded down so it never overestimates.
+                    let d = (d2 as f64).sqrt();
+                    let f = d as f32;
+                    if f64::from(f) > d { f.next_down() } else { f }
+                }
+            })
+            .collect();
+        Some(Self { costs, clearance })
+    }
+
+    #[inline]
+    pub fn max_cost(&self, width: i32, col: i32, row: i32, offsets: &[[i16; 2]]) -> u8 {
+        let base = row as isize * width as isize + col as isize;
+        let mut max = 0;
+        for &[dx, dy] in offsets {
+            let i = base + isize::from(dy) * width as isize + isize::from(dx);
+            let c = self.costs[i as usize];
+            if c == BLOCKED {
+                return BLOCKED;
+            }
+            max = max.max(c);
+        }
+        max
+    }
 }
 
 /// A boolean occupancy grid with an exact Euclidean distance transform (cells outside the
@@ -48,6 +139,7 @@ pub struct GridObstacles {
     resolution_m: f64,
     occupied: Vec<bool>,
     clearance: Vec<f64>,
+    costs: Option<CostLayer>,
 }
 
 impl GridObstacles {
@@ -67,7 +159,33 @@ impl GridObstacles {
             resolution_m,
             occupied,
             clearance,
+            costs: None,
         }
+    }
+
+    /// A grid of traversal costs (`costs[row * width + col]`): 0..=252 free at that cost,
+    /// anything above blocked.
+    ///
+    /// # Panics
+    /// As [`Self::new`].
+    pub fn with_costs(width: i32, height: i32, resolution_m: f64, costs: Vec<u8>) -> Self {
+        let occupied = costs
+            .iter()
+            .map(|&c| c > crate::map::MAX_TRAVERSABLE_COST)
+            .collect();
+        let mut g = Self::new(width, height, resolution_m, occupied);
+        let costs = costs
+            .into_iter()
+            .map(|c| {
+                if c > crate::map::MAX_TRAVERSABLE_COST {
+                    BLOCKED
+                } else {
+                    c
+                }
+            })
+            .collect();
+        g.costs = CostLayer::new(costs, width as usize, height as usize);
+        g
     }
 
     /// An empty (all free) grid.
@@ -112,6 +230,40 @@ impl Obstacles for GridObstacles {
             return 0.0;
         }
         self.clearance[row as usize * self.width as usize + col as usize]
+    }
+    #[inline]
+    fn graded(&self) -> bool {
+        self.costs.is_some()
+    }
+    #[inline]
+    fn cell_cost(&self, col: i32, row: i32) -> u8 {
+        if !self.in_map(col, row) {
+            return BLOCKED;
+        }
+        let i = row as usize * self.width as usize + col as usize;
+        match &self.costs {
+            Some(l) => l.costs[i],
+            None if self.occupied[i] => BLOCKED,
+            None => 0,
+        }
+    }
+    #[inline]
+    fn cost_clearance_cells(&self, col: i32, row: i32) -> f64 {
+        match &self.costs {
+            Some(l) if self.in_map(col, row) => {
+                f64::from(l.clearance[row as usize * self.width as usize + col as usize])
+            }
+            Some(_) => 0.0,
+            None => self.clearance_cells(col, row),
+        }
+    }
+    #[inline]
+    fn cells_max_cost(&self, col: i32, row: i32, offsets: &[[i16; 2]]) -> u8 {
+        match &self.costs {
+            Some(l) => l.max_cost(self.width, col, row, offsets),
+            None if self.cells_free(col, row, offsets) => 0,
+            None => BLOCKED,
+        }
     }
     #[inline]
     fn cells_free(&self, col: i32, row: i32, offsets: &[[i16; 2]]) -> bool {

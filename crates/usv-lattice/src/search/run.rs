@@ -311,6 +311,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
         let r = lattice.resolution_m();
         let cm = lattice.cost_model();
         let (prox_w, prox_d) = (cm.proximity_weight, cm.proximity_distance_m);
+        let graded = obstacles.graded();
         loop {
             if self.expansions & self.check_mask == 0 {
                 if self.grid.interrupted {
@@ -372,6 +373,12 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             let g = node.g;
             let clearance = obstacles.clearance_cells(col, row);
             let clearance = if clearance.is_nan() { 0.0 } else { clearance };
+            let cost_clearance = if graded {
+                let c = obstacles.cost_clearance_cells(col, row);
+                if c.is_nan() { 0.0 } else { c }
+            } else {
+                clearance
+            };
             let edge_base = lattice.edge_offset(local);
             let edges = lattice.edges_from(local);
             for (j, e) in edges.iter().enumerate() {
@@ -383,9 +390,9 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                     continue;
                 }
                 let (nc, nr) = (col + e.dx, row + e.dy);
-                let mut c = e.cost;
+                let mut penalty = 0.0;
                 if prox_w > 0.0 && prox_d > 0.0 {
-                    c += proximity_penalty(
+                    penalty = proximity_penalty(
                         obstacles,
                         clearance,
                         nc,
@@ -396,7 +403,8 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                         prox_d,
                     );
                 }
-                let ng = g + c;
+                // On a graded map this is a lower bound (cell cost 0) until the swath is read.
+                let mut ng = g + (e.cost + penalty);
                 let nkey = StateKey::pack(nc, nr, e.end_local).0;
                 self.generated += 1;
                 let nodes = &self.nodes;
@@ -406,9 +414,30 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                 let edge_idx = (edge_base + j) as u32;
                 // Most successors reach a state again at no lower cost: looking that up
                 // before the swath check spares them the check, with the same result.
+                if graded && !matches!(probe, Probe::NotBetter) {
+                    let cc = if cost_clearance > e.reach {
+                        0
+                    } else {
+                        lattice.swath_cost(obstacles, col, row, e)
+                    };
+                    if cc == super::obstacles::BLOCKED {
+                        continue;
+                    }
+                    if cc > 0 {
+                        ng = g + (e.cost * lattice.cell_multiplier(cc) + penalty);
+                        if let Probe::Better(ni, _) = probe
+                            && ng >= self.nodes[ni as usize].g
+                        {
+                            continue;
+                        }
+                    }
+                }
                 let ni = match probe {
                     Probe::NotBetter => continue,
-                    _ if clearance <= e.reach && !lattice.swath_free(obstacles, col, row, e) => {
+                    _ if !graded
+                        && clearance <= e.reach
+                        && !lattice.swath_free(obstacles, col, row, e) =>
+                    {
                         continue;
                     }
                     Probe::Better(ni, place) => {
@@ -551,6 +580,12 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             let e = &l.edges()[(n.edge_stamp & EDGE_MASK) as usize];
             let ps = l.unpack(StateKey(p.key));
             let mut c = e.cost;
+            if obstacles.graded() {
+                let cc = l.swath_cost(obstacles, ps.col, ps.row, e);
+                if cc > 0 {
+                    c = e.cost * l.cell_multiplier(cc);
+                }
+            }
             if cm.proximity_weight > 0.0 && cm.proximity_distance_m > 0.0 {
                 let cl = obstacles.clearance_cells(ps.col, ps.row);
                 let cl = if cl.is_nan() { 0.0 } else { cl };
