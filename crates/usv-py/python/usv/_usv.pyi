@@ -227,10 +227,30 @@ class Map:
         resolution: float,
         origin: Sequence[float] = ...,  # (0.0, 0.0, 0.0)
         unknown_is_occupied: bool = True,
+        semantics: Literal["occupancy", "costs"] = "occupancy",
     ) -> Map:
-        """From a 2D array: bool (True = occupied), or uint8 (0 free, 255 unknown, else occupied)."""
+        """From a 2D array: bool (True = occupied), or uint8 read as `semantics` says:
+        "occupancy" (0 free, 255 unknown, else occupied) or "costs" (Nav2 costs: 0..252
+        traversable at that cost, 253 inscribed, 254 lethal, 255 unknown)."""
     def to_array(self) -> npt.NDArray[np.uint8]:
         """(height, width) uint8: 0 free, 100 occupied, 255 unknown."""
+    def costs(self) -> npt.NDArray[np.uint8]:
+        """(height, width) uint8 Nav2 costs: 0..252 traversable at that cost, 253 inscribed,
+        254 lethal, 255 unknown (a map without a cost layer: 0, 254, 255)."""
+    @property
+    def is_graded(self) -> bool:
+        """Whether some cell the planner may enter costs more than 0 (edges are then priced by
+        cell cost)."""
+    def inflate_costs(
+        self,
+        inscribed_radius_m: float,
+        inflation_radius_m: float,
+        cost_scaling_factor: float = 10.0,
+    ) -> Map:
+        """A copy whose cost layer holds Nav2's inflation: 253 within `inscribed_radius_m` of an
+        obstacle cell centre, 252·exp(−k·(d − inscribed_radius_m)) out to
+        `inflation_radius_m` (k = `cost_scaling_factor`), each cell keeping the larger of its
+        own cost and the inflation's."""
     @property
     def width(self) -> int: ...
     @property
@@ -253,7 +273,8 @@ class Map:
     def distance_field(self) -> npt.NDArray[np.float32]:
         """(height, width) exact Euclidean distance (m) from each cell to the nearest obstacle."""
     def save_yaml(self, path: _StrPath, overwrite: bool = False) -> None:
-        """Writes a ROS map_server YAML and its PNG beside it."""
+        """Writes a ROS map_server YAML and its PNG beside it (and, for a map with a cost
+        layer, its costs as STEM.cost.png)."""
     def __eq__(self, other: object, /) -> bool: ...
     def __reduce__(self) -> tuple[Any, ...]: ...
 
@@ -306,6 +327,8 @@ class Planner:
         *,
         safety_margin_m: float = 0.0,
         sbpl_cost_t45_s: float | None = None,
+        cost_weight: float = 2.0,
+        cost_shape: Literal["linear", "quadratic"] = "linear",
     ) -> Planner: ...
     @property
     def map(self) -> Map:
