@@ -44,6 +44,9 @@ impl PrimitiveFileKind {
     }
 }
 
+/// Half the side of the point footprint a foreign file without a spec gets (metres).
+pub const POINT_HALF_M: f64 = 1e-6;
+
 /// How a foreign file is given a footprint and speed (see the module doc).
 pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
     match spec {
@@ -58,8 +61,15 @@ pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
             }
             options
         }
+        // A point, as SBPL takes a robot without a footprint: a square of 2 µm, whose swath
+        // at a pose is the cell that holds it.
         None => ImportOptions::new(FootprintSpec {
-            polygon_m: vec![[0.05, 0.05], [-0.05, 0.05], [-0.05, -0.05], [0.05, -0.05]],
+            polygon_m: vec![
+                [POINT_HALF_M, POINT_HALF_M],
+                [-POINT_HALF_M, POINT_HALF_M],
+                [-POINT_HALF_M, -POINT_HALF_M],
+                [POINT_HALF_M, -POINT_HALF_M],
+            ],
             margin_m: 0.0,
         }),
     }

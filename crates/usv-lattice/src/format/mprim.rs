@@ -19,15 +19,18 @@
 //! - the end angle is read modulo `numberofangles` (the thesis file writes `8` for 0);
 //! - the first pose must lie within half a cell of the start cell centre and is snapped to
 //!   (0, 0); the last pose must lie within half a cell of the stated end cell (the thesis
-//!   file has 5.9999 and −0.0000) and is snapped to it; beyond half a cell is an error that
-//!   names the primitive;
+//!   file has 5.9999 and −0.0000) and is snapped to it where it is off (a value that only
+//!   differs by rounding, SBPL's 0.3000 against 3 × 0.1, stays as written, as SBPL prices
+//!   it); beyond half a cell is an error that names the primitive;
 //! - θ is reduced to [0, 2π) and rounded to 4 decimals (SBPL's own precision), so 6.2832
 //!   reads as 0.
 //!
 //! [`mprim_to_primitive_set`] turns a file into a [`PrimitiveSet`] (headings inferred from the
 //! primitives' start poses: uniform `k·2π/n` or integer directions; one speed level, zero
 //! curvature level, headings made continuous, first/last headings snapped to the lattice
-//! angles). Each primitive keeps `additionalactioncostmult` as its
+//! angles; the last pose need only lie in its end angle's heading bin, as SBPL requires:
+//! SBPL's own `pr2.mprim` ends 8 arcs 0.12 rad off). Errors of a primitive name its id
+//! and its start angle (ids repeat per start angle). Each primitive keeps `additionalactioncostmult` as its
 //! [`Primitive::cost_multiplier`], which [`primitive_set_to_mprim`] writes back unchanged;
 //! its time cost is the multiplier × duration, so that planning on time weights the
 //! primitives as SBPL does.
@@ -49,9 +52,20 @@ use crate::primitive::PrimitiveSet;
 pub const MAX_ANGLES: usize = 65535;
 /// End cells and poses must lie within this many cells of the start.
 pub const MAX_EXTENT_CELLS: f64 = 32767.0;
-/// A heading more than this far (rad) from the lattice angle at the first or last pose is
-/// an error when converting to a [`PrimitiveSet`].
+/// A Nav2 primitive's last heading more than this far (rad) from its end angle is an error
+/// when converting to a [`PrimitiveSet`]. (An `.mprim` last pose need only lie in its end
+/// angle's heading bin, as SBPL requires.)
 pub const HEADING_TOLERANCE_RAD: f64 = 0.01;
+
+/// SBPL's `ContTheta2DiscNew` for `n` uniform headings: the bin of `theta`.
+fn sbpl_heading_bin(theta: f64, n: usize) -> usize {
+    let bin = TAU / n as f64;
+    let t = (theta + bin / 2.0).rem_euclid(TAU);
+    ((t / TAU * n as f64) as usize).min(n - 1)
+}
+
+/// A last pose within this of its end cell centre (metres) keeps the file's value.
+const SNAP_EPS_M: f64 = 1e-9;
 
 /// An SBPL primitive file, canonical (see the module doc).
 #[derive(Debug, Clone, PartialEq)]
@@ -274,7 +288,18 @@ pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
                         ),
                     ));
                 }
-                (x, y) = (ex, ey);
+                // Snapped only where the file is off the cell (the thesis' 5.9999): a value
+                // that only differs by rounding (0.3000 against 3 × 0.1 =
+                // 0.30000000000000004) stays as written, as SBPL prices it.
+                // (−0.0000 reads as 0.)
+                let snap = |v: f64, e: f64| {
+                    if (v - e).abs() > SNAP_EPS_M || v == 0.0 {
+                        e
+                    } else {
+                        v
+                    }
+                };
+                (x, y) = (snap(x, ex), snap(y, ey));
             }
             poses.push([x, y, canonical_angle(th)]);
         }
@@ -405,7 +430,7 @@ pub fn mprim_to_primitive_set(
         let bad = |message: String| FormatError::Invalid {
             format: ".mprim",
             primitive: Some(p.id as usize),
-            message,
+            message: format!("(start angle {}) {message}", p.start_angle),
         };
         if p.start_angle >= n || p.end_angle >= n || p.poses.len() < 2 {
             return Err(bad("angle index or pose count out of range".into()));
@@ -415,9 +440,14 @@ pub fn mprim_to_primitive_set(
         let mut cont = unwrap_from(start, &thetas);
         let last = cont.len() - 1;
         let target = nearest_winding(hs.angle_rad(p.end_angle), cont[last]);
-        if (cont[last] - target).abs() > HEADING_TOLERANCE_RAD {
+        let bin = if hs.is_uniform() {
+            sbpl_heading_bin(thetas[last], n)
+        } else {
+            hs.nearest(thetas[last])
+        };
+        if bin != p.end_angle {
             return Err(bad(format!(
-                "last pose heading {} rad is not end angle {} ({} rad)",
+                "last pose heading {} rad is not in the bin of end angle {} ({} rad)",
                 thetas[last],
                 p.end_angle,
                 hs.angle_rad(p.end_angle)

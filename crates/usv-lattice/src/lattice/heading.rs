@@ -182,6 +182,21 @@ impl HeadingSet {
         f64::from(y).atan2(f64::from(x))
     }
 
+    /// The angle of heading `index` as SBPL's `DiscTheta2ContNew` computes it, in [0, 2π):
+    /// `index · (2π / n)` for a uniform set, else [`Self::angle_rad`] moved into [0, 2π).
+    pub fn sbpl_angle_rad(&self, index: usize) -> f64 {
+        if let Some(n) = self.uniform {
+            assert!(index < n as usize, "heading index {index} out of range");
+            return index as f64 * (std::f64::consts::TAU / f64::from(n));
+        }
+        let a = self.angle_rad(index);
+        if a < 0.0 {
+            a + std::f64::consts::TAU
+        } else {
+            a
+        }
+    }
+
     /// The index of the heading nearest to `angle_rad` (any winding).
     pub fn nearest(&self, angle_rad: f64) -> usize {
         let mut best = (f64::INFINITY, 0);

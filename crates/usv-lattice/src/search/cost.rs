@@ -6,7 +6,6 @@ use std::f64::consts::FRAC_PI_4;
 use super::error::SearchError;
 use super::obstacles::Obstacles;
 use crate::lattice::HeadingSet;
-use crate::lattice::heading::angle_difference;
 use crate::primitive::Primitive;
 
 /// SBPL's `EnvironmentNAVXYTHETALAT` action cost (integer, "milliseconds").
@@ -23,8 +22,9 @@ use crate::primitive::Primitive;
 /// ```
 ///
 /// (SBPL's `GetActionCost` then multiplies by `max cell cost + 1`; on a binary map that is 1.)
-/// Here the angles are the lattice's heading angles (non-uniform sets included) and the
-/// linear distance is summed over the primitive's poses.
+/// The angles are SBPL's `DiscTheta2ContNew` of the heading indices, in [0, 2π)
+/// ([`HeadingSet::sbpl_angle_rad`]; non-uniform sets use their own angles), and the linear
+/// distance is summed over the primitive's poses as the file gives them.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SbplCost {
     /// `nominalvel_mpersecs`: the speed that prices distance (m/s, > 0).
@@ -176,11 +176,10 @@ impl CostModel {
                     .map(|w| (w[1].x_m - w[0].x_m).hypot(w[1].y_m - w[0].y_m))
                     .sum();
                 let linear_time = linear / s.nominal_speed_m_s;
-                let dtheta = angle_difference(
-                    headings.angle_rad(usize::from(p.end.heading)),
-                    headings.angle_rad(usize::from(p.start.heading)),
-                )
-                .abs();
+                let dtheta = sbpl_unsigned_angle_diff(
+                    headings.sbpl_angle_rad(usize::from(p.end.heading)),
+                    headings.sbpl_angle_rad(usize::from(p.start.heading)),
+                );
                 let angular_time = if s.time_to_turn_45_deg_s > 0.0 {
                     dtheta / (FRAC_PI_4 / s.time_to_turn_45_deg_s)
                 } else {
@@ -232,6 +231,18 @@ impl CostModel {
             });
         }
         Ok(())
+    }
+}
+
+/// SBPL's `computeMinUnsignedAngleDiff` of two angles already in [0, 2π): `|a − b|`, or
+/// `2π − |a − b|` above π. (Wrapping `a − b` into (−π, π] instead can come out a hair above
+/// the true difference, and `ceil` then prices 1 ms more.)
+fn sbpl_unsigned_angle_diff(a: f64, b: f64) -> f64 {
+    let d = (a - b).abs();
+    if d > std::f64::consts::PI {
+        std::f64::consts::TAU - d
+    } else {
+        d
     }
 }
 

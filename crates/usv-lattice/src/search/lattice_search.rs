@@ -123,9 +123,11 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
         let started = Instant::now();
         let (eps0, reopen0) = match cfg.mode {
             SearchMode::AStar => (1.0, true),
+            // As SBPL's ARA* in its first iteration: a closed state whose cost improves is
+            // not expanded again (ε = 1 is A*, which re-opens).
             SearchMode::Weighted { epsilon } => {
                 check_eps("epsilon", epsilon)?;
-                (epsilon, true)
+                (epsilon, epsilon <= 1.0)
             }
             SearchMode::Anytime {
                 initial_epsilon,

@@ -59,10 +59,14 @@
 //! - `h_euclid`: the Euclidean distance (less the goal tolerance) times the smallest cost per
 //!   metre of displacement of any primitive (1 / top speed for time costs).
 //!
-//! Because `h_table` is not consistent at its window edge, A* and weighted A* re-open closed
-//! states whose cost improves (so A* is optimal and weighted A* within ε with an admissible
-//! heuristic); the anytime mode defers such states to INCONS as ARA* does, and its final
-//! ε = 1 iteration re-opens, so it ends optimal too.
+//! Because `h_table` is not consistent at its window edge, A* re-opens closed states whose
+//! cost improves (so it is optimal with an admissible heuristic); weighted A* and the
+//! anytime mode defer such states to INCONS as ARA* does (weighted A* as SBPL's first ARA*
+//! iteration: far fewer expansions, its bound computed from OPEN and INCONS), and the
+//! anytime mode's final ε = 1 iteration re-opens, so it ends optimal.
+//!
+//! On a graded map an edge costs its base cost times a multiplier ≥ 1 that is 1 on free
+//! cells ([`CostModel`]): the heuristics, built from the base costs, stay admissible.
 
 #![warn(missing_docs)]
 

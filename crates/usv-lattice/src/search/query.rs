@@ -76,7 +76,9 @@ pub struct Query {
 pub enum SearchMode {
     /// A*: optimal (with re-opening, so an admissible heuristic suffices).
     AStar,
-    /// Weighted A* (`f = g + ε·h`, ε ≥ 1, with re-opening): cost ≤ ε × optimal.
+    /// Weighted A* (`f = g + ε·h`, ε ≥ 1) without re-opening closed states, as the first
+    /// iteration of SBPL's ARA*: the plan's `epsilon_bound` is computed from OPEN and the
+    /// states whose cost improved after they were closed (≤ ε with a consistent heuristic).
     Weighted {
         /// The heuristic's weight ε (≥ 1).
         epsilon: f64,
