@@ -70,6 +70,7 @@ pub(crate) mod distance;
 mod error;
 mod hull_clearance;
 mod image;
+mod io;
 mod nearest;
 mod ros;
 pub mod thesis;
@@ -77,7 +78,7 @@ pub mod thesis;
 #[cfg(feature = "test-support")]
 pub mod scenes;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 pub use cost::{
     INSCRIBED_COST, LETHAL_COST, MAX_TRAVERSABLE_COST, UNKNOWN_COST, cost_of_ros_value,
@@ -407,103 +408,6 @@ impl OccupancyMap {
         Self::from_cells(width, height, resolution_m, origin, vec![fill; n])
     }
 
-    /// Reads a ROS map_server YAML file and the image it names (relative to the YAML file's
-    /// folder unless absolute), with the default [`LoadOptions`].
-    pub fn load_ros_yaml(path: impl AsRef<Path>) -> Result<Self, MapError> {
-        Self::load_ros_yaml_with(path, &LoadOptions::default())
-    }
-
-    /// As [`Self::load_ros_yaml`], with explicit options.
-    pub fn load_ros_yaml_with(
-        path: impl AsRef<Path>,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        let path = path.as_ref();
-        let meta = RosMapYaml::load(path)?;
-        let image = meta.image_path(path);
-        if !image.exists() {
-            return Err(MapError::MissingImage {
-                yaml: path.to_path_buf(),
-                image,
-            });
-        }
-        let map = Self::from_image_with(
-            &image,
-            meta.resolution,
-            meta.origin,
-            &meta.interpretation,
-            options,
-        )?;
-        match meta.cost_image_path(path) {
-            None => Ok(map),
-            Some(costs) if !costs.exists() => Err(MapError::MissingImage {
-                yaml: path.to_path_buf(),
-                image: costs,
-            }),
-            Some(costs) => map.with_cost_image(costs, options),
-        }
-    }
-
-    /// Reads a plain PNG or PGM image as a map with the given resolution and origin, the
-    /// default [`Interpretation`] (trinary, thresholds 0.65 / 0.196) and [`LoadOptions`].
-    pub fn from_image(
-        path: impl AsRef<Path>,
-        resolution_m: f64,
-        origin: Origin,
-    ) -> Result<Self, MapError> {
-        Self::from_image_with(
-            path,
-            resolution_m,
-            origin,
-            &Interpretation::default(),
-            &LoadOptions::default(),
-        )
-    }
-
-    /// Reads a PNG or PGM image as a map, with explicit interpretation and options.
-    pub fn from_image_with(
-        path: impl AsRef<Path>,
-        resolution_m: f64,
-        origin: Origin,
-        interpretation: &Interpretation,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        let path = path.as_ref();
-        check_resolution(path, resolution_m)?;
-        check_origin(path, origin)?;
-        check_interpretation(path, interpretation)?;
-        let bytes = read_capped(path, MAX_IMAGE_FILE_BYTES)?;
-        Self::from_image_bytes(&bytes, path, resolution_m, origin, interpretation, options)
-    }
-
-    /// Decodes PNG or PGM bytes (told apart by their magic numbers) as a map. `name` is
-    /// only used in errors.
-    pub fn from_image_bytes(
-        bytes: &[u8],
-        name: &Path,
-        resolution_m: f64,
-        origin: Origin,
-        interpretation: &Interpretation,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        check_resolution(name, resolution_m)?;
-        check_origin(name, origin)?;
-        check_interpretation(name, interpretation)?;
-        let decoded = image::decode(bytes, name, interpretation, options)?;
-        let mut map = Self::build(
-            decoded.width,
-            decoded.height,
-            resolution_m,
-            origin,
-            decoded.cells,
-            decoded.values,
-            options.unknown_is_occupied,
-        );
-        // Scale and raw maps are graded: their values become Nav2 costs.
-        map.costs_from_ros_values();
-        Ok(map)
-    }
-
     /// Cells across (east, before rotation by the origin's yaw).
     #[inline]
     pub fn width(&self) -> u32 {
@@ -709,53 +613,6 @@ impl OccupancyMap {
             }
         }
         out
-    }
-
-    /// The map as an 8-bit grey PNG in ROS map_saver's levels (0 occupied, 254 free,
-    /// 205 unknown), image row 0 = the north row. Deterministic.
-    pub fn to_png_bytes(&self) -> Result<Vec<u8>, MapError> {
-        image::encode_png(self)
-    }
-
-    /// Writes the map as a ROS map: `yaml_path` and a PNG beside it with the same stem
-    /// (trinary, thresholds 0.65 / 0.196, negate 0), and for a map with a cost layer its
-    /// costs as `STEM.cost.png` (the `cost_image` key). Deterministic.
-    pub fn save_ros_yaml(&self, yaml_path: impl AsRef<Path>) -> Result<(), MapError> {
-        let yaml_path = yaml_path.as_ref();
-        let write = |path: &Path, bytes: Vec<u8>| {
-            std::fs::write(path, bytes).map_err(|source| MapError::Io {
-                path: path.to_path_buf(),
-                source,
-            })
-        };
-        let name = |path: &Path| -> PathBuf {
-            path.file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default()
-                .into()
-        };
-        let png_path = yaml_path.with_extension("png");
-        write(&png_path, self.to_png_bytes()?)?;
-        let cost_image = match &self.costs {
-            Some(costs) => {
-                let cost_path = yaml_path.with_extension("cost.png");
-                write(&cost_path, image::encode_grey_png(self, costs)?)?;
-                Some(name(&cost_path))
-            }
-            None => None,
-        };
-        let yaml = RosMapYaml {
-            image: name(&png_path),
-            resolution: self.resolution,
-            origin: self.origin,
-            interpretation: Interpretation::default(),
-            cost_image,
-        }
-        .to_yaml_string();
-        std::fs::write(yaml_path, yaml).map_err(|source| MapError::Io {
-            path: yaml_path.to_path_buf(),
-            source,
-        })
     }
 }
 
