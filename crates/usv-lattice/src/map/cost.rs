@@ -102,7 +102,7 @@ impl OccupancyMap {
     }
 
     /// Gives the map the costs of its ROS values (scale and raw maps, see the
-    /// [module documentation](self)) and the classes of those costs.
+    /// [`OccupancyMap::costs`]) and the classes of those costs.
     pub(super) fn costs_from_ros_values(&mut self) {
         let Some(values) = &self.values else {
             return;
@@ -117,7 +117,7 @@ impl OccupancyMap {
         self.rebuild_blocked();
     }
 
-    /// The cost of a cell (see the [module documentation](self)), `None` outside the map.
+    /// The cost of a cell (see [`OccupancyMap::costs`]), `None` outside the map.
     #[inline]
     pub fn cost(&self, col: i32, row: i32) -> Option<u8> {
         let i = self.index(col, row)?;
@@ -127,7 +127,11 @@ impl OccupancyMap {
         })
     }
 
-    /// All cell costs, row-major from the south-west corner.
+    /// All cell costs, row-major from the south-west corner, with Nav2 `costmap_2d`
+    /// semantics: 0..=252 traversable at that cost, 253 inscribed and 254 lethal (occupied),
+    /// 255 unknown. A map without a cost layer costs 0 where free, 254 where occupied, 255
+    /// where unknown; ROS scale and raw maps cost what Nav2's static layer makes of their
+    /// values ([`cost_of_ros_value`]).
     pub fn costs(&self) -> Vec<u8> {
         match &self.costs {
             Some(c) => c.clone(),
