@@ -65,10 +65,12 @@
 //! [`HullClearance`]. [`HullClearanceMap`] prepares a map for many such queries.
 
 mod clearance;
+mod cost;
 pub(crate) mod distance;
 mod error;
 mod hull_clearance;
 mod image;
+mod io;
 mod nearest;
 mod ros;
 pub mod thesis;
@@ -78,6 +80,10 @@ pub mod scenes;
 
 use std::path::Path;
 
+pub use cost::{
+    INSCRIBED_COST, LETHAL_COST, MAX_TRAVERSABLE_COST, UNKNOWN_COST, cost_of_ros_value,
+    inflation_cost,
+};
 pub use distance::{DistanceField, Outside, nearest_blocked_cells};
 pub use error::MapError;
 pub use hull_clearance::{HullClearance, HullClearanceMap, HullOutline};
@@ -238,6 +244,8 @@ pub struct OccupancyMap {
     cells: Vec<Occupancy>,
     /// ROS values of scale/raw maps (None: derived from the class).
     values: Option<Vec<i8>>,
+    /// The cost layer (None: derived from the class); see [`cost`].
+    costs: Option<Vec<u8>>,
     unknown_is_occupied: bool,
     /// 1 where the planner must not go; row-major from the south-west corner.
     blocked: Vec<u8>,
@@ -337,6 +345,7 @@ impl OccupancyMap {
             sin_yaw: origin.yaw_rad.sin(),
             cells,
             values,
+            costs: None,
             unknown_is_occupied,
             blocked: Vec::new(),
         };
@@ -397,92 +406,6 @@ impl OccupancyMap {
     ) -> Result<Self, MapError> {
         let n = width as usize * height as usize;
         Self::from_cells(width, height, resolution_m, origin, vec![fill; n])
-    }
-
-    /// Reads a ROS map_server YAML file and the image it names (relative to the YAML file's
-    /// folder unless absolute), with the default [`LoadOptions`].
-    pub fn load_ros_yaml(path: impl AsRef<Path>) -> Result<Self, MapError> {
-        Self::load_ros_yaml_with(path, &LoadOptions::default())
-    }
-
-    /// As [`Self::load_ros_yaml`], with explicit options.
-    pub fn load_ros_yaml_with(
-        path: impl AsRef<Path>,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        let path = path.as_ref();
-        let meta = RosMapYaml::load(path)?;
-        let image = meta.image_path(path);
-        if !image.exists() {
-            return Err(MapError::MissingImage {
-                yaml: path.to_path_buf(),
-                image,
-            });
-        }
-        Self::from_image_with(
-            &image,
-            meta.resolution,
-            meta.origin,
-            &meta.interpretation,
-            options,
-        )
-    }
-
-    /// Reads a plain PNG or PGM image as a map with the given resolution and origin, the
-    /// default [`Interpretation`] (trinary, thresholds 0.65 / 0.196) and [`LoadOptions`].
-    pub fn from_image(
-        path: impl AsRef<Path>,
-        resolution_m: f64,
-        origin: Origin,
-    ) -> Result<Self, MapError> {
-        Self::from_image_with(
-            path,
-            resolution_m,
-            origin,
-            &Interpretation::default(),
-            &LoadOptions::default(),
-        )
-    }
-
-    /// Reads a PNG or PGM image as a map, with explicit interpretation and options.
-    pub fn from_image_with(
-        path: impl AsRef<Path>,
-        resolution_m: f64,
-        origin: Origin,
-        interpretation: &Interpretation,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        let path = path.as_ref();
-        check_resolution(path, resolution_m)?;
-        check_origin(path, origin)?;
-        check_interpretation(path, interpretation)?;
-        let bytes = read_capped(path, MAX_IMAGE_FILE_BYTES)?;
-        Self::from_image_bytes(&bytes, path, resolution_m, origin, interpretation, options)
-    }
-
-    /// Decodes PNG or PGM bytes (told apart by their magic numbers) as a map. `name` is
-    /// only used in errors.
-    pub fn from_image_bytes(
-        bytes: &[u8],
-        name: &Path,
-        resolution_m: f64,
-        origin: Origin,
-        interpretation: &Interpretation,
-        options: &LoadOptions,
-    ) -> Result<Self, MapError> {
-        check_resolution(name, resolution_m)?;
-        check_origin(name, origin)?;
-        check_interpretation(name, interpretation)?;
-        let decoded = image::decode(bytes, name, interpretation, options)?;
-        Ok(Self::build(
-            decoded.width,
-            decoded.height,
-            resolution_m,
-            origin,
-            decoded.cells,
-            decoded.values,
-            options.unknown_is_occupied,
-        ))
     }
 
     /// Cells across (east, before rotation by the origin's yaw).
@@ -684,42 +607,12 @@ impl OccupancyMap {
                 if let Some(v) = &mut out.values {
                     v[i] = 100;
                 }
+                if let Some(c) = &mut out.costs {
+                    c[i] = LETHAL_COST;
+                }
             }
         }
         out
-    }
-
-    /// The map as an 8-bit grey PNG in ROS map_saver's levels (0 occupied, 254 free,
-    /// 205 unknown), image row 0 = the north row. Deterministic.
-    pub fn to_png_bytes(&self) -> Result<Vec<u8>, MapError> {
-        image::encode_png(self)
-    }
-
-    /// Writes the map as a ROS map: `yaml_path` and a PNG beside it with the same stem
-    /// (trinary, thresholds 0.65 / 0.196, negate 0). Deterministic.
-    pub fn save_ros_yaml(&self, yaml_path: impl AsRef<Path>) -> Result<(), MapError> {
-        let yaml_path = yaml_path.as_ref();
-        let png_path = yaml_path.with_extension("png");
-        let png_name = png_path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let png = self.to_png_bytes()?;
-        std::fs::write(&png_path, png).map_err(|source| MapError::Io {
-            path: png_path.clone(),
-            source,
-        })?;
-        let yaml = RosMapYaml {
-            image: png_name.into(),
-            resolution: self.resolution,
-            origin: self.origin,
-            interpretation: Interpretation::default(),
-        }
-        .to_yaml_string();
-        std::fs::write(yaml_path, yaml).map_err(|source| MapError::Io {
-            path: yaml_path.to_path_buf(),
-            source,
-        })
     }
 }
 
