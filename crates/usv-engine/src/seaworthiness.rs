@@ -29,9 +29,11 @@ use serde::Serialize;
 use usv_dynamics::environment::{Current, Environment, Wind};
 use usv_dynamics::follower::FollowerConfig;
 use usv_dynamics::model::Model;
+
 use usv_lattice::map::{OccupancyMap, Outside};
 use usv_lattice::primitive::PrimitiveSet;
 
+use crate::compare::SplitMix64;
 use crate::error::Result;
 use crate::follow::{FollowMetrics, FollowOptions, sail_planned};
 use crate::options::{PlanOptions, PlannerOptions};
@@ -126,23 +128,6 @@ impl SuiteRow {
     }
 }
 
-/// SplitMix64 (Steele, Lea & Flood 2014): a small, fixed, portable generator.
-struct SplitMix64(u64);
-
-impl SplitMix64 {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
-
 /// Draws `options.cases_per_map` plannable cases on each map.
 pub fn draw_cases(
     maps: &[(String, OccupancyMap)],
@@ -150,7 +135,7 @@ pub fn draw_cases(
     options: &SuiteOptions,
 ) -> Result<SuiteCases> {
     let headings = set.spec.heading_set()?;
-    let mut rng = SplitMix64(options.seed);
+    let mut rng = SplitMix64::new(options.seed);
     let mut cases = Vec::new();
     let mut unplannable = 0;
     let plan_options = PlanOptions {

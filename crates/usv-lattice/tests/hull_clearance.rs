@@ -515,7 +515,11 @@ proptest! {
         let (a, b) = (x0 as f64 * 0.5, y0 as f64 * 0.5);
         let (c, d) = (a + dx as f64 * 0.5, b + dy as f64 * 0.5);
         let hull = if tri { vec![[a, b], [c, b], [a, d]] } else { rect(a, b, c, d) };
-        check(&map, &hull, 40.0, 26, 0.0);
+        // a distance to the triangle's slanted side is not exact in floating point (one
+        // ulp apart from the brute force's was seen); a touch is, so collision is compared
+        // exactly
+        let got = check(&map, &hull, 40.0, 26, 1e-12);
+        prop_assert_eq!(got.collision, brute(&map, &hull, 26).0 == 0.0, "{:?}", got);
     }
 
     /// The brute force's polygon distance agrees with parry2d on convex polygons (to parry2d's
