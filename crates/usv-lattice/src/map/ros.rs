@@ -167,12 +167,12 @@ impl RosMapYaml {
     pub fn to_yaml_string(&self) -> String {
         let i = &self.interpretation;
         let costs = match &self.cost_image {
-            Some(c) => format!("cost_image: {}\n", c.display()),
+            Some(c) => format!("cost_image: {}\n", yaml_path_scalar(c)),
             None => String::new(),
         };
         format!(
             "image: {}\nresolution: {:?}\norigin: [{:?}, {:?}, {:?}]\nnegate: {}\noccupied_thresh: {:?}\nfree_thresh: {:?}\nmode: {}\n{costs}",
-            self.image.display(),
+            yaml_path_scalar(&self.image),
             self.resolution,
             self.origin.x_m,
             self.origin.y_m,
@@ -196,11 +196,62 @@ fn resolve(file: &Path, yaml_path: &Path) -> PathBuf {
     }
 }
 
+/// A path as a YAML scalar that reads back as itself: plain, as map_saver writes it, when
+/// it holds only characters that cannot start or end a YAML construct, else double-quoted
+/// (a JSON string is a valid YAML double-quoted scalar). A path with a line break written
+/// plain read back as another path (found by the ros_yaml fuzz target).
+fn yaml_path_scalar(path: &Path) -> String {
+    let text = path.to_string_lossy();
+    let safe = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '/' | '-' | '+');
+    // a scalar YAML would read as something else than a string: a number, a boolean, null
+    let typed = text.parse::<f64>().is_ok()
+        || ["true", "false", "null", "yes", "no", "on", "off", "~"]
+            .iter()
+            .any(|w| text.eq_ignore_ascii_case(w));
+    let plain = text.chars().all(safe)
+        && text.starts_with(|c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '/'))
+        && !typed;
+    if plain {
+        text.into_owned()
+    } else {
+        serde_json::to_string(&text).expect("a string serialises")
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     const OK: &str = "image: m.pgm\nresolution: 0.05\norigin: [-1, 2.5, 0.1]\nnegate: 0\noccupied_thresh: 0.65\nfree_thresh: 0.196\n";
+
+    /// Found by the `ros_yaml` fuzz target: an image path holding line breaks, a number,
+    /// a YAML word or an indicator was written plain and read back as another value.
+    #[test]
+    fn image_paths_that_are_not_plain_yaml_are_quoted_and_round_trip() {
+        for image in [
+            "/\u{fffd}\r\r >tmp/m.pgm",
+            "a b: c.pgm",
+            "1.5",
+            "null",
+            "-x.pgm",
+            "é.pgm",
+            "#m",
+        ] {
+            let text = OK.replace(
+                "image: m.pgm",
+                &format!("image: {}", serde_json::to_string(image).unwrap()),
+            );
+            let m = RosMapYaml::parse(&text, Path::new("x")).unwrap();
+            assert_eq!(m.image, PathBuf::from(image));
+            let written = m.to_yaml_string();
+            let again = RosMapYaml::parse(&written, Path::new("x"))
+                .unwrap_or_else(|e| panic!("{written:?}: {e}"));
+            assert_eq!(again, m, "{written:?}");
+        }
+        // map_saver's plain form stays plain
+        let m = RosMapYaml::parse(OK, Path::new("x")).unwrap();
+        assert!(m.to_yaml_string().starts_with("image: m.pgm\n"));
+    }
 
     #[test]
     fn parses_and_round_trips() {
