@@ -203,11 +203,11 @@ impl LosFollower {
             allocation,
             config: config.clone(),
             position_hold,
-            schedule: Schedule {
-                gain_1_s: config.schedule_gain_1_s,
-                max_correction_m_s: config.max_schedule_correction_m_s,
-                braking_m_s2: hold::braking_m_s2(model),
-            },
+            schedule: Schedule::new(
+                model,
+                config.schedule_gain_1_s,
+                config.max_schedule_correction_m_s,
+            ),
             pivot_clock: PivotClock::default(),
             signals: FollowerSignals::default(),
             path,

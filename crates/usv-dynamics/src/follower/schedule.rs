@@ -6,7 +6,7 @@
 //! must not make up time on the approach to a pivot or to the goal, where the plan stops.
 
 use crate::guidance::path::{Leg, Projection, ReferencePath};
-use crate::model::State;
+use crate::model::{Model, State};
 
 /// The schedule's gain and bound.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,6 +20,16 @@ pub(crate) struct Schedule {
 }
 
 impl Schedule {
+    /// The schedule keeping of a follower of `model` with these gains (the braking from the
+    /// model, [`crate::follower::hold::braking_m_s2`]).
+    pub(crate) fn new(model: &Model, gain_1_s: f64, max_correction_m_s: f64) -> Self {
+        Self {
+            gain_1_s,
+            max_correction_m_s,
+            braking_m_s2: crate::follower::hold::braking_m_s2(model),
+        }
+    }
+
     /// The speed to ask (m/s) at projection `p` on `leg`, `t_path` s into the path's
     /// schedule, and how far the vessel is behind the schedule (m; < 0: ahead).
     pub(crate) fn speed_reference(

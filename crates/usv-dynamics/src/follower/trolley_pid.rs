@@ -339,11 +339,11 @@ impl TrolleyPidFollower {
             autopilot: hold::heading_autopilot(model, config.heading_bandwidth_rad_s),
             allocation,
             position_hold,
-            schedule: Schedule {
-                gain_1_s: config.schedule_gain_1_s,
-                max_correction_m_s: config.max_schedule_correction_m_s,
-                braking_m_s2: hold::braking_m_s2(model),
-            },
+            schedule: Schedule::new(
+                model,
+                config.schedule_gain_1_s,
+                config.max_schedule_correction_m_s,
+            ),
             pivot_clock: PivotClock::default(),
             config: config.clone(),
             signals: FollowerSignals::default(),
