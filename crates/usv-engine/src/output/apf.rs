@@ -4,7 +4,8 @@ use serde::{Deserialize, Serialize};
 
 use usv_lattice::map::OccupancyMap;
 
-use super::svg::{Axes, Style, Svg, TextStyle};
+use super::map_panel::MapPanel;
+use super::svg::{Style, Svg, TextStyle};
 use crate::apf::{ApfOptions, ApfOutcome, ApfPath};
 use crate::error::Result;
 use crate::pose::MapPose;
@@ -62,18 +63,10 @@ impl ApfReport {
 
 /// The map, the field's path, start and goal, and where it ended.
 pub fn apf_svg(report: &ApfReport, map: &OccupancyMap) -> Result<String> {
-    let (w_m, h_m) = map.size_m();
-    let origin = map.origin();
-    let scale = (900.0 / w_m.max(h_m)).min(4.0);
-    let (w_px, h_px) = (w_m * scale, h_m * scale);
-    let margin = 60.0;
+    let panel = MapPanel::of(map);
+    let ((w_px, h_px), margin, axes) = (panel.size_px, panel.margin_px, panel.axes);
     let mut svg = Svg::new(w_px + 2.0 * margin, h_px + 2.0 * margin);
-    let axes = Axes::new(
-        (margin, margin, w_px, h_px),
-        (origin.x_m, origin.x_m + w_m),
-        (origin.y_m, origin.y_m + h_m),
-    );
-    svg.png_image(margin, margin, w_px, h_px, &map.to_png_bytes()?);
+    panel.draw_map(&mut svg, map)?;
     let path: Vec<(f64, f64)> = report.points.iter().map(|p| (p[0], p[1])).collect();
     svg.polyline(&axes.map(&path), &Style::stroke("#c0392b", 2.0));
     for (pose, colour, label) in [

@@ -10,6 +10,7 @@ use usv_dynamics::follower::FollowerMode;
 use usv_lattice::map::OccupancyMap;
 
 use super::follow_mcap::write_follow_mcap;
+use super::map_panel::MapPanel;
 use super::mcap::{GridLayer, occupancy_cells};
 use super::plan::write;
 use super::svg::{Anchor, Axes, Style, Svg, TextStyle};
@@ -239,21 +240,13 @@ fn verdict_words(v: Verdict) -> &'static str {
 /// every [`HULL_EVERY_S`] and at every contact (red), and below it the cross-track error
 /// over time between the margin lines (±`metrics.margin_m`).
 pub fn follow_svg(run: &FollowRun, map: &OccupancyMap) -> Result<String> {
-    let (w_m, h_m) = map.size_m();
-    let origin = map.origin();
-    let scale = (900.0 / w_m.max(h_m)).min(4.0);
-    let (w_px, h_px) = (w_m * scale, h_m * scale);
-    let margin = 60.0;
+    let panel = MapPanel::of(map);
+    let ((w_px, h_px), margin, axes) = (panel.size_px, panel.margin_px, panel.axes);
     let plot_h = 220.0;
     let width = (w_px + 2.0 * margin).max(600.0);
     let height = h_px + 2.0 * margin + plot_h + 80.0;
     let mut svg = Svg::new(width, height);
-    let axes = Axes::new(
-        (margin, margin, w_px, h_px),
-        (origin.x_m, origin.x_m + w_m),
-        (origin.y_m, origin.y_m + h_m),
-    );
-    svg.png_image(margin, margin, w_px, h_px, &map.to_png_bytes()?);
+    panel.draw_map(&mut svg, map)?;
     for (i, plan) in run.plans.iter().enumerate() {
         let path: Vec<(f64, f64)> = plan.poses.iter().map(|p| (p[0], p[1])).collect();
         let style = if i == 0 {

@@ -4,6 +4,7 @@ pub mod analysis;
 pub mod apf;
 pub mod follow;
 pub mod follow_mcap;
+mod map_panel;
 pub mod mcap;
 pub mod plan;
 pub mod svg;

@@ -10,8 +10,9 @@ use usv_lattice::lattice::spec::FootprintSpec;
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::footprint::Footprint;
 
+use super::map_panel::MapPanel;
 use super::mcap::{GridLayer, occupancy_cells, write_plan_mcap};
-use super::svg::{Axes, Style, Svg, TextStyle};
+use super::svg::{Style, Svg, TextStyle};
 use usv_lattice::search::SearchError;
 
 use crate::error::{Error, Result};
@@ -185,19 +186,10 @@ pub fn write_plan_outputs(
 
 /// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
 pub fn plan_svg(report: &PlanReport, map: &OccupancyMap, footprint: &Footprint) -> Result<String> {
-    let (w_m, h_m) = map.size_m();
-    let origin = map.origin();
-    let scale = (900.0 / w_m.max(h_m)).min(4.0);
-    let (w_px, h_px) = (w_m * scale, h_m * scale);
-    let margin = 60.0;
+    let panel = MapPanel::of(map);
+    let ((w_px, h_px), margin, axes) = (panel.size_px, panel.margin_px, panel.axes);
     let mut svg = Svg::new(w_px + 2.0 * margin, h_px + 2.0 * margin);
-    let axes = Axes::new(
-        (margin, margin, w_px, h_px),
-        (origin.x_m, origin.x_m + w_m),
-        (origin.y_m, origin.y_m + h_m),
-    );
-    let png = map.to_png_bytes()?;
-    svg.png_image(margin, margin, w_px, h_px, &png);
+    panel.draw_map(&mut svg, map)?;
     let outline = Style::stroke("#1f618d", 1.0);
     let mut next_t = 0.0;
     for p in &report.poses {
