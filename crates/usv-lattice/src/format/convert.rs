@@ -11,8 +11,10 @@ use crate::primitive::swath::try_swath;
 use crate::primitive::{EndState, MotionState, Pose, Primitive, PrimitiveSet};
 
 /// A foreign primitive whose poses and footprint span more cells than this (its swath's
-/// bounding box) is rejected rather than swept.
-pub const MAX_SWATH_AREA_CELLS: f64 = 16_777_216.0;
+/// bounding box, 1024 × 1024) is rejected rather than swept. SBPL's and Nav2's primitives
+/// span tens of cells; at 2²⁴ cells one hostile Nav2 file took a second to sweep (found
+/// by the nav2 fuzz target), and the set would not store as `.usvp` anyway.
+pub const MAX_SWATH_AREA_CELLS: f64 = 1_048_576.0;
 
 /// How a foreign primitive file becomes a [`PrimitiveSet`]: the files hold geometry only.
 #[derive(Debug, Clone, PartialEq)]
