@@ -36,7 +36,7 @@ pub use options::{
 pub use sail::{SailProfile, reference_poses};
 
 use usv_lattice::map::OccupancyMap;
-use usv_lattice::search::{Endpoint, Obstacles, SearchError, check_free, check_on_map};
+use usv_lattice::search::{Endpoint, Obstacles, check_free, check_on_map};
 
 use crate::error::{Field, Result};
 use crate::options::validate_pose;
@@ -140,27 +140,11 @@ pub fn plan_on_polygons(
         let (width, height) = ((x1 - x0).ceil() as i32, (y1 - y0).ceil() as i32);
         let inside = pose.x_m >= x0 && pose.x_m <= x1 && pose.y_m >= y0 && pose.y_m <= y1;
         if !inside {
-            return Err(match end {
-                Endpoint::Start => SearchError::StartOffMap {
-                    cell,
-                    width,
-                    height,
-                },
-                Endpoint::Goal => SearchError::GoalOffMap {
-                    cell,
-                    width,
-                    height,
-                },
-            }
-            .into());
+            return Err(end.off_map(cell, width, height).into());
         }
         if scene.contains([pose.x_m, pose.y_m]) {
             let cell = [cell[0] as i32, cell[1] as i32];
-            return Err(match end {
-                Endpoint::Start => SearchError::StartInCollision { cell },
-                Endpoint::Goal => SearchError::GoalInCollision { cell },
-            }
-            .into());
+            return Err(end.in_collision(cell).into());
         }
     }
     Ok(descend(

@@ -13,6 +13,32 @@ pub enum Endpoint {
     Goal,
 }
 
+impl Endpoint {
+    /// This end off a map of `width` × `height` cells at `cell`.
+    pub fn off_map(self, cell: [i64; 2], width: i32, height: i32) -> SearchError {
+        match self {
+            Endpoint::Start => SearchError::StartOffMap {
+                cell,
+                width,
+                height,
+            },
+            Endpoint::Goal => SearchError::GoalOffMap {
+                cell,
+                width,
+                height,
+            },
+        }
+    }
+
+    /// This end in collision, at `cell`.
+    pub fn in_collision(self, cell: [i32; 2]) -> SearchError {
+        match self {
+            Endpoint::Start => SearchError::StartInCollision { cell },
+            Endpoint::Goal => SearchError::GoalInCollision { cell },
+        }
+    }
+}
+
 /// `cell` lies inside the map, else [`SearchError::StartOffMap`] / [`SearchError::GoalOffMap`].
 ///
 /// ```
@@ -33,19 +59,7 @@ pub fn check_on_map<O: Obstacles + ?Sized>(
     if inside {
         return Ok(());
     }
-    let (width, height) = (obstacles.width(), obstacles.height());
-    Err(match end {
-        Endpoint::Start => SearchError::StartOffMap {
-            cell,
-            width,
-            height,
-        },
-        Endpoint::Goal => SearchError::GoalOffMap {
-            cell,
-            width,
-            height,
-        },
-    })
+    Err(end.off_map(cell, obstacles.width(), obstacles.height()))
 }
 
 /// The cells `footprint` (offsets; `&[[0, 0]]` for a point) covers at `cell` are free, else
@@ -71,9 +85,5 @@ pub fn check_free<O: Obstacles + ?Sized>(
         let c = [cell[0] + i32::from(dx), cell[1] + i32::from(dy)];
         obstacles.occupied(c[0], c[1]).then_some(c)
     });
-    match (hit, end) {
-        (None, _) => Ok(()),
-        (Some(cell), Endpoint::Start) => Err(SearchError::StartInCollision { cell }),
-        (Some(cell), Endpoint::Goal) => Err(SearchError::GoalInCollision { cell }),
-    }
+    hit.map_or(Ok(()), |cell| Err(end.in_collision(cell)))
 }
