@@ -45,16 +45,7 @@ pub struct BundledScenario {
 /// assert_eq!((s.map.width(), s.map.height()), (800, 700));
 /// ```
 pub fn crossing() -> Result<BundledScenario> {
-    let yaml_path = Path::new(CROSSING_MAP);
-    let meta = RosMapYaml::parse(CROSSING_YAML_TEXT, yaml_path)?;
-    let map = OccupancyMap::from_image_bytes(
-        CROSSING_PNG,
-        &meta.image_path(yaml_path),
-        meta.resolution,
-        meta.origin,
-        &meta.interpretation,
-        &LoadOptions::default(),
-    )?;
+    let map = map_from_bytes(CROSSING_YAML_TEXT, CROSSING_PNG, Path::new(CROSSING_MAP))?;
     let scenario = Scenario::parse(CROSSING_SCENARIO_TEXT, Path::new(CROSSING_SCENARIO))?;
     Ok(BundledScenario {
         map,
@@ -110,17 +101,7 @@ pub fn maps() -> Result<Vec<BundledMap>> {
     ]
     .into_iter()
     .map(|(name, yaml, png, scenario)| {
-        let yaml_path = format!("maps/{name}.yaml");
-        let yaml_path = Path::new(&yaml_path);
-        let meta = RosMapYaml::parse(yaml, yaml_path)?;
-        let map = OccupancyMap::from_image_bytes(
-            png,
-            &meta.image_path(yaml_path),
-            meta.resolution,
-            meta.origin,
-            &meta.interpretation,
-            &LoadOptions::default(),
-        )?;
+        let map = map_from_bytes(yaml, png, Path::new(&format!("maps/{name}.yaml")))?;
         let scenario_path = format!("maps/{name}.scenario.json");
         let scenario = Scenario::parse(scenario, Path::new(&scenario_path))?;
         Ok(BundledMap {
@@ -130,4 +111,17 @@ pub fn maps() -> Result<Vec<BundledMap>> {
         })
     })
     .collect()
+}
+
+/// A compiled-in map: its YAML text and image bytes, named as if read from `yaml_path`.
+fn map_from_bytes(yaml: &str, png: &[u8], yaml_path: &Path) -> Result<OccupancyMap> {
+    let meta = RosMapYaml::parse(yaml, yaml_path)?;
+    Ok(OccupancyMap::from_image_bytes(
+        png,
+        &meta.image_path(yaml_path),
+        meta.resolution,
+        meta.origin,
+        &meta.interpretation,
+        &LoadOptions::default(),
+    )?)
 }

@@ -364,6 +364,23 @@ mod tests {
         out
     }
 
+    /// A pseudo-random grid up to `max_w` × `max_h` from the state drawn last (`s`), its
+    /// density drawn too (0: an empty grid sometimes).
+    fn random_grid(s: &mut u64, max_w: usize, max_h: usize) -> (usize, usize, Vec<u8>) {
+        let w = 1 + (*s >> 59) as usize % max_w;
+        let h = 1 + (*s >> 54) as usize % max_h;
+        let density = (*s >> 40) % 5;
+        let blocked = (0..w * h)
+            .map(|_| {
+                *s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                u8::from(density > 0 && (*s >> 33).is_multiple_of(2 + density * 3))
+            })
+            .collect();
+        (w, h, blocked)
+    }
+
     #[test]
     fn nearest_cells_are_at_the_exact_distance() {
         let mut s: u64 = 0x2545_F491_4F6C_DD1D;
@@ -371,17 +388,7 @@ mod tests {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            let w = 1 + (s >> 59) as usize % 15;
-            let h = 1 + (s >> 54) as usize % 11;
-            let density = (s >> 40) % 5;
-            let blocked: Vec<u8> = (0..w * h)
-                .map(|_| {
-                    s = s
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    u8::from(density > 0 && (s >> 33).is_multiple_of(2 + density * 3))
-                })
-                .collect();
+            let (w, h, blocked) = random_grid(&mut s, 15, 11);
             let d2 = brute(&blocked, w, h);
             let nearest = nearest_blocked_cells(&blocked, w, h);
             for i in 0..w * h {
@@ -406,17 +413,7 @@ mod tests {
             s = s
                 .wrapping_mul(6364136223846793005)
                 .wrapping_add(1442695040888963407);
-            let w = 1 + (s >> 59) as usize % 17;
-            let h = 1 + (s >> 54) as usize % 13;
-            let density = (s >> 40) % 5; // 0: empty grid sometimes
-            let blocked: Vec<u8> = (0..w * h)
-                .map(|_| {
-                    s = s
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    u8::from(density > 0 && (s >> 33).is_multiple_of(2 + density * 3))
-                })
-                .collect();
+            let (w, h, blocked) = random_grid(&mut s, 17, 13);
             assert_eq!(
                 squared_distance_cells(&blocked, w, h),
                 brute(&blocked, w, h),
