@@ -90,7 +90,6 @@ fn assert_clear(path: &TrafficPath) {
 }
 
 #[test]
-#[ignore = "slow: minutes in the dev profile (the traffic search is not yet fast); run with --ignored"]
 fn head_on_passes_port_to_port() {
     let planner = open_water(700, 900);
     let target = cv("H", 350.0, 800.0, 180.0, 4.0);
@@ -122,7 +121,6 @@ fn head_on_passes_port_to_port() {
 }
 
 #[test]
-#[ignore = "slow: minutes in the dev profile (the traffic search is not yet fast); run with --ignored"]
 fn crossing_give_way_passes_astern() {
     let planner = open_water(700, 900);
     // From our starboard (east), westbound, at our track when we would be.
@@ -147,7 +145,6 @@ fn crossing_give_way_passes_astern() {
 }
 
 #[test]
-#[ignore = "slow: minutes in the dev profile (the traffic search is not yet fast); run with --ignored"]
 fn overtaking_keeps_clear() {
     let planner = open_water(700, 900);
     let target = cv("O", 350.0, 330.0, 0.0, 1.5);

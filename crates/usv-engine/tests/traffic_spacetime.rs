@@ -108,8 +108,8 @@ fn never_clear_when_dense_sampling_collides() {
     for k in 0..250 {
         let p = &set.primitives[(rng.next() * set.primitives.len() as f64) as usize];
         let t = target(&mut rng, k % 3 == 0);
-        let region = FramedTarget {
-            target: PredictedTarget {
+        let region = FramedTarget::new(
+            PredictedTarget {
                 target: &t,
                 start_time_s: rng.range(-10.0, 10.0),
                 clearance_m: rng.range(0.0, 20.0),
@@ -118,9 +118,9 @@ fn never_clear_when_dense_sampling_collides() {
                     growth_m_per_s: rng.range(0.0, 0.2),
                 },
             },
-            shift: (0.0, 0.0),
-            rotation_rad: 0.0,
-        };
+            (0.0, 0.0),
+            0.0,
+        );
         let depart = rng.range(0.0, 40.0);
         let own = OwnMotion {
             poses: &p.poses,
@@ -166,16 +166,16 @@ fn rest_is_sound_against_dense_sampling() {
     let mut collide = 0;
     for k in 0..200 {
         let t = target(&mut rng, k % 2 == 0);
-        let region = FramedTarget {
-            target: PredictedTarget {
+        let region = FramedTarget::new(
+            PredictedTarget {
                 target: &t,
                 start_time_s: 0.0,
                 clearance_m: 10.0,
                 uncertainty: Uncertainty::default(),
             },
-            shift: (0.0, 0.0),
-            rotation_rad: 0.0,
-        };
+            (0.0, 0.0),
+            0.0,
+        );
         let (t0, t1) = (rng.range(0.0, 20.0), rng.range(20.0, 60.0));
         let heading = rng.range(-PI, PI);
         let verdict = rest_clear(&hull, (0.0, 0.0), heading, t0, t1, &region);

@@ -1,8 +1,9 @@
 //! SIPP over the lattice against a brute-force time-expanded search (no dominance: every
 //! distinct arrival time is its own node) with the same moves and the same waits, on small
-//! cases with the shipped set among a moving disc: never below it, the same optimal cost
-//! on three of five cases; the other two are the known gap of SIPP's earliest-arrival rule at
-//! states under way (a vessel under way cannot wait), where only the bound is asserted.
+//! cases with the shipped set among a moving disc. Keyed by exact arrival under way
+//! (`SippConfig::exact_under_way`), SIPP equals it on every case; by default (earliest
+//! arrival under way) it is never below it and equal on all but the known gaps, where a
+//! vessel under way, unable to wait, needs a later arrival than the earliest.
 
 use std::cmp::Ordering;
 use std::collections::{BinaryHeap, HashSet};
@@ -71,6 +72,9 @@ fn motion(s: usv_lattice::search::LatticeState) -> MotionState {
         speed: s.speed,
     }
 }
+
+/// The longest wait at one place: longer than any wait these cases need (see the module doc).
+const MAX_WAIT_S: f64 = 200.0;
 
 fn set() -> PrimitiveSet {
     read_usvp_file(&Path::new(env!("CARGO_MANIFEST_DIR")).join("../../primitives/gunnerus.usvp"))
@@ -176,9 +180,13 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
     };
     let cfg = SippConfig {
         wait_step_s: 5.0,
-        max_wait_s: 60.0,
+        max_wait_s: MAX_WAIT_S,
         use_table: false,
         ..SippConfig::default()
+    };
+    let exact_cfg = SippConfig {
+        exact_under_way: true,
+        ..cfg.clone()
     };
     let mut cache = HeuristicCache::new(2);
     let static_cost = LatticeSearch::new(&l, &grid)
@@ -200,7 +208,7 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
         (-20.0, 1.5, false),
         (0.0, 0.8, false),
         (-60.0, 2.0, true),
-        (10.0, 0.5, true),
+        (10.0, 0.5, false),
     ] {
         let disc = Disc {
             set: &set,
@@ -214,17 +222,34 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
             .unwrap();
         let start = StateKey::pack(20, 35, l.local_index(motion(sipp.plan.start)).unwrap());
         let goal_local = l.local_index(motion(sipp.plan.goal)).unwrap();
-        let brute = brute_force(&l, &disc, start, (100, 35, goal_local), 5.0, 60.0, (w, h))
-            .expect("the brute force finds a path");
+        let brute = brute_force(
+            &l,
+            &disc,
+            start,
+            (100, 35, goal_local),
+            5.0,
+            MAX_WAIT_S,
+            (w, h),
+        )
+        .expect("the brute force finds a path");
+        // Keyed by exact arrival under way, the search is the time-expanded optimum.
+        let exact = SippSearch::new(&l, &grid, None)
+            .plan(&query, &exact_cfg, &disc, &mut cache)
+            .unwrap();
+        assert!(
+            (exact.plan.cost - brute).abs() < 1e-9,
+            "disc from {y0} at {v} m/s: exact SIPP {} vs brute force {brute}",
+            exact.plan.cost
+        );
         // Never below the optimum (every SIPP plan is a time-expanded plan).
         assert!(
             sipp.plan.cost >= brute - 1e-9,
             "SIPP {} below the optimum {brute}",
             sipp.plan.cost
         );
-        // The known gap (see the module doc of usv_lattice::search::SippSearch): SIPP keeps
-        // only the earliest arrival at a state under way, where the brute force may arrive
-        // later and get through; on those cases only the bound above is asserted.
+        // The known gap (see the module doc of usv_lattice::search::SippSearch): by default
+        // SIPP keeps only the earliest arrival at a state under way, where the brute force
+        // may arrive later and get through; there only the bound above is asserted.
         if !known_gap {
             assert!(
                 (sipp.plan.cost - brute).abs() < 1e-9,
@@ -232,21 +257,23 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
                 sipp.plan.cost
             );
         }
-        // The plan is clear: every move at its departure, every wait.
-        let mut clock = 0.0;
-        for (e, &d) in sipp.plan.edges.iter().zip(&sipp.departures_s) {
-            let local = l.local_index(motion(e.state)).unwrap();
-            let edge = l
-                .edges_from(local)
-                .iter()
-                .find(|x| x.primitive == e.primitive)
-                .unwrap();
-            assert!(d >= clock - 1e-12);
-            if d > clock {
-                assert!(disc.rest_clear(e.state.col, e.state.row, local, clock, d));
+        // Both plans are clear: every move at its departure, every wait.
+        for timed in [&sipp, &exact] {
+            let mut clock = 0.0;
+            for (e, &d) in timed.plan.edges.iter().zip(&timed.departures_s) {
+                let local = l.local_index(motion(e.state)).unwrap();
+                let edge = l
+                    .edges_from(local)
+                    .iter()
+                    .find(|x| x.primitive == e.primitive)
+                    .unwrap();
+                assert!(d >= clock - 1e-12);
+                if d > clock {
+                    assert!(disc.rest_clear(e.state.col, e.state.row, local, clock, d));
+                }
+                assert!(disc.edge_clear(e.state.col, e.state.row, edge, d));
+                clock = d + edge.duration_s;
             }
-            assert!(disc.edge_clear(e.state.col, e.state.row, edge, d));
-            clock = d + edge.duration_s;
         }
         if sipp.plan.cost > static_cost + 1e-9 {
             slowed += 1;

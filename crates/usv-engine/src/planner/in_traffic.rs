@@ -11,7 +11,7 @@ use crate::error::{Error, Field, Result};
 use crate::options::{PlanOptions, validate_pose};
 use crate::traffic::colregs::classify_with;
 use crate::traffic::predict::{PredictedTarget, hull_capsule};
-use crate::traffic::rules::{RuledTarget, move_penalty};
+use crate::traffic::rules::{RuledMove, RuledTarget};
 use crate::traffic::spacetime::{FramedTarget, OwnMotion, Swept, primitive_clear, rest_clear};
 use crate::traffic::{ShipState, Traffic, TrafficError, TrafficOptions, TrafficProblem};
 use usv_lattice::search::{GoalQuery, HeuristicCache, Query};
@@ -61,8 +61,8 @@ struct Moving<'a> {
     /// Per primitive: a circle (centre relative to the start point, radius) holding the
     /// hull all along it, for a quick far-away test.
     bounds: Vec<((f64, f64), f64)>,
-    /// Per primitive: its poses about a second apart (and its last), for the soft costs.
-    sparse: Vec<Vec<usv_lattice::primitive::Pose>>,
+    /// Per primitive: the move as the soft costs price it.
+    moves: Vec<RuledMove>,
 }
 
 /// A circle around every hull point along `poses` (the chord motion's bound of
@@ -91,21 +91,6 @@ fn primitive_bound(poses: &[usv_lattice::primitive::Pose], reach: f64) -> ((f64,
         .map(|p| (p.x_m - c.0).hypot(p.y_m - c.1))
         .fold(0.0, f64::max);
     (c, r + reach + step + 1e-6)
-}
-
-fn sparse_poses(poses: &[usv_lattice::primitive::Pose]) -> Vec<usv_lattice::primitive::Pose> {
-    let mut out: Vec<usv_lattice::primitive::Pose> = Vec::new();
-    for p in poses {
-        if out.last().is_none_or(|q| p.t_s - q.t_s >= 1.0) {
-            out.push(*p);
-        }
-    }
-    if let (Some(last), Some(kept)) = (poses.last(), out.last())
-        && last.t_s > kept.t_s
-    {
-        out.push(*last);
-    }
-    out
 }
 
 impl Moving<'_> {
@@ -152,31 +137,8 @@ impl TimeObstacles for Moving<'_> {
     }
 
     fn edge_penalty(&self, col: i32, row: i32, edge: &Edge, depart_s: f64) -> f64 {
-        let p = &self.planner.set.primitives[edge.primitive as usize];
-        let at = self.offset(col, row);
-        let ((cx, cy), radius) = self.bounds[edge.primitive as usize];
-        let centre = (at.0 + cx, at.1 + cy);
-        // Beyond the rules' range and every domain for the whole move: no soft cost.
-        let far = self.targets.iter().all(|t| {
-            let target = t.framed.target.target;
-            let reach = self.options.rules_range_m.max(
-                target.length_m
-                    * self
-                        .options
-                        .domain
-                        .ahead_l
-                        .max(self.options.domain.astern_l),
-            );
-            let s = t.framed.state(depart_s);
-            let travel = t.framed.target.max_speed_m_s() * p.duration_s;
-            (centre.0 - s.x_m).hypot(centre.1 - s.y_m) > reach + travel + radius
-        });
-        if far {
-            return 0.0;
-        }
-        move_penalty(
-            &self.sparse[edge.primitive as usize],
-            at,
+        self.moves[edge.primitive as usize].penalty(
+            self.offset(col, row),
             depart_s,
             &self.targets,
             self.options,
@@ -261,11 +223,7 @@ impl Planner {
                     uncertainty: traffic_options.uncertainty,
                 };
                 RuledTarget {
-                    framed: FramedTarget {
-                        target: predicted,
-                        shift,
-                        rotation_rad: yaw,
-                    },
+                    framed: FramedTarget::new(predicted, shift, yaw),
                     encounter: classify_with(
                         &own,
                         &target.state_at(start_time_s),
@@ -301,11 +259,11 @@ impl Planner {
                 .iter()
                 .map(|p| primitive_bound(&p.poses, reach))
                 .collect(),
-            sparse: self
+            moves: self
                 .set
                 .primitives
                 .iter()
-                .map(|p| sparse_poses(&p.poses))
+                .map(|p| RuledMove::of(&p.poses))
                 .collect(),
         };
         let query = Query {
@@ -324,6 +282,7 @@ impl Planner {
             max_expansions: options.max_expansions,
             cancel: options.cancel.clone(),
             use_table: true,
+            exact_under_way: traffic_options.exact_under_way,
         };
         let search = SippSearch::new(&self.lattice, &self.obstacles, self.free_space.as_deref());
         let timed = match self.cache.try_lock() {

@@ -11,7 +11,7 @@
 //! the planner (weights in the planner's traffic options); the hard region is the hull plus
 //! the minimum passing distance ([`super::predict::PredictedTarget::region_at`]).
 
-use super::geometry::Point;
+use super::geometry::{Point, norm};
 use super::predict::hull_capsule;
 use super::{ShipState, Target};
 
@@ -36,6 +36,41 @@ impl DomainShape {
         starboard_l: 3.25,
         port_l: 1.75,
     };
+}
+
+impl DomainShape {
+    /// The domain's normalised radius (< 1 inside, 1 on the boundary) at the point
+    /// `along_m` ahead of and `port_m` to port of a target of `length_m` (its centre).
+    ///
+    /// ```
+    /// use usv_engine::traffic::domain::DomainShape;
+    /// let d = DomainShape::COLDWELL;
+    /// // The ellipse's axis runs 0.75 L to starboard of the target's: 6.1 L ahead on it,
+    /// // 3.25 L to starboard abreast of its middle (1.1 L ahead).
+    /// assert!((d.normalised_radius(10.0, 61.0, -7.5) - 1.0).abs() < 1e-12);
+    /// assert!((d.normalised_radius(10.0, 11.0, -32.5) - 1.0).abs() < 1e-12);
+    /// assert!(d.normalised_radius(10.0, 0.0, 0.0) < 1.0);
+    /// ```
+    pub fn normalised_radius(&self, length_m: f64, along_m: f64, port_m: f64) -> f64 {
+        let forward = 0.5 * (self.ahead_l - self.astern_l) * length_m;
+        let starboard = 0.5 * (self.starboard_l - self.port_l) * length_m;
+        let semi_along = 0.5 * (self.ahead_l + self.astern_l) * length_m;
+        let semi_across = 0.5 * (self.starboard_l + self.port_l) * length_m;
+        norm(
+            (along_m - forward) / semi_along,
+            (port_m + starboard) / semi_across,
+        )
+    }
+
+    /// The farthest the domain reaches from a target's centre (m).
+    pub fn reach_m(&self, length_m: f64) -> f64 {
+        length_m
+            * self
+                .ahead_l
+                .max(self.astern_l)
+                .max(self.starboard_l)
+                .max(self.port_l)
+    }
 }
 
 impl Default for DomainShape {
@@ -91,7 +126,7 @@ impl DomainEllipse {
         let (c, s) = (self.course_rad.cos(), self.course_rad.sin());
         let along = dx * c + dy * s;
         let across = -dx * s + dy * c;
-        (along / self.semi_along_m).hypot(across / self.semi_across_m)
+        norm(along / self.semi_along_m, across / self.semi_across_m)
     }
 
     /// True when `p` lies inside the domain.

@@ -3,6 +3,14 @@
 /// A point (x east, y north; metres).
 pub type Point = (f64, f64);
 
+/// The length of `(x, y)`. Not `f64::hypot`: the search asks this millions of times, and
+/// hypot's guard against overflow (which metres on a chart never reach) costs several times
+/// a square root.
+#[inline]
+pub fn norm(x: f64, y: f64) -> f64 {
+    (x * x + y * y).sqrt()
+}
+
 fn sub(a: Point, b: Point) -> Point {
     (a.0 - b.0, a.1 - b.1)
 }
@@ -25,7 +33,7 @@ pub fn point_segment_distance(p: Point, a: Point, b: Point) -> f64 {
         0.0
     };
     let q = (a.0 + t * ab.0, a.1 + t * ab.1);
-    (p.0 - q.0).hypot(p.1 - q.1)
+    norm(p.0 - q.0, p.1 - q.1)
 }
 
 fn orientation(a: Point, b: Point, c: Point) -> f64 {

@@ -1,5 +1,6 @@
 //! How the planner treats traffic: the hard minimum passing distance, the prediction's
-//! uncertainty, the ship domain, the COLREGs weights and the waiting grid.
+//! uncertainty, the ship domain, the COLREGs weights, the waiting grid and the search's
+//! exactness under way.
 
 use super::colregs::RiskThresholds;
 use super::domain::DomainShape;
@@ -42,6 +43,12 @@ pub struct TrafficOptions {
     pub wait_step_s: f64,
     /// The longest wait at one state (s). Default 300 s.
     pub max_wait_s: f64,
+    /// Key states under way by their exact arrival time, as a time-expanded search does:
+    /// the time-optimal plan always (`usv_lattice::search::SippSearch`'s module doc), for
+    /// up to tens of times the expansions. Default off: SIPP's earliest arrival per state
+    /// under way, which gave the same cost on every Imazu case checked
+    /// (`cargo bench --bench traffic`).
+    pub exact_under_way: bool,
 }
 
 impl Default for TrafficOptions {
@@ -59,6 +66,7 @@ impl Default for TrafficOptions {
             risk: RiskThresholds::default(),
             wait_step_s: 5.0,
             max_wait_s: 300.0,
+            exact_under_way: false,
         }
     }
 }

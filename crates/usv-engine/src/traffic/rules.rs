@@ -13,15 +13,16 @@
 //!   shaves the domain; the lattice's heading step (22.5° for the shipped set) makes every
 //!   alteration a large one.
 //!
-//! The rules' costs apply within [`TrafficOptions::rules_range_m`] of the target; the
-//! domain's everywhere. All are ≥ 0, so the static heuristic stays admissible.
+//! The rules' costs apply within [`TrafficOptions::rules_range_m`] of the target and while the
+//! range closes (our velocity against its: once it opens, the encounter is past, and a
+//! return to the original course is no port turn to avoid); the domain's apply everywhere.
+//! All are ≥ 0, so the static heuristic stays admissible.
 
 use usv_lattice::primitive::Pose;
 
 use super::TrafficOptions;
 use super::colregs::Encounter;
-use super::domain::DomainEllipse;
-use super::geometry::Point;
+use super::geometry::{Point, norm};
 use super::spacetime::FramedTarget;
 
 /// A target with its encounter (classified once, at the plan's start).
@@ -33,72 +34,230 @@ pub struct RuledTarget<'a> {
     pub encounter: Encounter,
 }
 
-/// The soft cost (s) of sailing `poses` (offset by `offset`) from `depart_s`.
-pub fn move_penalty(
-    poses: &[Pose],
-    offset: Point,
-    depart_s: f64,
-    targets: &[RuledTarget<'_>],
-    options: &TrafficOptions,
-) -> f64 {
-    let (Some(first), Some(last)) = (poses.first(), poses.last()) else {
-        return 0.0;
-    };
-    let mut cost = 0.0;
-    for rt in targets {
-        let target = rt.framed.target.target;
-        let length = target.length_m;
-        let start_state = rt.framed.state(depart_s);
-        let range0 =
-            (first.x_m + offset.0 - start_state.x_m).hypot(first.y_m + offset.1 - start_state.y_m);
-        if range0 <= options.rules_range_m {
-            let turn = last.heading_rad - first.heading_rad;
-            match rt.encounter {
-                Encounter::HeadOn | Encounter::CrossingGiveWay | Encounter::Overtaking => {
-                    // Counter-clockwise is to port.
-                    cost += options.port_turn_weight * turn.max(0.0);
-                }
-                Encounter::CrossingStandOn | Encounter::BeingOvertaken => {
-                    cost += options.stand_on_weight
-                        * (turn.abs() + (last.speed_m_s - first.speed_m_s).abs());
-                }
-                Encounter::NoRisk => {}
+/// One instant of a move as the rules see it: our reference point and our velocity.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct MoveSample {
+    x_m: f64,
+    y_m: f64,
+    t_s: f64,
+    velocity: Point,
+}
+
+/// A primitive as the rules price it: its poses about a second apart (and its last), its
+/// course and speed change, and a circle holding its samples.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RuledMove {
+    samples: Vec<MoveSample>,
+    turn_rad: f64,
+    speed_change_m_s: f64,
+    centre: Point,
+    radius_m: f64,
+}
+
+impl RuledMove {
+    /// The move along `poses` (relative to its start lattice point).
+    pub fn of(poses: &[Pose]) -> Self {
+        let mut samples: Vec<MoveSample> = Vec::new();
+        let sample = |p: &Pose| MoveSample {
+            x_m: p.x_m,
+            y_m: p.y_m,
+            t_s: p.t_s,
+            velocity: (
+                p.speed_m_s * p.heading_rad.cos(),
+                p.speed_m_s * p.heading_rad.sin(),
+            ),
+        };
+        for p in poses {
+            if samples.last().is_none_or(|q| p.t_s - q.t_s >= 1.0) {
+                samples.push(sample(p));
             }
         }
-        for w in poses.windows(2) {
-            let (a, b) = (&w[0], &w[1]);
-            let dt = b.t_s - a.t_s;
-            if dt <= 0.0 {
-                continue;
-            }
-            let p = (b.x_m + offset.0, b.y_m + offset.1);
-            let s = rt.framed.state(depart_s + b.t_s);
-            let domain = DomainEllipse::of(&options.domain, length, &s);
-            let rho = domain.normalised_radius(p);
-            if rho < 1.0 {
-                cost += options.domain_weight * dt * (1.0 - rho * rho);
-            }
-            let (dx, dy) = (p.0 - s.x_m, p.1 - s.y_m);
-            if dx.hypot(dy) > options.rules_range_m {
-                continue;
-            }
-            let (c, sn) = (s.course_rad.cos(), s.course_rad.sin());
-            let along = dx * c + dy * sn;
-            // Positive to the target's port.
-            let across = -dx * sn + dy * c;
-            match rt.encounter {
-                Encounter::CrossingGiveWay | Encounter::Overtaking => {
-                    let half_width = domain.semi_across_m;
-                    if along > 0.0 && across.abs() < half_width {
-                        cost += options.cross_ahead_weight * dt;
-                    }
-                }
-                Encounter::HeadOn if across < 0.0 => {
-                    cost += options.head_on_starboard_weight * dt;
-                }
-                _ => {}
-            }
+        if let (Some(last), Some(kept)) = (poses.last(), samples.last())
+            && last.t_s > kept.t_s
+        {
+            samples.push(sample(last));
+        }
+        let (turn_rad, speed_change_m_s) = match (poses.first(), poses.last()) {
+            (Some(a), Some(b)) => (b.heading_rad - a.heading_rad, b.speed_m_s - a.speed_m_s),
+            _ => (0.0, 0.0),
+        };
+        let n = samples.len().max(1) as f64;
+        let centre = (
+            samples.iter().map(|q| q.x_m).sum::<f64>() / n,
+            samples.iter().map(|q| q.y_m).sum::<f64>() / n,
+        );
+        let radius_m = samples
+            .iter()
+            .map(|q| norm(q.x_m - centre.0, q.y_m - centre.1))
+            .fold(0.0, f64::max);
+        Self {
+            samples,
+            turn_rad,
+            speed_change_m_s,
+            centre,
+            radius_m,
         }
     }
-    cost
+
+    /// The soft cost (s) of sailing this move from the lattice point at `offset`, departing
+    /// at `depart_s`, among `targets`.
+    pub fn penalty(
+        &self,
+        offset: Point,
+        depart_s: f64,
+        targets: &[RuledTarget<'_>],
+        options: &TrafficOptions,
+    ) -> f64 {
+        let Some(first) = self.samples.first() else {
+            return 0.0;
+        };
+        let span_s = self.samples.last().map_or(0.0, |q| q.t_s - first.t_s);
+        let range2 = options.rules_range_m * options.rules_range_m;
+        let mut cost = 0.0;
+        for rt in targets {
+            let target = rt.framed.target.target;
+            let length = target.length_m;
+            let at_depart = rt.framed.placed(depart_s).state;
+            // The nearest any sample can come to the target during the move.
+            let nearest = norm(
+                offset.0 + self.centre.0 - at_depart.x_m,
+                offset.1 + self.centre.1 - at_depart.y_m,
+            ) - self.radius_m
+                - rt.framed.target.max_speed_m_s() * span_s;
+            let in_rules_range = nearest <= options.rules_range_m;
+            if !in_rules_range && nearest > options.domain.reach_m(length) {
+                continue;
+            }
+            for (k, q) in self.samples.iter().enumerate() {
+                let placed = rt.framed.placed(depart_s + q.t_s);
+                let s = placed.state;
+                let (dx, dy) = (q.x_m + offset.0 - s.x_m, q.y_m + offset.1 - s.y_m);
+                let (c, sn) = placed.course;
+                let along = dx * c + dy * sn;
+                // Positive to the target's port.
+                let across = -dx * sn + dy * c;
+                let dt = if k == 0 {
+                    0.0
+                } else {
+                    q.t_s - self.samples[k - 1].t_s
+                };
+                let rho = options.domain.normalised_radius(length, along, across);
+                if rho < 1.0 {
+                    cost += options.domain_weight * dt * (1.0 - rho * rho);
+                }
+                if !in_rules_range || dx * dx + dy * dy > range2 {
+                    continue;
+                }
+                let (tvx, tvy) = (s.speed_m_s * c, s.speed_m_s * sn);
+                let closing = dx * (q.velocity.0 - tvx) + dy * (q.velocity.1 - tvy) < 0.0;
+                if !closing {
+                    continue;
+                }
+                if k == 0 {
+                    cost += match rt.encounter {
+                        // Counter-clockwise is to port.
+                        Encounter::HeadOn | Encounter::CrossingGiveWay | Encounter::Overtaking => {
+                            options.port_turn_weight * self.turn_rad.max(0.0)
+                        }
+                        Encounter::CrossingStandOn | Encounter::BeingOvertaken => {
+                            options.stand_on_weight
+                                * (self.turn_rad.abs() + self.speed_change_m_s.abs())
+                        }
+                        Encounter::NoRisk => 0.0,
+                    };
+                }
+                match rt.encounter {
+                    Encounter::CrossingGiveWay | Encounter::Overtaking => {
+                        let half_width =
+                            0.5 * (options.domain.starboard_l + options.domain.port_l) * length;
+                        if along > 0.0 && across.abs() < half_width {
+                            cost += options.cross_ahead_weight * dt;
+                        }
+                    }
+                    Encounter::HeadOn if across < 0.0 => {
+                        cost += options.head_on_starboard_weight * dt;
+                    }
+                    _ => {}
+                }
+            }
+        }
+        cost
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use std::f64::consts::FRAC_PI_2;
+
+    use super::*;
+    use crate::traffic::predict::{PredictedTarget, Uncertainty};
+    use crate::traffic::{Target, TargetMotion};
+
+    /// Ten seconds northwards at 4 m/s from the origin, the heading turning by `turn_rad`.
+    fn turning(turn_rad: f64) -> RuledMove {
+        let (mut x, mut y) = (0.0, 0.0);
+        let poses: Vec<Pose> = (0..=10)
+            .map(|k| {
+                let heading = FRAC_PI_2 + turn_rad * f64::from(k) / 10.0;
+                let pose = Pose::from_array([x, y, heading, 0.0, 4.0, f64::from(k)]);
+                (x, y) = (x + 4.0 * heading.cos(), y + 4.0 * heading.sin());
+                pose
+            })
+            .collect();
+        RuledMove::of(&poses)
+    }
+
+    /// A southbound target a metre west of our track, at `y_m`.
+    fn southbound(y_m: f64) -> Target {
+        Target {
+            id: "T".into(),
+            length_m: 30.0,
+            beam_m: 10.0,
+            motion: TargetMotion::ConstantVelocity {
+                x_m: -1.0,
+                y_m,
+                course_rad: -FRAC_PI_2,
+                speed_m_s: 4.0,
+            },
+        }
+    }
+
+    fn penalty(m: &RuledMove, target: &Target, encounter: Encounter) -> f64 {
+        let framed = FramedTarget::new(
+            PredictedTarget {
+                target,
+                start_time_s: 0.0,
+                clearance_m: 0.0,
+                uncertainty: Uncertainty::default(),
+            },
+            (0.0, 0.0),
+            0.0,
+        );
+        let targets = [RuledTarget { framed, encounter }];
+        m.penalty((0.0, 0.0), 0.0, &targets, &TrafficOptions::default())
+    }
+
+    #[test]
+    fn a_port_turn_costs_while_the_range_closes_and_not_once_it_opens() {
+        let o = TrafficOptions::default();
+        let (port, starboard) = (turning(0.4), turning(-0.4));
+        // Head-on, 500 m ahead and closing: the port turn pays its weight and, for the
+        // seconds it puts us west of the target (its starboard side), the head-on weight;
+        // the starboard turn nothing (its port side, outside its domain).
+        let ahead = southbound(500.0);
+        let p = penalty(&port, &ahead, Encounter::HeadOn);
+        let turn = o.port_turn_weight * 0.4;
+        assert!(
+            p > turn && p <= turn + o.head_on_starboard_weight * 10.0 + 1e-9,
+            "{p}"
+        );
+        assert_eq!(penalty(&starboard, &ahead, Encounter::HeadOn), 0.0);
+        // Passed: 200 m astern and opening: the same port turn (back to the old course) is
+        // free.
+        let astern = southbound(-200.0);
+        assert_eq!(penalty(&port, &astern, Encounter::HeadOn), 0.0);
+        // Beyond the rules' range and every domain: nothing, whatever the encounter.
+        let far = southbound(5000.0);
+        assert_eq!(penalty(&port, &far, Encounter::CrossingStandOn), 0.0);
+    }
 }

@@ -34,8 +34,8 @@
 use usv_lattice::primitive::Pose;
 use usv_lattice::primitive::footprint::Footprint;
 
-use super::geometry::{Point, segment_polygon_distance};
-use super::predict::{Capsule, PredictedTarget, hull_capsule};
+use super::geometry::{Point, norm, point_segment_distance, segment_polygon_distance};
+use super::predict::{Capsule, PredictedTarget};
 use super::{ShipState, TargetMotion};
 
 /// Below this span (s) and [`MIN_MOVE_M`] an undecided stretch counts as a collision.
@@ -56,6 +56,10 @@ pub trait Swept {
 
 /// A predicted target in a frame of our choosing: the map frame moved by `shift` (the
 /// planner's lattice frame is the map frame translated, and rotated by `rotation_rad`).
+///
+/// Built with [`FramedTarget::new`], which turns a constant-velocity target's course into
+/// the frame once, so that the search's many questions (where is it at `t`?) cost a
+/// multiply-add, not four trigonometric calls.
 #[derive(Debug, Clone, Copy)]
 pub struct FramedTarget<'a> {
     /// The prediction.
@@ -64,13 +68,42 @@ pub struct FramedTarget<'a> {
     pub shift: Point,
     /// The frame's rotation from the map frame (rad).
     pub rotation_rad: f64,
+    /// `(cos, sin)` of `rotation_rad`.
+    rotation: (f64, f64),
+    /// A constant-velocity target in the frame: its state at plan time 0 and its course's
+    /// `(cos, sin)`.
+    linear: Option<(ShipState, (f64, f64))>,
 }
 
-impl FramedTarget<'_> {
-    /// The target's predicted state at plan time `t_s`, in this frame.
-    pub fn state(&self, t_s: f64) -> ShipState {
-        let s = self.target.state_at(t_s);
-        let (c, sn) = (self.rotation_rad.cos(), self.rotation_rad.sin());
+/// A target's place at one instant in the frame, with its course's `(cos, sin)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Placed {
+    /// The state.
+    pub state: ShipState,
+    /// `(cos, sin)` of `state.course_rad`.
+    pub course: (f64, f64),
+}
+
+impl<'a> FramedTarget<'a> {
+    /// `target` seen in the frame shifted by `shift` after rotating by `−rotation_rad`.
+    pub fn new(target: PredictedTarget<'a>, shift: Point, rotation_rad: f64) -> Self {
+        let rotation = (rotation_rad.cos(), rotation_rad.sin());
+        let mut framed = Self {
+            target,
+            shift,
+            rotation_rad,
+            rotation,
+            linear: None,
+        };
+        if let TargetMotion::ConstantVelocity { .. } = target.target.motion {
+            let s = framed.framed(target.state_at(0.0));
+            framed.linear = Some((s, (s.course_rad.cos(), s.course_rad.sin())));
+        }
+        framed
+    }
+
+    fn framed(&self, s: ShipState) -> ShipState {
+        let (c, sn) = self.rotation;
         ShipState {
             x_m: c * s.x_m + sn * s.y_m - self.shift.0,
             y_m: -sn * s.x_m + c * s.y_m - self.shift.1,
@@ -79,20 +112,57 @@ impl FramedTarget<'_> {
         }
     }
 
+    /// The target's predicted state at plan time `t_s`, in this frame, with its course's
+    /// cosine and sine.
+    pub fn placed(&self, t_s: f64) -> Placed {
+        match self.linear {
+            Some((s0, (c, sn))) => Placed {
+                state: ShipState {
+                    x_m: s0.x_m + s0.speed_m_s * c * t_s,
+                    y_m: s0.y_m + s0.speed_m_s * sn * t_s,
+                    ..s0
+                },
+                course: (c, sn),
+            },
+            None => {
+                let state = self.framed(self.target.state_at(t_s));
+                Placed {
+                    state,
+                    course: (state.course_rad.cos(), state.course_rad.sin()),
+                }
+            }
+        }
+    }
+
+    /// The target's predicted state at plan time `t_s`, in this frame.
+    pub fn state(&self, t_s: f64) -> ShipState {
+        self.placed(t_s).state
+    }
+
     fn inflation(&self, t_s: f64) -> f64 {
         self.target.clearance_m + self.target.uncertainty.radius_m(t_s)
+    }
+
+    fn capsule(&self, placed: &Placed, inflation_m: f64) -> Capsule {
+        let t = self.target.target;
+        let (c, s) = placed.course;
+        let h = 0.5 * t.length_m;
+        let (x, y) = (placed.state.x_m, placed.state.y_m);
+        Capsule {
+            a: (x - h * c, y - h * s),
+            b: (x + h * c, y + h * s),
+            radius_m: 0.5 * t.beam_m + inflation_m,
+        }
     }
 }
 
 impl Swept for FramedTarget<'_> {
     fn capsule_at(&self, t_s: f64) -> Capsule {
-        let t = self.target.target;
-        hull_capsule(t.length_m, t.beam_m, &self.state(t_s), self.inflation(t_s))
+        self.capsule(&self.placed(t_s), self.inflation(t_s))
     }
 
     fn capsules_over(&self, t0_s: f64, t1_s: f64, out: &mut Vec<Capsule>) {
         out.clear();
-        let t = self.target.target;
         let v_max = self.target.max_speed_m_s();
         // The uncertainty grows with time: its largest value in the span is at the end.
         let inflation = self.inflation(t0_s).max(self.inflation(t1_s));
@@ -100,16 +170,11 @@ impl Swept for FramedTarget<'_> {
             // On [a, b) the course is constant (a waypoint's instant takes the course of
             // the leg it starts, and belongs to the next piece): only the centre moves,
             // at most v_max · (b − a)/2 from its place at the middle.
-            let mid = self.state(0.5 * (a + b));
-            out.push(hull_capsule(
-                t.length_m,
-                t.beam_m,
-                &mid,
-                inflation + v_max * 0.5 * (b - a),
-            ));
+            let mid = self.placed(0.5 * (a + b));
+            out.push(self.capsule(&mid, inflation + v_max * 0.5 * (b - a)));
         };
         let mut from = t0_s;
-        if let TargetMotion::Route(points) = &t.motion {
+        if let TargetMotion::Route(points) = &self.target.target.motion {
             let start = self.target.start_time_s;
             for p in points {
                 let time = p.t_s - start;
@@ -183,7 +248,7 @@ impl OwnMotion<'_> {
         (i0..i1)
             .map(|k| {
                 let (a, b) = (&self.poses[k], &self.poses[k + 1]);
-                let len = (b.x_m - a.x_m).hypot(b.y_m - a.y_m);
+                let len = norm(b.x_m - a.x_m, b.y_m - a.y_m);
                 let kappa = a.curvature_1_m.abs().max(b.curvature_1_m.abs());
                 len * (b.heading_rad - a.heading_rad).abs() / 8.0
                     + len * len * kappa / 8.0
@@ -208,8 +273,8 @@ impl OwnMotion<'_> {
 /// let crossing = |y0: f64| Target { id: "T".into(), length_m: 10.0, beam_m: 4.0,
 ///     motion: TargetMotion::ConstantVelocity { x_m: 50.0, y_m: y0, course_rad: std::f64::consts::FRAC_PI_2, speed_m_s: 2.0 } };
 /// let check = |target: &Target| {
-///     let region = FramedTarget { target: PredictedTarget { target, start_time_s: 0.0, clearance_m: 0.0,
-///         uncertainty: Uncertainty { base_m: 0.0, growth_m_per_s: 0.0 } }, shift: (0.0, 0.0), rotation_rad: 0.0 };
+///     let region = FramedTarget::new(PredictedTarget { target, start_time_s: 0.0, clearance_m: 0.0,
+///         uncertainty: Uncertainty { base_m: 0.0, growth_m_per_s: 0.0 } }, (0.0, 0.0), 0.0);
 ///     primitive_clear(&OwnMotion { poses: &poses, offset: (0.0, 0.0), depart_s: 0.0, footprint: &hull }, &region)
 /// };
 /// assert!(!check(&crossing(-50.0)));   // there at 25 s when we are
@@ -220,7 +285,7 @@ pub fn primitive_clear(own: &OwnMotion<'_>, region: &impl Swept) -> bool {
         return true;
     }
     let mut scratch = Scratch {
-        hull: Vec::with_capacity(own.footprint.vertices().len()),
+        hull: Vec::new(),
         capsules: Vec::new(),
     };
     let last = (own.poses.len() - 1) as f64;
@@ -248,7 +313,7 @@ fn stretch_clear(
     let reach = own.footprint.reach_m();
     let mut d = 0.0f64;
     let mut take = |p: Point, th: f64| {
-        d = d.max((p.0 - pm.0).hypot(p.1 - pm.1) + reach * (th - thm).abs());
+        d = d.max(norm(p.0 - pm.0, p.1 - pm.1) + reach * (th - thm).abs());
     };
     take(p0, th0);
     take(p1, th1);
@@ -260,8 +325,16 @@ fn stretch_clear(
     }
     d += own.allowance(s0, s1);
     let Scratch { hull, capsules } = scratch;
-    own.hull_at(pm, thm, hull);
     region.capsules_over(t0, t1, capsules);
+    // The hull lies within `reach` of its reference point: far from every capsule, clear
+    // without placing it.
+    if capsules
+        .iter()
+        .all(|c| point_segment_distance(pm, c.a, c.b) > c.radius_m + d + reach)
+    {
+        return true;
+    }
+    own.hull_at(pm, thm, hull);
     if capsules
         .iter()
         .all(|c| segment_polygon_distance(c.a, c.b, hull) > c.radius_m + d)

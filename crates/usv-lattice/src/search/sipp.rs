@@ -8,18 +8,22 @@
 //! primitives to speed 0) and waiting or turning on the spot there are the ways to let
 //! another vessel pass, besides going round it.
 //!
-//! - At a state at rest, the safe intervals are the maximal runs of the *wait grid*
-//!   (`k · wait_step_s`) in which the hull at rest is clear ([`TimeObstacles::rest_clear`]);
-//!   the node keeps the earliest arrival in each run, from which every later time in the
-//!   run is reached by waiting (SIPP's argument). It departs at its arrival, or at any
-//!   later time of the wait grid up to `max_wait_s` while the wait stays clear.
-//! - A state under way has one interval (it cannot wait): the node keeps the earliest
-//!   arrival, as SIPP does for every state. This is where the search is not the
-//!   time-expanded optimum in general (a later arrival under way can be worth more than
-//!   an earlier one): `crates/usv-lattice/tests/sipp.rs` compares it with a brute-force
-//!   time-expanded search on five small cases; it is optimal on three and, on two, far
-//!   costlier than the optimum (never below it). Keying states under way by their arrival
-//!   time as well (or by the intervals of the moves out of them) would close that gap.
+//! - At a state at rest, the safe intervals are the maximal runs of clear *wait-grid
+//!   blocks* (`[k·step, (k+1)·step]`, [`TimeObstacles::rest_clear`], each block asked once
+//!   per state); the node keeps the earliest arrival in each run, from which every later
+//!   time in the run is reached by waiting (SIPP's argument). It departs at its arrival,
+//!   or at any later time of the wait grid up to `max_wait_s` while the wait stays clear.
+//!   The argument needs the wait that a plan makes to fit in `max_wait_s`: a later
+//!   arrival in the same run could wait longer, and is pruned.
+//! - A state under way cannot wait. By default it has one interval, and the node keeps
+//!   the earliest arrival, as SIPP does for every state. That is not the time-expanded
+//!   optimum in general (a later arrival under way can get through where the earliest is
+//!   blocked). With [`SippConfig::exact_under_way`] states under way are keyed by their
+//!   exact arrival time instead: the search is then the time-expanded search under way
+//!   and SIPP at rest, and `crates/usv-lattice/tests/sipp.rs` shows it equal to a
+//!   brute-force time-expanded search on every one of its cases (the default misses the
+//!   optimum on one of them by far). The price is a node per distinct arrival: on the
+//!   Imazu cases 1–9 it expanded 1–60 times as many states, for the same costs.
 //!
 //! The heuristic is the static one (2D Dijkstra, free-space table, Euclidean): waits and
 //! soft costs only add cost, so it stays admissible. Edges are checked against the map as
@@ -58,6 +62,9 @@ pub struct SippConfig {
     pub cancel: Option<Arc<AtomicBool>>,
     /// Use the free-space table when there is one.
     pub use_table: bool,
+    /// Key states under way by their exact arrival time (the time-expanded search there):
+    /// optimal, at the price of a node per distinct arrival.
+    pub exact_under_way: bool,
 }
 
 impl Default for SippConfig {
@@ -68,6 +75,7 @@ impl Default for SippConfig {
             max_expansions: None,
             cancel: None,
             use_table: true,
+            exact_under_way: false,
         }
     }
 }
@@ -121,6 +129,44 @@ impl TimedPlan {
 const UNDER_WAY: u64 = u64::MAX;
 /// Tags of arrivals at rest in a wait-grid block that is not clear at rest: `BLOCK + k`.
 const BLOCK: u64 = 1 << 62;
+
+/// Per state at rest, whether each wait-grid block `[k·step, (k+1)·step]` is clear at rest
+/// and where the run of clear blocks holding it starts (a state's safe intervals are those
+/// runs), filled from block 0 as far as the search asks, each block asked once.
+#[derive(Default)]
+struct RestBlocks {
+    /// `(clear, run start)` per block, per state.
+    known: HashMap<u64, Vec<(bool, u32)>>,
+}
+
+impl RestBlocks {
+    /// The blocks of `key` up to `k` at least.
+    fn upto<T: TimeObstacles>(
+        &mut self,
+        moving: &T,
+        key: StateKey,
+        step: f64,
+        k: usize,
+    ) -> &[(bool, u32)] {
+        let blocks = self.known.entry(key.0).or_default();
+        while blocks.len() <= k {
+            let j = blocks.len();
+            let clear = moving.rest_clear(
+                key.col(),
+                key.row(),
+                key.local(),
+                j as f64 * step,
+                (j + 1) as f64 * step,
+            );
+            let start = match blocks.last() {
+                Some(&(true, s)) if clear => s,
+                _ => j as u32,
+            };
+            blocks.push((clear, start));
+        }
+        blocks
+    }
+}
 
 struct Node {
     key: StateKey,
@@ -181,36 +227,23 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
         self.lattice.speeds()[usize::from(s.speed)] == 0.0
     }
 
-    /// The interval tag of arriving at rest at `(col, row, local)` at `t`.
+    /// The interval tag of arriving at rest at `(col, row, local)` at `t`: the first block
+    /// of the run of clear wait-grid blocks holding `t` (`BLOCK + k` when `t`'s own block
+    /// is not clear at rest).
+    #[allow(clippy::too_many_arguments)]
     fn rest_tag<T: TimeObstacles>(
         &self,
         moving: &T,
+        blocks: &mut RestBlocks,
         step: f64,
-        col: i32,
-        row: i32,
-        local: u16,
+        key: StateKey,
         t: f64,
     ) -> u64 {
-        let k = (t / step).floor().max(0.0) as u64;
-        let block_clear = |j: u64| moving.rest_clear(col, row, local, j as f64 * step, t);
-        if !moving.rest_clear(col, row, local, k as f64 * step, (k + 1) as f64 * step) {
-            return BLOCK + k;
+        let k = (t / step).floor().max(0.0) as usize;
+        match blocks.upto(moving, key, step, k)[k] {
+            (true, start) => u64::from(start),
+            (false, _) => BLOCK + k as u64,
         }
-        // The run's first block: the smallest j ≤ k with [j·step, t] clear (monotone in j).
-        let (mut lo, mut hi) = (0u64, k);
-        if block_clear(0) {
-            return 0;
-        }
-        // block_clear(lo) false, block_clear(hi) true.
-        while hi - lo > 1 {
-            let mid = lo + (hi - lo) / 2;
-            if block_clear(mid) {
-                hi = mid;
-            } else {
-                lo = mid;
-            }
-        }
-        hi
     }
 
     /// Plans `query` among `moving`, reusing `cache` for the 2D heuristic.
@@ -285,9 +318,12 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
             return Err(SearchError::NoPath { expansions: 0 });
         }
         let step = cfg.wait_step_s;
-        let tag_of = |col: i32, row: i32, local: u16, t: f64| {
-            if self.at_rest(local) {
-                self.rest_tag(moving, step, col, row, local, t)
+        let mut blocks = RestBlocks::default();
+        let tag_of = |blocks: &mut RestBlocks, key: StateKey, t: f64| {
+            if self.at_rest(key.local()) {
+                self.rest_tag(moving, blocks, step, key, t)
+            } else if cfg.exact_under_way {
+                t.to_bits()
             } else {
                 UNDER_WAY
             }
@@ -305,7 +341,7 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
             depart: 0.0,
             closed: false,
         });
-        index.insert((start_key.0, tag_of(sc, sr, start_local, 0.0)), 0);
+        index.insert((start_key.0, tag_of(&mut blocks, start_key, 0.0)), 0);
         open.push(Open {
             f: h0,
             g: 0.0,
@@ -315,6 +351,7 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
         let mut expansions = 0u64;
         let mut generated = 0u64;
         let mut departures: Vec<f64> = Vec::new();
+        let mut seen_tags: Vec<u64> = Vec::new();
         while let Some(Open { node, g, .. }) = open.pop() {
             let n = &nodes[node as usize];
             if n.closed || g > n.g {
@@ -358,14 +395,18 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
             departures.clear();
             departures.push(t);
             if self.at_rest(local) {
-                let mut k = (t / step).floor() as u64 + 1;
-                loop {
-                    let d = k as f64 * step;
-                    if d - t > cfg.max_wait_s || !moving.rest_clear(col, row, local, t, d) {
-                        break;
+                // To the next grid time, then whole blocks while each is clear.
+                let first = (t / step).floor() as usize + 1;
+                let last = ((t + cfg.max_wait_s) / step).floor() as usize;
+                if last >= first && moving.rest_clear(col, row, local, t, first as f64 * step) {
+                    let known = blocks.upto(moving, key, step, last);
+                    departures.push(first as f64 * step);
+                    for (k, &(clear, _)) in known.iter().enumerate().take(last).skip(first) {
+                        if !clear {
+                            break;
+                        }
+                        departures.push((k + 1) as f64 * step);
                     }
-                    departures.push(d);
-                    k += 1;
                 }
             }
             for e in l.edges_from(local) {
@@ -387,14 +428,14 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                     continue;
                 }
                 let nkey = StateKey::pack(nc, nr, e.end_local);
-                let mut seen_tags: Vec<u64> = Vec::new();
+                seen_tags.clear();
                 for &d in &departures {
                     generated += 1;
                     if !moving.edge_clear(col, row, e, d) {
                         continue;
                     }
                     let arrival = d + e.duration_s;
-                    let tag = tag_of(nc, nr, e.end_local, arrival);
+                    let tag = tag_of(&mut blocks, nkey, arrival);
                     if seen_tags.contains(&tag) {
                         continue;
                     }
