@@ -188,7 +188,15 @@ pub fn j_theta_inverse(eta: &Vector6<f64>) -> Matrix6<f64> {
 }
 
 /// Wraps an angle to (−π, π].
+///
+/// An angle already in range is returned as it is (exactly, and without the `fmod` that
+/// was a twentieth of a closed-loop step; through `rem_euclid` a negative angle came back
+/// rounded to the ulp of 2π).
+#[inline]
 pub fn wrap_angle(a: f64) -> f64 {
+    if a > -std::f64::consts::PI && a <= std::f64::consts::PI {
+        return a;
+    }
     let two_pi = std::f64::consts::TAU;
     let mut w = a.rem_euclid(two_pi);
     if w > std::f64::consts::PI {

@@ -1,5 +1,5 @@
-//! The RK4 step allocates nothing: counted with a global allocator wrapper, on the measuring
-//! thread only (the test harness's own threads allocate when they like, e.g. to report a
+//! The RK4 step and the followers' steps allocate nothing: counted with a global allocator
+//! wrapper, on the measuring thread only (the test harness's own threads allocate when they like, e.g. to report a
 //! slow test on a busy machine).
 
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -10,6 +10,10 @@ use usv_dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind}
 use usv_dynamics::model::{Command, Model, State};
 use usv_dynamics::simulate::rk4_step;
 use usv_dynamics::vessel::Vessel;
+
+use std::sync::Arc;
+use usv_dynamics::follower::{FollowerConfig, TrolleyConfig};
+use usv_dynamics::guidance::path::{PathPoint, ReferencePath};
 
 struct Counting;
 
@@ -76,4 +80,76 @@ fn rk4_step_does_not_allocate() {
         0,
         "allocations in 10 000 RK4 steps"
     );
+}
+
+/// A closed-loop step (follower command + RK4) allocates nothing, for both followers, while
+/// sailing, turning on the spot and holding at the end.
+#[test]
+fn follower_steps_do_not_allocate() {
+    let model = Model::new(Vessel::gunnerus()).unwrap();
+    let env = EnvironmentSchedule::constant(Environment {
+        current: Current {
+            speed_m_s: 0.3,
+            direction_rad: 1.0,
+        },
+        wind: Wind {
+            speed_m_s: 8.0,
+            direction_from_rad: 0.5,
+        },
+    });
+    // 60 m north at 2 m/s, slowing to rest, a pivot of 0.3 rad, then 20 m on the new heading
+    let mut points: Vec<PathPoint> = (0..=60)
+        .map(|i| {
+            let n = i as f64;
+            PathPoint {
+                north_m: n,
+                speed_m_s: (2.0f64).min(0.2 * (60.0 - n)).max(0.0),
+                t_s: n / 1.5,
+                ..PathPoint::default()
+            }
+        })
+        .collect();
+    let t_pivot = points[60].t_s;
+    points.push(PathPoint {
+        north_m: 60.0,
+        heading_rad: 0.3,
+        t_s: t_pivot + 20.0,
+        ..PathPoint::default()
+    });
+    for i in 1..=20 {
+        let d = i as f64;
+        points.push(PathPoint {
+            north_m: 60.0 + d * 0.3f64.cos(),
+            east_m: d * 0.3f64.sin(),
+            heading_rad: 0.3,
+            curvature_1_m: 0.0,
+            speed_m_s: 1.0,
+            t_s: t_pivot + 20.0 + d,
+        });
+    }
+    let path = Arc::new(ReferencePath::new(points, 2.0).unwrap());
+    for config in [
+        FollowerConfig::default(),
+        FollowerConfig::TrolleyPid(TrolleyConfig::default()),
+    ] {
+        let start = State::default();
+        let mut follower = config
+            .build(&model, Arc::clone(&path), 0.01, &start)
+            .unwrap();
+        let mut s = start;
+        ALLOCATIONS.with(|n| n.set(0));
+        COUNTING.with(|c| c.set(true));
+        for k in 0..15_000 {
+            let t = k as f64 * 0.01;
+            let cmd = follower.command(t, &s);
+            s = rk4_step(&model, t, &s, &cmd, &env, 0.01);
+        }
+        COUNTING.with(|c| c.set(false));
+        assert!(s.eta[0].is_finite() && s.eta[0] > 30.0, "{:?}", s.eta);
+        assert_eq!(
+            ALLOCATIONS.with(Cell::get),
+            0,
+            "allocations in 15 000 closed-loop steps ({config:?})"
+        );
+    }
 }

@@ -238,7 +238,7 @@ impl LosFollower {
         let path = Arc::clone(&self.path);
         let leg = path.legs()[self.leg];
         let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
-        let p = path.project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
+        let p = path.project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.hint = p.segment;
         let along = speed_along(state, &p);
         let c = &self.config;
@@ -320,7 +320,7 @@ impl LosFollower {
         let (n, e) = (state.eta[0], state.eta[1]);
         let p = self
             .path
-            .project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
+            .project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         let crab = self.los.crab_angle_rad(0.0);
         self.signals = target.signals(self.leg, &p, state, &out, crab);
         out.command

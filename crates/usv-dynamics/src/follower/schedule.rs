@@ -53,6 +53,6 @@ impl Schedule {
 /// The vessel's speed over ground along the path's direction at `p` (m/s).
 pub(crate) fn speed_along(state: &State, p: &Projection) -> f64 {
     let (vn, ve) = state.ground_velocity_ned();
-    let (st, ct) = p.tangent_rad.sin_cos();
+    let (st, ct) = p.tangent_sin_cos;
     vn * ct + ve * st
 }

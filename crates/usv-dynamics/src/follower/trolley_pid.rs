@@ -386,7 +386,7 @@ impl TrolleyPidFollower {
         let path = Arc::clone(&self.path);
         let leg = path.legs()[self.leg];
         let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
-        let p = path.project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
+        let p = path.project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.hint = p.segment;
         // steering: β → filter → PID → filter → azimuth
         let beta = self
@@ -460,7 +460,7 @@ impl TrolleyPidFollower {
         let (n, e) = (state.eta[0], state.eta[1]);
         let p = self
             .path
-            .project(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
+            .project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.signals = target.signals(self.leg, &p, state, &out, 0.0);
         out.command
     }

@@ -111,6 +111,8 @@ pub struct Projection {
     pub cross_track_m: f64,
     /// The path's direction at the closest point, clockwise from north (rad).
     pub tangent_rad: f64,
+    /// Its sine and cosine (worked out once per segment, with the path).
+    pub tangent_sin_cos: (f64, f64),
     /// Curvature there (1/m, positive to starboard).
     pub curvature_1_m: f64,
     /// Planned speed there (m/s).
@@ -138,6 +140,8 @@ pub struct ReferencePath {
     s_m: Vec<f64>,
     /// Direction of each segment `i → i + 1` (rad; for a pivot, the heading there).
     chord_rad: Vec<f64>,
+    /// (sin, cos) of each `chord_rad`: the projection of every control step needs them.
+    chord_sin_cos: Vec<(f64, f64)>,
     legs: Vec<Leg>,
 }
 
@@ -214,6 +218,7 @@ impl ReferencePath {
                 .collect(),
             points,
             s_m,
+            chord_sin_cos: chord_rad.iter().map(|c| c.sin_cos()).collect(),
             chord_rad,
         })
     }
@@ -330,29 +335,96 @@ impl ReferencePath {
         let hi = hi.clamp(lo + 1, leg.last);
         let mut best = (f64::INFINITY, lo, 0.0);
         for i in lo..hi {
-            let (a, b) = (&self.points[i], &self.points[i + 1]);
-            let (dn, de) = (b.north_m - a.north_m, b.east_m - a.east_m);
-            let len2 = dn * dn + de * de;
-            let f = if len2 > 0.0 {
-                (((north_m - a.north_m) * dn + (east_m - a.east_m) * de) / len2).clamp(0.0, 1.0)
-            } else {
-                0.0
-            };
-            let d2 = (north_m - a.north_m - f * dn).powi(2) + (east_m - a.east_m - f * de).powi(2);
+            let (d2, f) = self.segment_distance2(i, north_m, east_m);
             if d2 < best.0 {
                 best = (d2, i, f);
             }
         }
         let (_, i, f) = best;
+        self.projection_on(i, f, north_m, east_m)
+    }
+
+    /// The closest point to (north, east) on leg `leg` near sample `hint`: from the segment
+    /// at `hint`, walks along the leg, segment by segment, while the distance falls, never
+    /// past `window_m` of arc from `hint`. A few segments a step where [`Self::project`]
+    /// scans the whole window; the same point wherever the distance to the path has a
+    /// single minimum within the window (a leg that does not turn back on itself within
+    /// it: lattice paths bend at radii of tens of metres, the window is 10 m). For a
+    /// follower that projects every step from the last closest point.
+    ///
+    /// ```
+    /// use usv_dynamics::guidance::path::{PathPoint, ReferencePath};
+    /// let p = |n: f64| PathPoint { north_m: n, speed_m_s: 2.0, t_s: n / 2.0, ..PathPoint::default() };
+    /// let path = ReferencePath::new((0..=40).map(|i| p(i as f64)).collect(), 2.0).unwrap();
+    /// let near = path.project_near(0, 12.3, 1.0, 10, 10.0);
+    /// assert_eq!(near, path.project(0, 12.3, 1.0, 10, 10.0));
+    /// assert!((near.s_m - 12.3).abs() < 1e-12 && near.segment == 12);
+    /// ```
+    pub fn project_near(
+        &self,
+        leg: usize,
+        north_m: f64,
+        east_m: f64,
+        hint: usize,
+        window_m: f64,
+    ) -> Projection {
+        let leg = self.legs[leg.min(self.legs.len() - 1)];
+        // segments i → i + 1 of the leg: i in first..last
+        let start = hint.clamp(leg.first, leg.last - 1);
+        let s_hint = self.s_m[start];
+        let (mut d2, mut f) = self.segment_distance2(start, north_m, east_m);
+        let mut i = start;
+        // ahead first (the vessel moves on), strictly closer only: of equal distances the
+        // window scan keeps the first segment
+        while i + 1 < leg.last && self.s_m[i + 1] - s_hint < window_m {
+            let (d2_next, f_next) = self.segment_distance2(i + 1, north_m, east_m);
+            if d2_next >= d2 {
+                break;
+            }
+            (i, d2, f) = (i + 1, d2_next, f_next);
+        }
+        if i == start {
+            // behind, ties included (an earlier segment as close is the scan's choice)
+            while i > leg.first && s_hint - self.s_m[i] < window_m {
+                let (d2_prev, f_prev) = self.segment_distance2(i - 1, north_m, east_m);
+                if d2_prev > d2 {
+                    break;
+                }
+                (i, d2, f) = (i - 1, d2_prev, f_prev);
+            }
+        }
+        self.projection_on(i, f, north_m, east_m)
+    }
+
+    /// The squared distance from (north, east) to segment `i` → `i + 1` and the fraction of
+    /// the segment where its closest point is.
+    #[inline]
+    fn segment_distance2(&self, i: usize, north_m: f64, east_m: f64) -> (f64, f64) {
+        let (a, b) = (&self.points[i], &self.points[i + 1]);
+        let (dn, de) = (b.north_m - a.north_m, b.east_m - a.east_m);
+        let len2 = dn * dn + de * de;
+        let f = if len2 > 0.0 {
+            (((north_m - a.north_m) * dn + (east_m - a.east_m) * de) / len2).clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        let d2 = (north_m - a.north_m - f * dn).powi(2) + (east_m - a.east_m - f * de).powi(2);
+        (d2, f)
+    }
+
+    /// The projection at fraction `f` of segment `i` of (north, east).
+    #[inline]
+    fn projection_on(&self, i: usize, f: f64, north_m: f64, east_m: f64) -> Projection {
         let (a, b) = (&self.points[i], &self.points[i + 1]);
         let tangent = self.chord_rad[i];
-        let (st, ct) = tangent.sin_cos();
+        let (st, ct) = self.chord_sin_cos[i];
         let lerp = |x: f64, y: f64| x + f * (y - x);
         Projection {
             segment: i,
             s_m: lerp(self.s_m[i], self.s_m[i + 1]),
             cross_track_m: -(north_m - a.north_m) * st + (east_m - a.east_m) * ct,
             tangent_rad: tangent,
+            tangent_sin_cos: (st, ct),
             curvature_1_m: lerp(a.curvature_1_m, b.curvature_1_m),
             speed_m_s: lerp(a.speed_m_s, b.speed_m_s),
             acceleration_m_s2: match b.t_s - a.t_s {
