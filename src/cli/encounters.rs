@@ -41,6 +41,10 @@ pub struct EncountersArgs {
     /// Write the table as CSV here.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Write each case's Foxglove logs with the targets here: `<case>.plan.mcap` and, with
+    /// --closed-loop, `<case>.closed_loop.mcap`.
+    #[arg(long)]
+    pub mcap_dir: Option<PathBuf>,
     /// Replace output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -53,20 +57,18 @@ pub fn run(args: &EncountersArgs) -> Result<u8, CliError> {
     {
         refuse_existing(path, args.force)?;
     }
-    if !(args.replan_period.is_finite() && args.replan_period > 0.0) {
-        return Err(CliError::bad_input(format!(
-            "--replan-period {}: must be a number of seconds > 0",
-            args.replan_period
-        )));
-    }
-    let set = match &args.primitives {
-        Some(p) => read_file(p, None)?,
-        None => bundled::gunnerus_primitives()?,
-    };
     let options = SuiteOptions {
         closed_loop: args.closed_loop,
         replan_period_s: args.replan_period,
+        mcap_dir: args.mcap_dir.clone(),
+        replace: args.force,
         ..SuiteOptions::default()
+    };
+    // checked before the primitives load and the cases run
+    options.validate()?;
+    let set = match &args.primitives {
+        Some(p) => read_file(p, None)?,
+        None => bundled::gunnerus_primitives()?,
     };
     let (among, blind) = (AmongTraffic::default(), IgnoreTraffic::default());
     let case_planner: &dyn CasePlanner = if args.baseline { &blind } else { &among };

@@ -100,6 +100,8 @@ fn flag(field: Field) -> &'static str {
         | Field::InitialVelocity => field.describe(),
         Field::SweepJob => "--job",
         Field::Threads => "--threads",
+        Field::ReplanPeriod => "--replan-period",
+        Field::TrafficStartTime => "--traffic-start-time",
     }
 }
 

@@ -13,7 +13,11 @@ use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
 use usv_engine::lattice::search::CellCostRule;
-use usv_engine::output::{FollowOutputs, PlanOutputs, PlanReport, write_plan_outputs};
+use usv_engine::output::{
+    FollowOutputs, PlanOutputs, PlanReport, TrafficLayer, write_plan_outputs,
+    write_plan_outputs_among,
+};
+use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
 use super::follow::{SailArgs, sail_setup, write_and_report};
@@ -105,6 +109,20 @@ pub struct PlanArgs {
     pub follow_svg: Option<PathBuf>,
     #[arg(long)]
     pub follow_mcap: Option<PathBuf>,
+    /// Other vessels (a traffic JSON, docs/traffic-format.md): plan among them in space
+    /// and time (safe intervals, COLREGs costs); the JSON gains the targets' encounters,
+    /// separations and the time waited, the SVG and MCAP draw them.
+    #[arg(long, conflicts_with_all = ["sbpl_env", "follow"])]
+    pub traffic: Option<PathBuf>,
+    /// The traffic file's clock at the start (s): the targets are where the file puts them
+    /// at this time.
+    #[arg(
+        long,
+        requires = "traffic",
+        default_value_t = 0.0,
+        allow_hyphen_values = true
+    )]
+    pub traffic_start_time: f64,
     /// Replace output files that exist.
     #[arg(long)]
     pub force: bool,
@@ -208,6 +226,13 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     // Every value is checked before the (slow) loading of the map and the set.
     planner_options.validate()?;
     options.validate()?;
+    let traffic = match &args.traffic {
+        Some(path) => {
+            check_plan_options(&options)?;
+            Some(Traffic::load(path)?)
+        }
+        None => None,
+    };
     if let Some(cfg) = &args.sbpl_env {
         let footprint = match &args.footprint {
             None => SbplFootprint::Point,
@@ -236,6 +261,23 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let goal = parse_pose(goal, "goal")?;
     let map = load_map(map, args.resolution)?;
     let set = read_file(&args.primitives, None)?;
+    if let Some(traffic) = traffic {
+        let among = Among {
+            traffic: &traffic,
+            start_time_s: args.traffic_start_time,
+            options: &TrafficOptions::default(),
+        };
+        plan_among_and_write(
+            map,
+            set,
+            &planner_options,
+            (start, goal),
+            options,
+            &among,
+            outputs,
+        )?;
+        return Ok(exit::OK);
+    }
     let Some((model, follow_options)) = sail else {
         return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
     };
@@ -276,6 +318,67 @@ pub fn plan_and_write(
     Ok(exit::OK)
 }
 
+/// The traffic of a plan among targets.
+struct Among<'a> {
+    traffic: &'a Traffic,
+    start_time_s: f64,
+    options: &'a TrafficOptions,
+}
+
+/// Plans among `among`'s targets (Ctrl-C cancels), writes the outputs with the targets (a
+/// failed plan too) and prints a line about the path and each target.
+fn plan_among_and_write(
+    map: OccupancyMap,
+    set: PrimitiveSet,
+    planner_options: &PlannerOptions,
+    (start, goal): (MapPose, MapPose),
+    mut options: PlanOptions,
+    among: &Among<'_>,
+    outputs: PlanOutputs<'_>,
+) -> Result<(), CliError> {
+    let footprint = set.spec.footprint.clone();
+    let planner = Planner::new(map, set, planner_options)?;
+    options.cancel = Some(cancel_on_ctrl_c());
+    let result = planner.plan_in_traffic(
+        &start,
+        &goal,
+        among.traffic,
+        among.start_time_s,
+        &options,
+        among.options,
+    );
+    let report = PlanReport::in_traffic(&result, start, goal, among.options);
+    let layer = TrafficLayer::planned(among.traffic, among.start_time_s, among.options);
+    write_plan_outputs_among(&report, planner.map(), &footprint, Some(&layer), outputs)?;
+    let found = result?;
+    let path = &found.path;
+    println!(
+        "path found among {} targets: {:.1} s ({:.1} s waiting), {:.1} m, cost {:.3}, {} expansions in {:.3} s",
+        found.traffic.targets.len(),
+        path.duration_s,
+        found.traffic.waited_s,
+        path.length_m,
+        path.cost,
+        path.expansions,
+        path.planning_time_s,
+    );
+    for t in &found.traffic.targets {
+        println!(
+            "  {}: {}, closest {:.1} m at {:.1} s",
+            t.id, t.encounter, t.min_separation_m, t.min_separation_t_s
+        );
+    }
+    Ok(())
+}
+
+/// A flag Ctrl-C raises (a second Ctrl-C while the first is handled ends the process).
+fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
+    let cancel = Arc::new(AtomicBool::new(false));
+    let flag = cancel.clone();
+    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+    cancel
+}
+
 /// [`plan_and_write`], giving back the planner and the path.
 fn plan_write(
     map: OccupancyMap,
@@ -287,11 +390,7 @@ fn plan_write(
 ) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
     let planner = Planner::new(map, set, planner_options)?;
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    // A second Ctrl-C while the first is being handled ends the process as usual.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    options.cancel = Some(cancel);
+    options.cancel = Some(cancel_on_ctrl_c());
     let result = planner.plan(&start, &goal, &options);
     let report = PlanReport::new(&result, start, goal);
     write_plan_outputs(&report, planner.map(), &footprint, outputs)?;

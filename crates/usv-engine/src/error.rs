@@ -105,6 +105,10 @@ pub enum Field {
     SweepJob,
     /// Worker threads.
     Threads,
+    /// The closed loop's replanning period among traffic (s).
+    ReplanPeriod,
+    /// The traffic clock at a plan's start (s).
+    TrafficStartTime,
 }
 
 impl Field {
@@ -153,6 +157,8 @@ impl Field {
             Self::InitialVelocity => "initial velocity ν₀",
             Self::SweepJob => "sweep job index",
             Self::Threads => "worker threads",
+            Self::ReplanPeriod => "replanning period (s)",
+            Self::TrafficStartTime => "traffic clock at the start (s)",
         }
     }
 }

@@ -9,15 +9,18 @@ use usv_engine::encounters::{
     self as suite, AmongTraffic, CasePlanner, IgnoreTraffic, SuiteOptions,
 };
 
-use crate::errors::{invalid, to_py};
+use crate::errors::to_py;
 use crate::primitives::PyPrimitiveSet;
 use crate::run::without_gil;
 
 /// Runs the encounter suite of a folder of case files; one dict per case (the CLI's
 /// `usv encounters --json` rows: collisions, min_cpa_m, time_to_cpa_s, compliance_score,
-/// overhead, planning_time_s, closed_loop, metrics per target).
+/// overhead, planning_time_s, closed_loop, metrics per target). With `mcap_dir`, each
+/// case's Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
+/// `closed_loop` `<case>.closed_loop.mcap`; existing ones only with `overwrite`).
 #[pyfunction]
-#[pyo3(signature = (cases, *, primitives = None, closed_loop = false, replan_period_s = 5.0, baseline = false))]
+#[pyo3(signature = (cases, *, primitives = None, closed_loop = false, replan_period_s = 5.0, baseline = false, mcap_dir = None, overwrite = false))]
+#[allow(clippy::too_many_arguments)]
 pub fn encounters(
     py: Python<'_>,
     cases: PathBuf,
@@ -25,20 +28,21 @@ pub fn encounters(
     closed_loop: bool,
     replan_period_s: f64,
     baseline: bool,
+    mcap_dir: Option<PathBuf>,
+    overwrite: bool,
 ) -> PyResult<Vec<Py<PyAny>>> {
-    if !(replan_period_s.is_finite() && replan_period_s > 0.0) {
-        return Err(invalid(format!(
-            "replan_period_s = {replan_period_s}: must be a number of seconds > 0"
-        )));
-    }
-    let set = match primitives {
-        Some(p) => (*p.set).clone(),
-        None => bundled::gunnerus_primitives().map_err(to_py)?,
-    };
     let options = SuiteOptions {
         closed_loop,
         replan_period_s,
+        mcap_dir,
+        replace: overwrite,
         ..SuiteOptions::default()
+    };
+    // checked before the primitives load and the cases run
+    options.validate().map_err(to_py)?;
+    let set = match primitives {
+        Some(p) => (*p.set).clone(),
+        None => bundled::gunnerus_primitives().map_err(to_py)?,
     };
     let rows = without_gil(py, move || {
         let (among, blind) = (AmongTraffic::default(), IgnoreTraffic::default());

@@ -105,6 +105,8 @@ fn argument(field: Field) -> &'static str {
         Field::InitialVelocity => "nu0",
         Field::SweepJob => "jobs",
         Field::Threads => "threads",
+        Field::ReplanPeriod => "replan_period_s",
+        Field::TrafficStartTime => "traffic_start_time_s",
     }
 }
 

@@ -8,6 +8,7 @@
 //! lattice planner among the targets, [`IgnoreTraffic`] the static planner (the baseline:
 //! it does not see them).
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -17,10 +18,16 @@ use usv_dynamics::model::Model;
 use crate::encounters::case::{Case, Deviation};
 use crate::encounters::metrics::{EncounterMetrics, evaluate};
 use crate::encounters::track::Track;
-use crate::error::Result;
+use crate::error::{Error, Field, Result};
 use crate::follow::{FollowOptions, ReplanOptions, sail_planned_with};
 use crate::options::{PlanOptions, PlannerOptions};
+use crate::output::traffic::TrafficLayer;
+use crate::output::{
+    FollowOutputs, PlanOutputs, PlanReport, refuse_existing, write_follow_outputs_among,
+    write_plan_outputs_among,
+};
 use crate::planner::{MapPose, PlannedPath, Planner};
+use crate::traffic::predict::Uncertainty;
 use crate::traffic::{Traffic, TrafficOptions};
 
 /// Plans among traffic: from `start` to `goal` given `traffic`'s predictions, the start
@@ -37,6 +44,15 @@ pub trait CasePlanner: Sync {
     ) -> Result<PlannedPath>;
     /// Its name in tables.
     fn name(&self) -> &'static str;
+    /// The minimum passing distance it keeps from a target's hull (m; for the logs'
+    /// regions). The default: [`TrafficOptions`]'s.
+    fn passing_distance_m(&self) -> f64 {
+        TrafficOptions::default().min_passing_distance_m
+    }
+    /// The prediction uncertainty it plans with (for the logs' regions).
+    fn uncertainty(&self) -> Uncertainty {
+        TrafficOptions::default().uncertainty
+    }
 }
 
 /// The static planner, blind to the targets: the baseline.
@@ -95,6 +111,12 @@ impl CasePlanner for AmongTraffic {
     fn name(&self) -> &'static str {
         "lattice among traffic (SIPP, COLREGs costs)"
     }
+    fn passing_distance_m(&self) -> f64 {
+        self.traffic.min_passing_distance_m
+    }
+    fn uncertainty(&self) -> Uncertainty {
+        self.traffic.uncertainty
+    }
 }
 
 /// How to run the suite.
@@ -111,6 +133,13 @@ pub struct SuiteOptions {
     pub plan_options: PlanOptions,
     /// How the planner was prepared (margin; for the follower's corridor).
     pub planner_options: PlannerOptions,
+    /// Write each case's Foxglove logs into this folder, with the targets
+    /// ([`crate::output::traffic`]): `<case>.plan.mcap` (the plan among the predicted
+    /// targets) and, in closed loop, `<case>.closed_loop.mcap` (the run among the true
+    /// targets, with the prediction of each replan).
+    pub mcap_dir: Option<PathBuf>,
+    /// Replace logs that exist in `mcap_dir` (else they are refused before the suite runs).
+    pub replace: bool,
 }
 
 impl Default for SuiteOptions {
@@ -121,7 +150,45 @@ impl Default for SuiteOptions {
             follow: FollowOptions::default(),
             plan_options: PlanOptions::default(),
             planner_options: PlannerOptions::default(),
+            mcap_dir: None,
+            replace: false,
         }
+    }
+}
+
+impl SuiteOptions {
+    /// Checks the suite's own settings (the replanning period: finite, > 0 and at most an
+    /// hour) and the closed loop's and the plans' options.
+    ///
+    /// ```
+    /// use usv_engine::encounters::SuiteOptions;
+    /// assert!(SuiteOptions::default().validate().is_ok());
+    /// let bad = SuiteOptions { replan_period_s: 0.0, ..SuiteOptions::default() };
+    /// assert!(bad.validate().unwrap_err().to_string().contains("replanning period"));
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        let p = self.replan_period_s;
+        if !(p.is_finite() && p > 0.0 && p <= 3600.0) {
+            return Err(Error::InvalidValue {
+                field: Field::ReplanPeriod,
+                value: p.to_string(),
+                reason: "must be a number of seconds > 0 and ≤ 3600",
+            });
+        }
+        self.follow.validate()?;
+        self.plan_options.validate()?;
+        self.planner_options.validate()
+    }
+
+    /// The logs of case `name` in [`SuiteOptions::mcap_dir`]: the plan's, the closed
+    /// loop's.
+    pub fn log_paths(&self, name: &str) -> Option<(PathBuf, PathBuf)> {
+        self.mcap_dir.as_ref().map(|dir| {
+            (
+                dir.join(format!("{name}.plan.mcap")),
+                dir.join(format!("{name}.closed_loop.mcap")),
+            )
+        })
     }
 }
 
@@ -259,6 +326,25 @@ pub fn run_case(
     row.overhead = (plan.duration_s - static_plan.duration_s) / static_plan.duration_s;
     row.planning_time_s = plan.planning_time_s;
     row.metrics = Some(m);
+    if let Some((plan_log, _)) = options.log_paths(&case.name) {
+        let layer = TrafficLayer {
+            truth: case.truth.clone(),
+            predictions: vec![(0.0, case.prediction_at(0.0))],
+            start_time_s: 0.0,
+            clearance_m: case_planner.passing_distance_m(),
+            uncertainty: case_planner.uncertainty(),
+        };
+        write_plan_outputs_among(
+            &PlanReport::new(&Ok(plan.clone()), case.start, case.goal),
+            planner.map(),
+            &planner.primitive_set().spec.footprint,
+            Some(&layer),
+            PlanOutputs {
+                mcap: Some(&plan_log),
+                ..PlanOutputs::default()
+            },
+        )?;
+    }
     if options.closed_loop {
         row.closed_loop = Some(sail_case(
             case,
@@ -303,6 +389,28 @@ pub fn sail_case(
         &follow,
         &replan,
     )?;
+    if let Some((_, run_log)) = options.log_paths(&case.name) {
+        let layer = TrafficLayer {
+            truth: case.truth.clone(),
+            predictions: run
+                .plans
+                .iter()
+                .map(|p| (p.from_t_s, case.prediction_at(p.from_t_s)))
+                .collect(),
+            start_time_s: 0.0,
+            clearance_m: case_planner.passing_distance_m(),
+            uncertainty: case_planner.uncertainty(),
+        };
+        write_follow_outputs_among(
+            &run,
+            planner.map(),
+            Some(&layer),
+            FollowOutputs {
+                mcap: Some(&run_log),
+                ..FollowOutputs::default()
+            },
+        )?;
+    }
     let own = Track::from_samples(&run.samples);
     let t_end = own.span_s().1;
     let m = evaluate(&own, &own_hull, &case.truth_tracks(t_end), 0.0, t_end);
@@ -317,6 +425,34 @@ pub fn sail_case(
     })
 }
 
+/// Refuses, before anything runs, a log of the suite that exists (unless
+/// [`SuiteOptions::replace`]), and creates the folder.
+fn refuse_existing_logs(cases: &[Case], options: &SuiteOptions) -> Result<()> {
+    let Some(dir) = &options.mcap_dir else {
+        return Ok(());
+    };
+    let mut names: Vec<String> = cases.iter().map(|c| c.name.clone()).collect();
+    if options.closed_loop {
+        for (name, d) in standard_deviations() {
+            if cases.iter().any(|c| c.name == name) {
+                names.push(format!("{name}+{}", d.label()));
+            }
+        }
+    }
+    for name in names {
+        if let Some((plan_log, run_log)) = options.log_paths(&name) {
+            refuse_existing(&plan_log, options.replace)?;
+            if options.closed_loop {
+                refuse_existing(&run_log, options.replace)?;
+            }
+        }
+    }
+    std::fs::create_dir_all(dir).map_err(|source| Error::Write {
+        path: dir.clone(),
+        source,
+    })
+}
+
 /// Runs every case (in order), and with `closed_loop` the standard deviations of the
 /// cases present too (closed loop only). `planner_for` gives the planner of a case's map.
 pub fn run_suite(
@@ -326,6 +462,8 @@ pub fn run_suite(
     model: &Model,
     options: &SuiteOptions,
 ) -> Result<Vec<CaseResult>> {
+    options.validate()?;
+    refuse_existing_logs(cases, options)?;
     let mut rows = Vec::with_capacity(cases.len());
     for case in cases {
         let planner = planner_for(case)?;

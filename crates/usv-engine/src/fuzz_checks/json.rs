@@ -82,6 +82,7 @@ fn build_report(u: &mut Unstructured) -> ArbResult<PlanReport> {
         goal_snap_m: opt(u, |u| Ok([finite(u)?, finite(u)?]))?,
         steps,
         poses,
+        traffic: None,
     })
 }
 

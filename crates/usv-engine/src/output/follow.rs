@@ -9,11 +9,12 @@ use serde::Serialize;
 use usv_dynamics::follower::FollowerMode;
 use usv_lattice::map::OccupancyMap;
 
-use super::follow_mcap::write_follow_mcap;
+use super::follow_mcap::write_follow_mcap_among;
 use super::map_panel::MapPanel;
 use super::mcap::{GridLayer, occupancy_cells};
 use super::plan::write;
 use super::svg::{Anchor, Axes, Style, Svg, TextStyle};
+use super::traffic::TrafficLayer;
 use crate::error::{Error, Result};
 use crate::follow::{FollowMetrics, FollowRun, FollowSample, FollowedPlan, ReplanEvent, Verdict};
 
@@ -201,6 +202,17 @@ pub fn write_follow_outputs(
     map: &OccupancyMap,
     outputs: FollowOutputs<'_>,
 ) -> Result<()> {
+    write_follow_outputs_among(run, map, None, outputs)
+}
+
+/// [`write_follow_outputs`] of a run among `traffic`: its log has the targets (see
+/// [`super::follow_mcap`]).
+pub fn write_follow_outputs_among(
+    run: &FollowRun,
+    map: &OccupancyMap,
+    traffic: Option<&TrafficLayer>,
+    outputs: FollowOutputs<'_>,
+) -> Result<()> {
     if let Some(path) = outputs.json {
         write(path, FollowReport::new(run).json().as_bytes())?;
     }
@@ -218,7 +230,7 @@ pub fn write_follow_outputs(
             source,
         };
         let file = std::fs::File::create(path).map_err(cannot_write)?;
-        write_follow_mcap(std::io::BufWriter::new(file), &grid, run)
+        write_follow_mcap_among(std::io::BufWriter::new(file), &grid, run, traffic)
             .map_err(|e| cannot_write(std::io::Error::other(e)))?;
     }
     Ok(())

@@ -10,6 +10,7 @@
 //! | `/tf` | `foxglove.FrameTransform` | one per sample |
 //! | `/vessel/hull` | `foxglove.SceneUpdate` | one per sample (red while touching) |
 //! | `/follower/signals` | `usv.FollowerSignals` | one per sample |
+//! | `/traffic/targets` | `foxglove.SceneUpdate` | a run among traffic only: the targets' hulls and hard regions at each sample passing another second, and at the last |
 //!
 //! Log and publish times are the sample times (ns from the run's start); the wall time of
 //! the run is not logged, so the same run gives the same bytes.
@@ -23,6 +24,7 @@ use super::follow::mode_name;
 use super::mcap::{
     FRAME_ID, GRID_SCHEMA, GridLayer, POSES_SCHEMA, SCENE_SCHEMA, grid_message, pose, time,
 };
+use super::traffic::{TARGETS_TOPIC, TrafficLayer, message_times};
 use crate::follow::{FollowRun, FollowSample};
 
 /// The vessel's frame in the transforms (child of [`FRAME_ID`]).
@@ -176,6 +178,18 @@ pub fn write_follow_mcap<W: Write + Seek>(
     grid: &GridLayer<'_>,
     run: &FollowRun,
 ) -> Result<(), mcap::McapError> {
+    write_follow_mcap_among(out, grid, run, None)
+}
+
+/// [`write_follow_mcap`] of a run among `traffic`: the targets too, on
+/// [`TARGETS_TOPIC`] (see the module's table). Without it, the bytes of
+/// [`write_follow_mcap`].
+pub fn write_follow_mcap_among<W: Write + Seek>(
+    out: W,
+    grid: &GridLayer<'_>,
+    run: &FollowRun,
+    traffic: Option<&TrafficLayer>,
+) -> Result<(), mcap::McapError> {
     let writer = mcap::Writer::with_options(out, mcap::WriteOptions::new().library("usv"))?;
     let mut log = Log {
         writer,
@@ -212,6 +226,19 @@ pub fn write_follow_mcap<W: Write + Seek>(
     let hull_channel = w.add_channel(scene_schema, "/vessel/hull", "json", &no_meta)?;
     let signals_channel =
         w.add_channel(signals_schema_id, "/follower/signals", "json", &no_meta)?;
+    let targets = match traffic {
+        Some(layer) => Some((
+            layer,
+            w.add_channel(scene_schema, TARGETS_TOPIC, "json", &no_meta)?,
+        )),
+        None => None,
+    };
+    let mut target_times = match targets {
+        Some(_) => message_times(run.samples.iter().map(|s| s.t_s)),
+        None => Vec::new(),
+    }
+    .into_iter()
+    .peekable();
 
     log.write(map_channel, 0.0, &grid_message(grid))?;
     let plan_message = |from_t_s: f64, poses: &[[f64; 6]]| {
@@ -245,6 +272,11 @@ pub fn write_follow_mcap<W: Write + Seek>(
         )?;
         log.write(hull_channel, s.t_s, &hull_message(s, &run.hull_m))?;
         log.write(signals_channel, s.t_s, &signals_message(s, &run.thrusters))?;
+        if let Some((layer, channel)) = targets {
+            while let Some(t) = target_times.next_if(|t| *t <= s.t_s + 1e-9) {
+                log.write(channel, t, &layer.scene_update(t))?;
+            }
+        }
     }
     for p in plans {
         log.write(

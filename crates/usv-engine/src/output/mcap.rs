@@ -13,6 +13,8 @@ use serde_json::{Value, json};
 use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
+use super::traffic::{TARGETS_TOPIC, TrafficLayer, message_times};
+
 /// An occupancy grid to log: `cells` row by row from the bottom (south) row, 0 free to
 /// 100 occupied, 255 unknown; `origin` = (x_m, y_m, yaw_rad) of the lower-left corner.
 #[derive(Debug, Clone, Copy)]
@@ -97,6 +99,21 @@ pub fn write_plan_mcap<W: Write + Seek>(
     footprint_m: &[[f64; 2]],
     footprint_every_s: f64,
 ) -> Result<(), mcap::McapError> {
+    write_plan_mcap_among(out, grid, poses, footprint_m, footprint_every_s, None)
+}
+
+/// [`write_plan_mcap`] of a plan among traffic: with `traffic`, the targets too on
+/// [`TARGETS_TOPIC`] (`foxglove.SceneUpdate`: each target's hull and hard region, every
+/// [`super::traffic::TARGETS_EVERY_S`] along the path and at its end), every message in
+/// time order. Without it, the bytes of [`write_plan_mcap`].
+pub fn write_plan_mcap_among<W: Write + Seek>(
+    out: W,
+    grid: &GridLayer<'_>,
+    poses: &[Pose],
+    footprint_m: &[[f64; 2]],
+    footprint_every_s: f64,
+    traffic: Option<&TrafficLayer>,
+) -> Result<(), mcap::McapError> {
     let mut writer = mcap::Writer::with_options(out, mcap::WriteOptions::new().library("usv"))?;
     let no_meta = BTreeMap::new();
     let grid_schema = writer.add_schema("foxglove.Grid", "jsonschema", GRID_SCHEMA.as_bytes())?;
@@ -114,6 +131,10 @@ pub fn write_plan_mcap<W: Write + Seek>(
     let path_channel = writer.add_channel(poses_schema, "/plan/path", "json", &no_meta)?;
     let footprint_channel =
         writer.add_channel(scene_schema, "/plan/footprints", "json", &no_meta)?;
+    let targets_channel = match traffic {
+        Some(_) => Some(writer.add_channel(scene_schema, TARGETS_TOPIC, "json", &no_meta)?),
+        None => None,
+    };
     let mut sequence = 0u32;
     let mut write = |writer: &mut mcap::Writer<W>, channel_id: u16, t_s: f64, message: Value| {
         let ns = (t_s.max(0.0) * 1e9).round() as u64;
@@ -140,11 +161,34 @@ pub fn write_plan_mcap<W: Write + Seek>(
         json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
     )?;
 
+    // the targets' times, merged in time order with the footprints' (targets first at a tie)
+    let mut target_times = match (traffic, targets_channel) {
+        (Some(_), Some(_)) => message_times(poses.iter().map(|p| p.t_s)),
+        _ => Vec::new(),
+    }
+    .into_iter()
+    .peekable();
+    let mut write_targets_until = |writer: &mut mcap::Writer<W>,
+                                   write: &mut dyn FnMut(
+        &mut mcap::Writer<W>,
+        u16,
+        f64,
+        Value,
+    ) -> Result<(), mcap::McapError>,
+                                   until_s: f64| {
+        while let Some(t) = target_times.next_if(|t| *t <= until_s + 1e-9) {
+            if let (Some(layer), Some(channel)) = (traffic, targets_channel) {
+                write(writer, channel, t, layer.scene_update(t))?;
+            }
+        }
+        Ok::<(), mcap::McapError>(())
+    };
     let mut next_s = 0.0;
     for (i, p) in poses.iter().enumerate() {
         if p.t_s + 1e-9 < next_s && i + 1 != poses.len() {
             continue;
         }
+        write_targets_until(&mut writer, &mut write, p.t_s)?;
         next_s = p.t_s + footprint_every_s;
         let (s, c) = p.heading_rad.sin_cos();
         let points: Vec<Value> = footprint_m
@@ -165,6 +209,7 @@ pub fn write_plan_mcap<W: Write + Seek>(
             json!({"deletions": [], "entities": [entity]}),
         )?;
     }
+    write_targets_until(&mut writer, &mut write, f64::INFINITY)?;
     writer.finish()?;
     Ok(())
 }

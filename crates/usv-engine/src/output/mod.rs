@@ -8,9 +8,11 @@ mod map_panel;
 pub mod mcap;
 pub mod plan;
 pub mod svg;
+pub mod traffic;
 
-pub use follow::{FollowOutputs, FollowReport, write_follow_outputs};
-pub use plan::{PlanOutputs, PlanReport, write_plan_outputs};
+pub use follow::{FollowOutputs, FollowReport, write_follow_outputs, write_follow_outputs_among};
+pub use plan::{PlanOutputs, PlanReport, write_plan_outputs, write_plan_outputs_among};
+pub use traffic::{TrafficLayer, TrafficReport};
 
 use std::path::Path;
 

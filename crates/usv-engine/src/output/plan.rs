@@ -11,12 +11,14 @@ use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::footprint::Footprint;
 
 use super::map_panel::MapPanel;
-use super::mcap::{GridLayer, occupancy_cells, write_plan_mcap};
+use super::mcap::{GridLayer, occupancy_cells, write_plan_mcap_among};
 use super::svg::{Style, Svg, TextStyle};
+use super::traffic::{TrafficLayer, TrafficReport, draw_targets};
 use usv_lattice::search::SearchError;
 
 use crate::error::{Error, Result};
-use crate::planner::{MapPose, PathStep, PlannedPath};
+use crate::planner::{MapPose, PathStep, PlannedPath, TrafficPath};
+use crate::traffic::TrafficOptions;
 
 /// What a plan run reports (the JSON output): the path if one was found, else the error.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -59,6 +61,10 @@ pub struct PlanReport {
     /// `[x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]` (`t_s` from the start);
     /// empty without a path.
     pub poses: Vec<[f64; 6]>,
+    /// A plan among traffic: the targets it saw, their encounters, separations and the
+    /// time waited (absent from a static plan's report).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub traffic: Option<TrafficReport>,
 }
 
 impl PlanReport {
@@ -82,36 +88,58 @@ impl PlanReport {
                 goal_snap_m: Some(p.goal_snap_m),
                 steps: p.steps.clone(),
                 poses: p.poses.iter().map(|q| q.to_array()).collect(),
+                traffic: None,
             },
-            Err(e) => Self {
-                found: false,
-                error: Some(e.to_string()),
-                start,
-                goal,
-                cost: None,
-                duration_s: None,
-                length_m: None,
-                expansions: e.expansions(),
-                // A search stopped by its budget says how long it ran.
-                planning_time_s: match e {
-                    Error::Search(SearchError::BudgetExhausted { elapsed_s, .. }) => {
-                        Some(*elapsed_s)
-                    }
-                    _ => None,
-                },
-                states_stored: match e {
-                    Error::Search(SearchError::BudgetExhausted { states_stored, .. }) => {
-                        Some(*states_stored)
-                    }
-                    _ => None,
-                },
-                search_memory_bytes: None,
-                epsilon_bound: None,
-                start_snap_m: None,
-                goal_snap_m: None,
-                steps: Vec::new(),
-                poses: Vec::new(),
+            Err(e) => Self::failed(e, start, goal),
+        }
+    }
+
+    /// The report of a failed plan.
+    fn failed(e: &Error, start: MapPose, goal: MapPose) -> Self {
+        Self {
+            found: false,
+            error: Some(e.to_string()),
+            start,
+            goal,
+            cost: None,
+            duration_s: None,
+            length_m: None,
+            expansions: e.expansions(),
+            // A search stopped by its budget says how long it ran.
+            planning_time_s: match e {
+                Error::Search(SearchError::BudgetExhausted { elapsed_s, .. }) => Some(*elapsed_s),
+                _ => None,
             },
+            states_stored: match e {
+                Error::Search(SearchError::BudgetExhausted { states_stored, .. }) => {
+                    Some(*states_stored)
+                }
+                _ => None,
+            },
+            search_memory_bytes: None,
+            epsilon_bound: None,
+            start_snap_m: None,
+            goal_snap_m: None,
+            steps: Vec::new(),
+            poses: Vec::new(),
+            traffic: None,
+        }
+    }
+
+    /// The report of a planning result among traffic (a found plan's report carries its
+    /// [`TrafficReport`]).
+    pub fn in_traffic(
+        result: &Result<TrafficPath>,
+        start: MapPose,
+        goal: MapPose,
+        options: &TrafficOptions,
+    ) -> Self {
+        match result {
+            Ok(p) => Self {
+                traffic: Some(TrafficReport::new(&p.traffic, options)),
+                ..Self::new(&Ok(p.path.clone()), start, goal)
+            },
+            Err(e) => Self::failed(e, start, goal),
         }
     }
 
@@ -149,6 +177,18 @@ pub fn write_plan_outputs(
     footprint: &FootprintSpec,
     outputs: PlanOutputs<'_>,
 ) -> Result<()> {
+    write_plan_outputs_among(report, map, footprint, None, outputs)
+}
+
+/// [`write_plan_outputs`] of a plan among `traffic`: the picture draws the targets'
+/// tracks, the log has them on [`super::traffic::TARGETS_TOPIC`].
+pub fn write_plan_outputs_among(
+    report: &PlanReport,
+    map: &OccupancyMap,
+    footprint: &FootprintSpec,
+    traffic: Option<&TrafficLayer>,
+    outputs: PlanOutputs<'_>,
+) -> Result<()> {
     let footprint = Footprint::new(footprint)?;
     if let Some(path) = outputs.json {
         write(path, report.json().as_bytes())?;
@@ -157,7 +197,10 @@ pub fn write_plan_outputs(
         write(path, report.csv().as_bytes())?;
     }
     if let Some(path) = outputs.svg {
-        write(path, plan_svg(report, map, &footprint)?.as_bytes())?;
+        write(
+            path,
+            plan_svg_among(report, map, &footprint, traffic)?.as_bytes(),
+        )?;
     }
     if let Some(path) = outputs.mcap {
         let cells = occupancy_cells(map);
@@ -172,12 +215,13 @@ pub fn write_plan_outputs(
             source,
         };
         let file = std::fs::File::create(path).map_err(cannot_write)?;
-        write_plan_mcap(
+        write_plan_mcap_among(
             std::io::BufWriter::new(file),
             &grid,
             &poses,
             footprint.vertices(),
             10.0,
+            traffic,
         )
         .map_err(|e| cannot_write(std::io::Error::other(e)))?;
     }
@@ -186,6 +230,17 @@ pub fn write_plan_outputs(
 
 /// The map (as an embedded image), the path, the footprint every 20 s, start and goal.
 pub fn plan_svg(report: &PlanReport, map: &OccupancyMap, footprint: &Footprint) -> Result<String> {
+    plan_svg_among(report, map, footprint, None)
+}
+
+/// [`plan_svg`] with the targets of `traffic`: each one's track over the plan (dashed),
+/// its hull every 20 s, its id, and the hard regions at the closest approach.
+pub fn plan_svg_among(
+    report: &PlanReport,
+    map: &OccupancyMap,
+    footprint: &Footprint,
+    traffic: Option<&TrafficLayer>,
+) -> Result<String> {
     let panel = MapPanel::of(map);
     let ((w_px, h_px), margin, axes) = (panel.size_px, panel.margin_px, panel.axes);
     let mut svg = Svg::new(w_px + 2.0 * margin, h_px + 2.0 * margin);
@@ -202,6 +257,19 @@ pub fn plan_svg(report: &PlanReport, map: &OccupancyMap, footprint: &Footprint) 
             svg.polygon(&axes.map(&placed), &outline);
             next_t = p[5] + 20.0;
         }
+    }
+    if let Some(layer) = traffic {
+        let duration = report.poses.last().map_or(0.0, |p| p[5]);
+        let closest = report
+            .traffic
+            .as_ref()
+            .and_then(|t| {
+                t.targets
+                    .iter()
+                    .min_by(|a, b| a.min_separation_m.total_cmp(&b.min_separation_m))
+            })
+            .map(|t| t.min_separation_t_s);
+        draw_targets(&mut svg, &axes, layer, duration, 20.0, closest);
     }
     let path: Vec<(f64, f64)> = report.poses.iter().map(|p| (p[0], p[1])).collect();
     svg.polyline(&axes.map(&path), &Style::stroke("#c0392b", 2.0));

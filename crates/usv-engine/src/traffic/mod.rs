@@ -37,7 +37,7 @@ pub mod spacetime;
 use std::path::Path;
 
 pub use error::{TrafficError, TrafficProblem};
-pub use options::TrafficOptions;
+pub use options::{TrafficOptions, check_plan_options};
 
 use crate::Result;
 

@@ -128,3 +128,34 @@ impl TrafficOptions {
         Ok(())
     }
 }
+
+/// Refuses the search options a plan among traffic does not apply (so that no face lets
+/// them pass silently): a time limit (its expansion budget and cancellation apply), the
+/// heuristic inflation ε ≠ 1 and the anytime search (the safe-interval search is optimal
+/// over its intervals, not inflated).
+///
+/// ```
+/// use usv_engine::PlanOptions;
+/// use usv_engine::traffic::check_plan_options;
+/// assert!(check_plan_options(&PlanOptions::default()).is_ok());
+/// let timed = PlanOptions { time_limit_s: Some(1.0), ..PlanOptions::default() };
+/// assert!(check_plan_options(&timed).unwrap_err().to_string().contains("time limit"));
+/// ```
+pub fn check_plan_options(options: &crate::PlanOptions) -> crate::Result<()> {
+    use crate::{Error, Field};
+    if let Some(t) = options.time_limit_s {
+        return Err(Error::InvalidValue {
+            field: Field::TimeLimit,
+            value: t.to_string(),
+            reason: "not applied by the search among traffic (use the expansion budget)",
+        });
+    }
+    if options.epsilon != 1.0 || options.anytime {
+        return Err(Error::InvalidValue {
+            field: Field::Epsilon,
+            value: options.epsilon.to_string(),
+            reason: "the search among traffic is not inflated nor anytime: ε must be 1",
+        });
+    }
+    Ok(())
+}
