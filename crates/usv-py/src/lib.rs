@@ -20,6 +20,7 @@ mod run;
 mod sbpl;
 mod spec;
 mod sweep;
+mod traffic;
 mod vessel;
 
 #[pymodule]
@@ -42,5 +43,8 @@ fn _usv(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<sweep::PySweep>()?;
     m.add_function(wrap_pyfunction!(sweep::read_sweep_table, m)?)?;
     m.add_function(wrap_pyfunction!(encounters::encounters, m)?)?;
+    m.add_class::<traffic::PyTraffic>()?;
+    m.add_class::<traffic::PyTrafficSummary>()?;
+    m.add_class::<traffic::PyTargetSeen>()?;
     Ok(())
 }

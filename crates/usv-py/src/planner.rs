@@ -15,7 +15,8 @@ use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
 use usv_engine::lattice::search::HeuristicCache;
 use usv_engine::options::validate_pose;
-use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs};
+use usv_engine::output::{PlanOutputs, PlanReport, TrafficLayer, write_plan_outputs_among};
+use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
 use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
 use crate::args::count;
@@ -25,6 +26,7 @@ use crate::follow::{PyFollowRun, RunSettings, VesselArg, replan_options};
 use crate::map::PyMap;
 use crate::primitives::{PyPrimitiveSet, check_overwrite};
 use crate::run::{interruptible, without_gil};
+use crate::traffic::{PyTraffic, PyTrafficSummary};
 
 /// A planned path in the map frame.
 #[pyclass(name = "Path", module = "usv._usv", frozen)]
@@ -33,6 +35,8 @@ pub struct PyPath {
     /// The (inflated) map it was planned on and the footprint, for the pictures and logs.
     map: Arc<OccupancyMap>,
     footprint: FootprintSpec,
+    /// The targets of a plan among traffic, for the pictures and logs (not pickled).
+    traffic: Option<Arc<TrafficLayer>>,
 }
 
 impl PyPath {
@@ -47,6 +51,7 @@ impl PyPath {
             report: PlanReport::new(&Ok(path.clone()), start, goal),
             map,
             footprint,
+            traffic: None,
         }
     }
 
@@ -80,7 +85,14 @@ impl PyPath {
     }
 
     fn write(&self, outputs: PlanOutputs<'_>) -> PyResult<()> {
-        write_plan_outputs(&self.report, &self.map, &self.footprint, outputs).map_err(to_py)
+        write_plan_outputs_among(
+            &self.report,
+            &self.map,
+            &self.footprint,
+            self.traffic.as_deref(),
+            outputs,
+        )
+        .map_err(to_py)
     }
 }
 
@@ -154,6 +166,13 @@ impl PyPath {
         (x, y)
     }
 
+    /// A plan among traffic: the targets it saw (encounter, closest approach), its least
+    /// separation and the time it waited; None for a static plan.
+    #[getter]
+    fn traffic(&self) -> Option<PyTrafficSummary> {
+        self.report.traffic.as_ref().map(PyTrafficSummary::new)
+    }
+
     /// The report `usv plan --json` writes; also written to `path` if given.
     #[pyo3(signature = (path = None, overwrite = false))]
     fn to_json(&self, path: Option<PathBuf>, overwrite: bool) -> PyResult<String> {
@@ -213,6 +232,7 @@ impl PyPath {
             report: serde_json::from_str(report_json).map_err(invalid)?,
             map: map.map.clone(),
             footprint: serde_json::from_str(footprint_json).map_err(invalid)?,
+            traffic: None,
         })
     }
 
@@ -288,6 +308,47 @@ impl PyPlanner {
         Ok(options)
     }
 
+    /// `plan(..., traffic=...)`: among the targets, the GIL released.
+    fn plan_among(
+        &self,
+        py: Python<'_>,
+        (start, goal): (MapPose, MapPose),
+        options: PlanOptions,
+        traffic: Arc<Traffic>,
+        start_time_s: f64,
+    ) -> PyResult<PyPath> {
+        check_plan_options(&options).map_err(|e| engine_error(py, &e))?;
+        let traffic_options = TrafficOptions::default();
+        let planner = self.planner.clone();
+        let among = traffic.clone();
+        let result = interruptible(py, move |cancel| {
+            planner.plan_in_traffic(
+                &start,
+                &goal,
+                &among,
+                start_time_s,
+                &PlanOptions {
+                    cancel: Some(cancel),
+                    ..options
+                },
+                &TrafficOptions::default(),
+            )
+        })?;
+        match result {
+            Ok(found) => {
+                let mut path = self.path(&found.path, start, goal);
+                path.report = PlanReport::in_traffic(&Ok(found), start, goal, &traffic_options);
+                path.traffic = Some(Arc::new(TrafficLayer::planned(
+                    &traffic,
+                    start_time_s,
+                    &traffic_options,
+                )));
+                Ok(path)
+            }
+            Err(e) => Err(engine_error(py, &e)),
+        }
+    }
+
     fn path(&self, path: &PlannedPath, start: MapPose, goal: MapPose) -> PyPath {
         PyPath::new(
             path,
@@ -355,9 +416,14 @@ impl PyPlanner {
     /// few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
     /// memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
     /// far when a budget runs out; otherwise `BudgetExhaustedError`.
+    ///
+    /// `traffic` (a `Traffic`, a list of target dicts, a dict with `targets`, or an (N, 6)
+    /// array, see `Traffic.from_array`): plan among these vessels in space and time, the
+    /// start at `traffic_start_time_s` on their clock, as `usv plan --traffic` does (no
+    /// time limit, ε = 1, no anytime there); the path's `traffic` says what it saw.
     #[pyo3(signature = (start, goal, *, epsilon = 1.0, anytime = false, time_limit = None,
         max_expansions = None, max_states = None, goal_tolerance_m = None,
-        goal_heading_tolerance_rad = 0.0))]
+        goal_heading_tolerance_rad = 0.0, traffic = None, traffic_start_time_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -371,6 +437,8 @@ impl PyPlanner {
         max_states: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
+        traffic: Option<&Bound<'_, PyAny>>,
+        traffic_start_time_s: f64,
     ) -> PyResult<PyPath> {
         let (start, goal) = (
             map_pose(&start, Field::Start, "start")?,
@@ -385,6 +453,10 @@ impl PyPlanner {
             goal_tolerance_m,
             goal_heading_tolerance_rad,
         })?;
+        if let Some(traffic) = traffic {
+            let traffic = PyTraffic::of(traffic)?;
+            return self.plan_among(py, (start, goal), options, traffic, traffic_start_time_s);
+        }
         let planner = self.planner.clone();
         let result = interruptible(py, move |cancel| {
             planner.plan(

@@ -13,7 +13,7 @@ use serde_json::{Value, json};
 use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
-use super::traffic::{TARGETS_TOPIC, TrafficLayer, message_times};
+use super::traffic::{TARGETS_TOPIC, TrafficLayer, grid_times};
 
 /// An occupancy grid to log: `cells` row by row from the bottom (south) row, 0 free to
 /// 100 occupied, 255 unknown; `origin` = (x_m, y_m, yaw_rad) of the lower-left corner.
@@ -104,8 +104,8 @@ pub fn write_plan_mcap<W: Write + Seek>(
 
 /// [`write_plan_mcap`] of a plan among traffic: with `traffic`, the targets too on
 /// [`TARGETS_TOPIC`] (`foxglove.SceneUpdate`: each target's hull and hard region, every
-/// [`super::traffic::TARGETS_EVERY_S`] along the path and at its end), every message in
-/// time order. Without it, the bytes of [`write_plan_mcap`].
+/// [`super::traffic::TARGETS_EVERY_S`] from the path's first pose and at its last, see
+/// [`grid_times`]), every message in time order. Without it, the bytes of [`write_plan_mcap`].
 pub fn write_plan_mcap_among<W: Write + Seek>(
     out: W,
     grid: &GridLayer<'_>,
@@ -163,7 +163,10 @@ pub fn write_plan_mcap_among<W: Write + Seek>(
 
     // the targets' times, merged in time order with the footprints' (targets first at a tie)
     let mut target_times = match (traffic, targets_channel) {
-        (Some(_), Some(_)) => message_times(poses.iter().map(|p| p.t_s)),
+        (Some(_), Some(_)) => match (poses.first(), poses.last()) {
+            (Some(first), Some(last)) => grid_times(first.t_s, last.t_s),
+            _ => Vec::new(),
+        },
         _ => Vec::new(),
     }
     .into_iter()

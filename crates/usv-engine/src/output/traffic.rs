@@ -269,6 +269,23 @@ pub fn message_times(times: impl IntoIterator<Item = f64>) -> Vec<f64> {
     out
 }
 
+/// The times of a plan log's target messages: every [`TARGETS_EVERY_S`] from `t0_s`, and
+/// `t1_s` (the path's last pose) if that grid misses it.
+///
+/// ```
+/// use usv_engine::output::traffic::grid_times;
+/// assert_eq!(grid_times(5.0, 7.5), vec![5.0, 6.0, 7.0, 7.5]);
+/// assert_eq!(grid_times(0.0, 2.0), vec![0.0, 1.0, 2.0]);
+/// ```
+pub fn grid_times(t0_s: f64, t1_s: f64) -> Vec<f64> {
+    let n = ((t1_s - t0_s).max(0.0) / TARGETS_EVERY_S + 1e-9).floor() as usize;
+    let mut out: Vec<f64> = (0..=n).map(|k| t0_s + k as f64 * TARGETS_EVERY_S).collect();
+    if out.last().is_some_and(|&t| t1_s > t + 1e-9) {
+        out.push(t1_s);
+    }
+    out
+}
+
 /// Draws each target's track over `[0, duration_s]` (log time) on `svg`: its path (dashed),
 /// its hull every `every_s`, its hard region at `region_t_s` if given, and its id at the
 /// start.

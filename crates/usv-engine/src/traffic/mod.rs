@@ -233,6 +233,23 @@ impl Traffic {
         parse::parse_value(value, None)
     }
 
+    /// Like [`Traffic::from_json_value_unnamed`] for a value built by an API (Python's
+    /// dicts), whose non-finite numbers are the strings `"NaN"`, `"inf"` and `"-inf"`
+    /// (JSON has no such numbers): they are refused as invalid values naming the target
+    /// and field, not as a malformed file.
+    ///
+    /// ```
+    /// use usv_engine::traffic::Traffic;
+    /// let v = serde_json::json!({"targets": [{"id": "A", "x_m": 0, "y_m": 0, "course_deg": 0,
+    ///     "speed_m_s": "NaN", "length_m": 30, "beam_m": 10}]});
+    /// let e = Traffic::from_api_value(&v).unwrap_err();
+    /// assert_eq!(e.kind(), usv_engine::ErrorKind::InvalidInput);
+    /// assert!(e.to_string().contains("`A`") && e.to_string().contains("speed_m_s"));
+    /// ```
+    pub fn from_api_value(value: &serde_json::Value) -> Result<Traffic> {
+        parse::parse_api_value(value)
+    }
+
     /// Loads a traffic file (JSON, at most 16 MiB).
     pub fn load(path: &Path) -> Result<Traffic> {
         parse::load(path)

@@ -24,10 +24,16 @@ const TARGET_KEYS: &[&str] = &[
     "route",
 ];
 const CV_KEYS: &[&str] = &["x_m", "y_m", "course_deg", "speed_m_s"];
+/// The non-finite numbers an API value may carry as strings.
+pub const NON_FINITE: [&str; 3] = ["NaN", "inf", "-inf"];
 const WAYPOINT_KEYS: &[&str] = &["t_s", "x_m", "y_m"];
 
 struct Ctx<'a> {
     path: Option<&'a Path>,
+    /// Read the strings `"NaN"`, `"inf"` and `"-inf"` as numbers (values from an API,
+    /// whose non-finite numbers JSON cannot hold: they are then refused by the validation,
+    /// naming the target and field, as the invalid values they are).
+    non_finite_strings: bool,
 }
 
 impl Ctx<'_> {
@@ -65,6 +71,15 @@ impl Ctx<'_> {
             Some(Value::Number(n)) => n.as_f64().ok_or_else(|| {
                 self.malformed(Some(target), Some(&field), format!("{n} is not a number"))
             }),
+            Some(Value::String(s))
+                if self.non_finite_strings && NON_FINITE.contains(&s.as_str()) =>
+            {
+                Ok(match s.as_str() {
+                    "NaN" => f64::NAN,
+                    "inf" => f64::INFINITY,
+                    _ => f64::NEG_INFINITY,
+                })
+            }
             Some(other) => Err(self.malformed(
                 Some(target),
                 Some(&field),
@@ -106,7 +121,26 @@ pub(super) fn parse_text(text: &str, path: Option<&Path>) -> Result<Traffic> {
 }
 
 pub(super) fn parse_value(value: &Value, path: Option<&Path>) -> Result<Traffic> {
-    let ctx = Ctx { path };
+    parse_with(
+        value,
+        Ctx {
+            path,
+            non_finite_strings: false,
+        },
+    )
+}
+
+pub(super) fn parse_api_value(value: &Value) -> Result<Traffic> {
+    parse_with(
+        value,
+        Ctx {
+            path: None,
+            non_finite_strings: true,
+        },
+    )
+}
+
+fn parse_with(value: &Value, ctx: Ctx<'_>) -> Result<Traffic> {
     let Value::Object(top) = value else {
         return Err(ctx.malformed(None, None, "expected an object with `targets`".into()));
     };
@@ -127,7 +161,7 @@ pub(super) fn parse_value(value: &Value, path: Option<&Path>) -> Result<Traffic>
         .enumerate()
         .map(|(i, v)| parse_target(&ctx, i, v))
         .collect::<Result<Vec<_>>>()?;
-    validate(&targets, path)?;
+    validate(&targets, ctx.path)?;
     Ok(Traffic { targets })
 }
 

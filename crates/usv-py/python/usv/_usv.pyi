@@ -1,6 +1,6 @@
 """Type stubs of the compiled extension `usv._usv` (re-exported by `usv`)."""
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from os import PathLike
 from typing import Any, Literal, final
 
@@ -287,6 +287,10 @@ class Path:
     """A planned path in the map frame."""
 
     @property
+    def traffic(self) -> TrafficSummary | None:
+        """A plan among traffic: the targets it saw, its least separation and the time it
+        waited; None for a static plan."""
+    @property
     def poses(self) -> npt.NDArray[np.float64]:
         """(N, 6) float64 [x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]."""
     @property
@@ -351,12 +355,20 @@ class Planner:
         max_states: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
+        traffic: _TrafficLike | None = None,
+        traffic_start_time_s: float = 0.0,
     ) -> Path:
         """Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
         `time_limit` (s) stops the search, the goal heuristic's set-up included, within a
         few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
         memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
-        far when a budget runs out; otherwise `BudgetExhaustedError`."""
+        far when a budget runs out; otherwise `BudgetExhaustedError`.
+
+        `traffic` (a `Traffic`, a list of target dicts, a dict with `targets`, or an (N, 6)
+        array, see `Traffic.from_array`): plan among these vessels in space and time, the
+        start at `traffic_start_time_s` on their clock, as `usv plan --traffic` does (no
+        time limit, epsilon 1 and no anytime there: `InvalidInputError`); the path's
+        `traffic` says what it saw. The GIL is released."""
     def plan_many(
         self,
         queries: Sequence[tuple[_PoseLike, _PoseLike]],
@@ -686,6 +698,8 @@ def encounters(
     closed_loop: bool = False,
     replan_period_s: float = 5.0,
     baseline: bool = False,
+    mcap_dir: _StrPath | None = None,
+    overwrite: bool = False,
 ) -> list[dict[str, Any]]:
     """Runs the encounter suite of the case files in `cases` (scenario JSON with inline
     traffic, e.g. scenarios/encounters): one dict per case, as `usv encounters --json`
@@ -693,5 +707,70 @@ def encounters(
     `overhead`, `planning_time_s`, `closed_loop` or None, `metrics` per target). With
     `closed_loop` every case is also sailed with the path follower, replanning every
     `replan_period_s` seconds, and the deviating-target variants are added. `baseline`
-    plans with the static planner, blind to the targets. The GIL is
-    released; bad input raises `InvalidInputError`."""
+    plans with the static planner, blind to the targets. With `mcap_dir`, each case's
+    Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
+    `closed_loop` `<case>.closed_loop.mcap`; existing ones only with `overwrite`). The GIL
+    is released; bad input raises `InvalidInputError`."""
+
+_TrafficLike = (
+    Traffic | Sequence[Mapping[str, Any]] | Mapping[str, Any] | npt.NDArray[np.float64]
+)
+
+@final
+class Traffic:
+    """Other vessels: each an id, a hull (`length_m` x `beam_m`) and a constant velocity or
+    a timed route (the traffic file's keys, docs/traffic-format.md)."""
+
+    def __new__(cls, targets: Sequence[Mapping[str, Any]] | Mapping[str, Any]) -> Traffic:
+        """From plain objects: a list of target dicts, or a dict with `targets`; NaN and
+        infinities raise `InvalidInputError` naming the target and field."""
+    @staticmethod
+    def load(path: _StrPath) -> Traffic:
+        """Reads a traffic file (JSON)."""
+    @staticmethod
+    def from_json(text: str) -> Traffic:
+        """Parses a traffic file's text."""
+    @staticmethod
+    def from_array(
+        array: npt.ArrayLike, ids: Sequence[str] | None = None
+    ) -> Traffic:
+        """Constant-velocity targets from an (N, 6) float array, one row a target:
+        `[x_m, y_m, course_deg, speed_m_s, length_m, beam_m]` (course in compass degrees,
+        the direction it moves towards); `ids` names them (default T1, T2, ...)."""
+    @property
+    def ids(self) -> list[str]: ...
+    def states_at(self, t_s: float) -> list[tuple[float, float, float, float]]:
+        """Each target's (x_m, y_m, course_rad, speed_m_s) at `t_s` on the traffic clock
+        (map frame, course counter-clockwise from east)."""
+    def __len__(self) -> int: ...
+
+@final
+class TargetSeen:
+    """One target as a plan among traffic saw it."""
+
+    @property
+    def id(self) -> str: ...
+    @property
+    def encounter(self) -> str:
+        """Its encounter at the start: head_on, crossing_give_way, crossing_stand_on,
+        overtaking, being_overtaken or no_risk."""
+    @property
+    def min_separation_m(self) -> float:
+        """The least hull-to-hull distance along the plan's poses, as predicted (m)."""
+    @property
+    def min_separation_t_s(self) -> float: ...
+
+@final
+class TrafficSummary:
+    """What a plan among traffic considered (`Path.traffic`)."""
+
+    @property
+    def start_time_s(self) -> float: ...
+    @property
+    def min_passing_distance_m(self) -> float: ...
+    @property
+    def min_separation_m(self) -> float | None: ...
+    @property
+    def waited_s(self) -> float: ...
+    @property
+    def targets(self) -> list[TargetSeen]: ...

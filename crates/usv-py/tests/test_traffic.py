@@ -1,0 +1,161 @@
+"""Planning among traffic from Python: the same plan as `usv plan --traffic`, the passing
+distance kept, the traffic given as a file, JSON, dicts or an array, typed errors naming the
+target and field, and the Foxglove log with the targets. Small scenes (300 m of open water,
+one target passing at about 100 m) keep each plan well under a second."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+import usv
+from conftest import GUNNERUS_USVP, REPO, require_cli, run_cli
+
+PASSING = {
+    "id": "P",
+    "x_m": 260.0,
+    "y_m": 290.0,
+    "course_deg": 180.0,
+    "speed_m_s": 2.0,
+    "length_m": 31.25,
+    "beam_m": 9.6,
+}
+START = (150.0, 30.0, math.pi / 2)
+GOAL = (150.0, 270.0, math.pi / 2)
+
+
+@pytest.fixture(scope="module")
+def sea(tmp_path_factory):
+    """A 300 x 300 m open-water map at 1 m cells, as an image file and a planner."""
+    folder = tmp_path_factory.mktemp("sea")
+    pgm = folder / "sea.pgm"
+    pgm.write_bytes(b"P5\n300 300\n255\n" + bytes([254]) * (300 * 300))
+    planner = usv.Planner(usv.Map.from_image(pgm, 1.0), usv.PrimitiveSet.load(GUNNERUS_USVP))
+    return folder, pgm, planner
+
+
+def test_a_plan_among_traffic_keeps_the_passing_distance_and_matches_the_cli(sea, tmp_path):
+    folder, pgm, planner = sea
+    path = planner.plan(START, GOAL, traffic=[PASSING])
+    summary = path.traffic
+    assert summary is not None
+    assert [t.id for t in summary.targets] == ["P"]
+    assert summary.min_separation_m is not None
+    assert summary.min_separation_m >= summary.min_passing_distance_m
+    assert summary.targets[0].min_separation_m == summary.min_separation_m
+    assert summary.waited_s >= 0.0
+    assert np.all(np.diff(path.poses[:, 5]) >= 0.0)
+    # the static plan has no summary
+    assert planner.plan(START, GOAL).traffic is None
+
+    # the same plan as the CLI for the same input
+    traffic_file = tmp_path / "traffic.json"
+    traffic_file.write_text(json.dumps({"targets": [PASSING]}))
+    out = tmp_path / "cli.json"
+    r = run_cli(
+        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
+        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
+        "--json", out,
+    )
+    assert r.returncode == 0, r.stderr
+    cli = json.loads(out.read_text())
+    assert np.array_equal(np.array(cli["poses"]), path.poses)
+    ours = json.loads(path.to_json())
+    assert ours["traffic"]["targets"] == cli["traffic"]["targets"]
+    assert ours["cost"] == cli["cost"]
+
+
+def test_traffic_from_a_file_json_dicts_and_an_array_plan_the_same(sea, tmp_path):
+    _, _, planner = sea
+    text = json.dumps({"targets": [PASSING]})
+    f = tmp_path / "t.json"
+    f.write_text(text)
+    row = [PASSING[k] for k in ("x_m", "y_m", "course_deg", "speed_m_s", "length_m", "beam_m")]
+    forms = [
+        usv.Traffic.load(f),
+        usv.Traffic.from_json(text),
+        usv.Traffic([PASSING]),
+        {"targets": [PASSING]},
+        np.array([row]),
+    ]
+    paths = [planner.plan(START, GOAL, traffic=t) for t in forms]
+    for p in paths[1:]:
+        assert np.array_equal(p.poses, paths[0].poses)
+    arr = usv.Traffic.from_array(np.array([row, row]) + [[0, 0, 0, 0, 0, 0], [0, 100, 0, 0, 0, 0]])
+    assert arr.ids == ["T1", "T2"] and len(arr) == 2
+    # compass 180 deg: south, the map's -y
+    (x, y, course, speed), _ = arr.states_at(10.0)
+    assert (x, y, speed) == (260.0, 270.0, 2.0)
+    assert math.isclose(course, -math.pi / 2)
+
+
+@pytest.mark.parametrize(
+    "key,value,kind",
+    [
+        ("speed_m_s", float("nan"), usv.InvalidInputError),
+        ("speed_m_s", -1.0, usv.InvalidInputError),
+        ("length_m", -3.0, usv.InvalidInputError),
+        ("beam_m", float("inf"), usv.InvalidInputError),
+        ("speed_m_s", "fast", usv.FileFormatError),
+    ],
+)
+def test_bad_targets_raise_typed_errors_naming_target_and_field(sea, key, value, kind):
+    _, _, planner = sea
+    bad = dict(PASSING, **{key: value})
+    with pytest.raises(kind, match=rf"`P`.*{key}"):
+        usv.Traffic([bad])
+    with pytest.raises(kind, match=rf"`P`.*{key}"):
+        planner.plan(START, GOAL, traffic=[bad])
+
+
+def test_array_errors_name_the_row_and_column(sea):
+    _, _, planner = sea
+    row = [260.0, 290.0, 180.0, float("nan"), 31.25, 9.6]
+    with pytest.raises(usv.InvalidInputError, match=r"`T1`.*speed_m_s"):
+        planner.plan(START, GOAL, traffic=np.array([row]))
+    with pytest.raises(usv.InvalidInputError, match="6 columns|columns, expected 6"):
+        usv.Traffic.from_array(np.zeros((1, 5)))
+
+
+def test_a_start_in_a_target_region_and_unapplied_options_are_refused(sea):
+    _, _, planner = sea
+    on_us = dict(PASSING, x_m=180.0, y_m=30.0)
+    with pytest.raises(usv.InvalidInputError, match=r"start lies inside .*`P`"):
+        planner.plan(START, GOAL, traffic=[on_us])
+    with pytest.raises(usv.InvalidInputError, match="time_limit"):
+        planner.plan(START, GOAL, traffic=[PASSING], time_limit=5.0)
+
+
+def test_the_log_has_the_targets(sea, tmp_path):
+    from mcap.reader import make_reader
+
+    _, _, planner = sea
+    path = planner.plan(START, GOAL, traffic=[PASSING])
+    log = tmp_path / "p.mcap"
+    path.to_mcap(log)
+    counts: dict[str, int] = {}
+    schemas: dict[str, str] = {}
+    with open(log, "rb") as f:
+        for schema, channel, message in make_reader(f).iter_messages():
+            counts[channel.topic] = counts.get(channel.topic, 0) + 1
+            schemas[channel.topic] = schema.name
+            if channel.topic == "/traffic/targets":
+                entities = json.loads(message.data)["entities"]
+                assert [e["id"] for e in entities] == ["target-P"]
+                assert len(entities[0]["lines"]) == 2  # hull and region
+    assert schemas["/traffic/targets"] == "foxglove.SceneUpdate"
+    # one message per second from the plan's first pose, and at its last
+    t = path.poses[:, 5]
+    span = t[-1] - t[0]
+    assert counts["/traffic/targets"] == math.floor(span) + 1 + int(span % 1.0 > 1e-9)
+    assert counts["/map"] == 1 and counts["/plan/path"] == 1
+
+
+def test_the_suite_checks_its_replanning_period_in_the_engine():
+    with pytest.raises(usv.InvalidInputError, match="replan_period_s"):
+        usv.encounters(REPO / "scenarios" / "encounters", replan_period_s=0.0)
+    with pytest.raises(usv.InvalidInputError, match="replan_period_s"):
+        usv.encounters(REPO / "scenarios" / "encounters", replan_period_s=float("nan"))
