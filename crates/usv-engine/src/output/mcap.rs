@@ -135,63 +135,40 @@ pub fn write_plan_mcap_among<W: Write + Seek>(
         Some(_) => Some(writer.add_channel(scene_schema, TARGETS_TOPIC, "json", &no_meta)?),
         None => None,
     };
-    let mut sequence = 0u32;
-    let mut write = |writer: &mut mcap::Writer<W>, channel_id: u16, t_s: f64, message: Value| {
-        let ns = (t_s.max(0.0) * 1e9).round() as u64;
-        sequence += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id,
-            sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        writer.write_to_known_channel(&header, message.to_string().as_bytes())
+    let mut log = Log {
+        writer,
+        sequence: 0,
     };
-
-    write(&mut writer, grid_channel, 0.0, grid_message(grid))?;
+    log.write(grid_channel, 0.0, &grid_message(grid))?;
 
     let path_poses: Vec<Value> = poses
         .iter()
         .map(|p| pose(p.x_m, p.y_m, p.heading_rad))
         .collect();
-    write(
-        &mut writer,
+    log.write(
         path_channel,
         0.0,
-        json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
+        &json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
     )?;
 
     // the targets' times, merged in time order with the footprints' (targets first at a tie)
-    let mut target_times = match (traffic, targets_channel) {
-        (Some(_), Some(_)) => match (poses.first(), poses.last()) {
-            (Some(first), Some(last)) => grid_times(first.t_s, last.t_s),
-            _ => Vec::new(),
-        },
+    let targets = traffic.zip(targets_channel);
+    let mut target_times = match (targets, poses.first(), poses.last()) {
+        (Some(_), Some(first), Some(last)) => grid_times(first.t_s, last.t_s),
         _ => Vec::new(),
     }
     .into_iter()
     .peekable();
-    let mut write_targets_until = |writer: &mut mcap::Writer<W>,
-                                   write: &mut dyn FnMut(
-        &mut mcap::Writer<W>,
-        u16,
-        f64,
-        Value,
-    ) -> Result<(), mcap::McapError>,
-                                   until_s: f64| {
-        while let Some(t) = target_times.next_if(|t| *t <= until_s + 1e-9) {
-            if let (Some(layer), Some(channel)) = (traffic, targets_channel) {
-                write(writer, channel, t, layer.scene_update(t))?;
-            }
-        }
-        Ok::<(), mcap::McapError>(())
-    };
     let mut next_s = 0.0;
     for (i, p) in poses.iter().enumerate() {
         if p.t_s + 1e-9 < next_s && i + 1 != poses.len() {
             continue;
         }
-        write_targets_until(&mut writer, &mut write, p.t_s)?;
+        if let Some((layer, channel)) = targets {
+            while let Some(t) = target_times.next_if(|t| *t <= p.t_s + 1e-9) {
+                log.write(channel, t, &layer.scene_update(t))?;
+            }
+        }
         next_s = p.t_s + footprint_every_s;
         let (s, c) = p.heading_rad.sin_cos();
         let points: Vec<Value> = footprint_m
@@ -205,16 +182,40 @@ pub fn write_plan_mcap_among<W: Write + Seek>(
             "lines": [{"type": 1, "pose": pose(0.0, 0.0, 0.0), "thickness": 2.0, "scale_invariant": true,
                        "points": points, "color": {"r": 0.1, "g": 0.4, "b": 0.9, "a": 1.0}, "colors": [], "indices": []}],
         });
-        write(
-            &mut writer,
+        log.write(
             footprint_channel,
             p.t_s,
-            json!({"deletions": [], "entities": [entity]}),
+            &json!({"deletions": [], "entities": [entity]}),
         )?;
     }
-    write_targets_until(&mut writer, &mut write, f64::INFINITY)?;
-    writer.finish()?;
+    if let Some((layer, channel)) = targets {
+        for t in target_times {
+            log.write(channel, t, &layer.scene_update(t))?;
+        }
+    }
+    log.writer.finish()?;
     Ok(())
+}
+
+/// A log being written: the writer and the messages' sequence number.
+struct Log<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    sequence: u32,
+}
+
+impl<W: Write + Seek> Log<W> {
+    fn write(&mut self, channel_id: u16, t_s: f64, message: &Value) -> Result<(), mcap::McapError> {
+        let ns = (t_s.max(0.0) * 1e9).round() as u64;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, message.to_string().as_bytes())
+    }
 }
 
 #[cfg(test)]

@@ -30,6 +30,9 @@ __all__ = [
     "ApfPath",
     "apf",
     "encounters",
+    "Traffic",
+    "TrafficSummary",
+    "TargetSeen",
 ]
 
 __version__: str
@@ -41,6 +44,10 @@ _PoseLike = Sequence[float]
 #: Wind or current: (speed_m_s, direction_deg), compass degrees (clockwise from north, the
 #: map's y axis); the wind blows *from* its direction, the current flows *towards* it.
 _SpeedDirection = tuple[float, float]
+#: Traffic as `Planner.plan(traffic=...)` takes it.
+_TrafficLike = (
+    Traffic | Sequence[Mapping[str, Any]] | Mapping[str, Any] | npt.NDArray[np.float64]
+)
 
 class UsvError(Exception):
     """Base class of every error the engine raises."""
@@ -712,9 +719,6 @@ def encounters(
     `closed_loop` `<case>.closed_loop.mcap`; existing ones only with `overwrite`). The GIL
     is released; bad input raises `InvalidInputError`."""
 
-_TrafficLike = (
-    Traffic | Sequence[Mapping[str, Any]] | Mapping[str, Any] | npt.NDArray[np.float64]
-)
 
 @final
 class Traffic:
