@@ -13,6 +13,8 @@ use serde_json::{Value, json};
 use usv_lattice::map::{Occupancy, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
+use super::traffic::{TARGETS_TOPIC, TrafficLayer, grid_times};
+
 /// An occupancy grid to log: `cells` row by row from the bottom (south) row, 0 free to
 /// 100 occupied, 255 unknown; `origin` = (x_m, y_m, yaw_rad) of the lower-left corner.
 #[derive(Debug, Clone, Copy)]
@@ -97,6 +99,21 @@ pub fn write_plan_mcap<W: Write + Seek>(
     footprint_m: &[[f64; 2]],
     footprint_every_s: f64,
 ) -> Result<(), mcap::McapError> {
+    write_plan_mcap_among(out, grid, poses, footprint_m, footprint_every_s, None)
+}
+
+/// [`write_plan_mcap`] of a plan among traffic: with `traffic`, the targets too on
+/// [`TARGETS_TOPIC`] (`foxglove.SceneUpdate`: each target's hull and hard region, every
+/// [`super::traffic::TARGETS_EVERY_S`] from the path's first pose and at its last, see
+/// [`grid_times`]), every message in time order. Without it, the bytes of [`write_plan_mcap`].
+pub fn write_plan_mcap_among<W: Write + Seek>(
+    out: W,
+    grid: &GridLayer<'_>,
+    poses: &[Pose],
+    footprint_m: &[[f64; 2]],
+    footprint_every_s: f64,
+    traffic: Option<&TrafficLayer>,
+) -> Result<(), mcap::McapError> {
     let mut writer = mcap::Writer::with_options(out, mcap::WriteOptions::new().library("usv"))?;
     let no_meta = BTreeMap::new();
     let grid_schema = writer.add_schema("foxglove.Grid", "jsonschema", GRID_SCHEMA.as_bytes())?;
@@ -114,36 +131,43 @@ pub fn write_plan_mcap<W: Write + Seek>(
     let path_channel = writer.add_channel(poses_schema, "/plan/path", "json", &no_meta)?;
     let footprint_channel =
         writer.add_channel(scene_schema, "/plan/footprints", "json", &no_meta)?;
-    let mut sequence = 0u32;
-    let mut write = |writer: &mut mcap::Writer<W>, channel_id: u16, t_s: f64, message: Value| {
-        let ns = (t_s.max(0.0) * 1e9).round() as u64;
-        sequence += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id,
-            sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        writer.write_to_known_channel(&header, message.to_string().as_bytes())
+    let targets_channel = match traffic {
+        Some(_) => Some(writer.add_channel(scene_schema, TARGETS_TOPIC, "json", &no_meta)?),
+        None => None,
     };
-
-    write(&mut writer, grid_channel, 0.0, grid_message(grid))?;
+    let mut log = Log {
+        writer,
+        sequence: 0,
+    };
+    log.write(grid_channel, 0.0, &grid_message(grid))?;
 
     let path_poses: Vec<Value> = poses
         .iter()
         .map(|p| pose(p.x_m, p.y_m, p.heading_rad))
         .collect();
-    write(
-        &mut writer,
+    log.write(
         path_channel,
         0.0,
-        json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
+        &json!({"timestamp": time(0.0), "frame_id": FRAME_ID, "poses": path_poses}),
     )?;
 
+    // the targets' times, merged in time order with the footprints' (targets first at a tie)
+    let targets = traffic.zip(targets_channel);
+    let mut target_times = match (targets, poses.first(), poses.last()) {
+        (Some(_), Some(first), Some(last)) => grid_times(first.t_s, last.t_s),
+        _ => Vec::new(),
+    }
+    .into_iter()
+    .peekable();
     let mut next_s = 0.0;
     for (i, p) in poses.iter().enumerate() {
         if p.t_s + 1e-9 < next_s && i + 1 != poses.len() {
             continue;
+        }
+        if let Some((layer, channel)) = targets {
+            while let Some(t) = target_times.next_if(|t| *t <= p.t_s + 1e-9) {
+                log.write(channel, t, &layer.scene_update(t))?;
+            }
         }
         next_s = p.t_s + footprint_every_s;
         let (s, c) = p.heading_rad.sin_cos();
@@ -158,15 +182,40 @@ pub fn write_plan_mcap<W: Write + Seek>(
             "lines": [{"type": 1, "pose": pose(0.0, 0.0, 0.0), "thickness": 2.0, "scale_invariant": true,
                        "points": points, "color": {"r": 0.1, "g": 0.4, "b": 0.9, "a": 1.0}, "colors": [], "indices": []}],
         });
-        write(
-            &mut writer,
+        log.write(
             footprint_channel,
             p.t_s,
-            json!({"deletions": [], "entities": [entity]}),
+            &json!({"deletions": [], "entities": [entity]}),
         )?;
     }
-    writer.finish()?;
+    if let Some((layer, channel)) = targets {
+        for t in target_times {
+            log.write(channel, t, &layer.scene_update(t))?;
+        }
+    }
+    log.writer.finish()?;
     Ok(())
+}
+
+/// A log being written: the writer and the messages' sequence number.
+struct Log<W: Write + Seek> {
+    writer: mcap::Writer<W>,
+    sequence: u32,
+}
+
+impl<W: Write + Seek> Log<W> {
+    fn write(&mut self, channel_id: u16, t_s: f64, message: &Value) -> Result<(), mcap::McapError> {
+        let ns = (t_s.max(0.0) * 1e9).round() as u64;
+        self.sequence += 1;
+        let header = mcap::records::MessageHeader {
+            channel_id,
+            sequence: self.sequence,
+            log_time: ns,
+            publish_time: ns,
+        };
+        self.writer
+            .write_to_known_channel(&header, message.to_string().as_bytes())
+    }
 }
 
 #[cfg(test)]
