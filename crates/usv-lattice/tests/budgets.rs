@@ -388,3 +388,98 @@ fn the_state_budget_stops_before_storing_more_states() {
         assert_eq!(same.edges, full.edges, "{mode:?}");
     }
 }
+
+#[test]
+fn the_memory_budget_stops_before_the_search_holds_more() {
+    let set = set16();
+    let lattice = grid16(&set);
+    let map = islands(300, 300, 5);
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
+    let q = query(&set, [3, 3], [295, 295]);
+    let memory = |limit: usize, mode| {
+        let mut c = cfg(mode);
+        c.max_memory_bytes = Some(limit);
+        planner.plan(&q, &c, &mut HeuristicCache::default())
+    };
+    for mode in MODES {
+        let full = planner
+            .plan(&q, &cfg(mode), &mut HeuristicCache::default())
+            .unwrap();
+        // What every search holds before its first expansion (the heuristic's distances,
+        // the empty index): too much for 1000 bytes.
+        let fixed = match memory(1000, mode) {
+            Err(SearchError::BudgetExhausted {
+                budget: Budget::Memory { held_bytes, .. },
+                expansions: 0,
+                ..
+            }) => held_bytes,
+            other => panic!("{mode:?}: {other:?}"),
+        };
+        let mut stopped_mid_search = false;
+        for limit in [
+            fixed + full.memory_bytes,
+            fixed + 2 * full.memory_bytes + (1 << 20),
+            fixed + 4 * full.memory_bytes + (4 << 20),
+        ] {
+            match memory(limit, mode) {
+                Err(SearchError::BudgetExhausted {
+                    budget:
+                        Budget::Memory {
+                            limit_bytes,
+                            held_bytes,
+                        },
+                    expansions,
+                    ..
+                }) => {
+                    assert_eq!(limit_bytes, limit);
+                    if expansions > 0 {
+                        assert!(held_bytes <= limit, "{mode:?}: {held_bytes} > {limit}");
+                        stopped_mid_search = true;
+                    } else {
+                        // Stopped at once only when the smallest allowance (1 MiB) did not fit.
+                        assert!(held_bytes + (1 << 20) > limit, "{mode:?}: {held_bytes}");
+                    }
+                }
+                // Within the budget (or the best path so far when it ran out): its arrays
+                // never held more than the limit.
+                Ok(p) => {
+                    assert!(p.memory_bytes + fixed <= limit, "{mode:?}: {}", p.memory_bytes);
+                    assert!(p.cost <= p.epsilon_bound * full.cost + 1e-9 * full.cost);
+                    if limit >= fixed + 4 * full.memory_bytes {
+                        // Room for every growth: the search is the unbounded one.
+                        assert_eq!(p.edges, full.edges, "{mode:?}");
+                    }
+                }
+                Err(e) => panic!("{mode:?} {limit}: {e:?}"),
+            }
+        }
+        if mode == SearchMode::AStar {
+            // Its arrays (3 MB) outgrow the smallest allowance: the budget of what the full
+            // search held stops it on the way.
+            assert!(stopped_mid_search, "{mode:?}");
+        }
+    }
+}
+
+#[test]
+fn a_memory_budget_smaller_than_the_heuristic_stops_before_expanding() {
+    let set = set16();
+    let lattice = grid16(&set);
+    let map = islands(200, 200, 5);
+    let planner = LatticeSearch::new(&lattice, &map).unwrap();
+    let q = query(&set, [3, 3], [195, 195]);
+    let mut c = cfg(SearchMode::AStar);
+    c.max_memory_bytes = Some(64 * 1024);
+    match planner.plan(&q, &c, &mut HeuristicCache::default()) {
+        Err(e @ SearchError::BudgetExhausted {
+            budget: Budget::Memory { held_bytes, .. },
+            expansions: 0,
+            ..
+        }) => {
+            // The 2D heuristic's distances alone: 8 bytes a map cell here (grid relaxation).
+            assert!(held_bytes >= 200 * 200 * 8, "{held_bytes}");
+            assert!(e.to_string().contains("memory budget exhausted"), "{e}");
+        }
+        other => panic!("{other:?}"),
+    }
+}

@@ -13,6 +13,15 @@ pub enum Budget {
     Expansions,
     /// The stored-state budget (`max_states`), which bounds the search's memory.
     States,
+    /// The memory budget (`max_memory_bytes`): the search stopped before it could hold more
+    /// than `limit_bytes`; it held `held_bytes` (its states, index, OPEN and the 2D
+    /// heuristic's distances).
+    Memory {
+        /// The budget, bytes.
+        limit_bytes: usize,
+        /// What the search held when it stopped, bytes.
+        held_bytes: usize,
+    },
 }
 
 impl std::fmt::Display for Budget {
@@ -21,6 +30,7 @@ impl std::fmt::Display for Budget {
             Self::Time => "time",
             Self::Expansions => "expansion",
             Self::States => "stored-state",
+            Self::Memory { .. } => "memory",
         })
     }
 }
@@ -33,6 +43,13 @@ fn budget_message(budget: Budget, expansions: u64, states_stored: usize, elapsed
         Budget::Time => {
             format!("time budget exhausted after {elapsed_s:.3} s ({spent}), no solution yet")
         }
+        Budget::Memory {
+            limit_bytes,
+            held_bytes,
+        } => format!(
+            "memory budget exhausted after {spent} ({held_bytes} bytes held, limit \
+             {limit_bytes}: the next growth could pass it), no solution yet"
+        ),
         _ => format!("{budget} budget exhausted after {spent}, no solution yet"),
     }
 }
@@ -78,7 +95,7 @@ pub enum SearchError {
         /// States expanded.
         expansions: u64,
     },
-    /// A budget (time, expansions or stored states) ran out before any solution was found.
+    /// A budget (time, expansions, stored states or memory) ran out before any solution was found.
     #[error("{}", budget_message(*budget, *expansions, *states_stored, *elapsed_s))]
     BudgetExhausted {
         /// Which budget ran out.

@@ -449,6 +449,14 @@ impl Grid2d {
     }
 }
 
+impl Grid2d {
+    /// Bytes of the stored distances, the grid's storage (fixed when it is made, so a memory
+    /// budget counts the same whether the grid came from the cache or not).
+    pub(crate) fn distance_bytes(&self) -> usize {
+        self.dist.0.capacity() * size_of::<u64>()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -218,6 +218,10 @@ impl<'a, O: Obstacles> LatticeSearch<'a, O> {
         s.grid.deadline = cfg.time_budget.and_then(|t| started.checked_add(t));
         // A band around the route, not a disc around the goal (see `Grid2d::aim`).
         s.grid.aim(l, [sc, sr]);
+        // The heuristic's distances and the empty arrays may already leave no room.
+        if let Some(stop) = s.over_memory() {
+            return Err(s.failure(&stop));
+        }
         let h0 = s.h(sc, sr, start_local, 0.0);
         if s.grid.interrupted {
             return Err(s.interruption());

@@ -104,6 +104,12 @@ pub struct SearchConfig {
     /// Stop before storing more than this many states (the search's memory grows with
     /// them: about 50-70 bytes each, see `Plan::memory_bytes`).
     pub max_states: Option<usize>,
+    /// Stop before the search could hold more than this many bytes: its states, index and
+    /// OPEN (`Plan::memory_bytes`) plus the 2D heuristic's distances. Checked with the
+    /// clock; it stops when what it holds plus as much again (the next growth of its arrays
+    /// at most doubles each) plus what one check interval can add would pass the limit, so
+    /// it never holds more, and may stop at half of it.
+    pub max_memory_bytes: Option<usize>,
     /// Stop after this much wall time, counted from the call (checked every
     /// `check_interval` expansions, and every few hundred cells the 2D heuristic settles).
     pub time_budget: Option<Duration>,
@@ -126,6 +132,7 @@ impl Default for SearchConfig {
             mode: SearchMode::AStar,
             max_expansions: None,
             max_states: None,
+            max_memory_bytes: None,
             time_budget: None,
             cancel: None,
             use_table: true,

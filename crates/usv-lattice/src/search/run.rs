@@ -127,7 +127,18 @@ pub(super) struct Run<'s, 'a, O: Obstacles> {
     check_mask: u64,
     /// `cfg.max_states`, or no limit.
     max_states: usize,
+    /// With a memory budget: bytes one check interval can add to the arrays at most, beyond
+    /// one doubling of what they hold (see [`Self::over_memory`]).
+    growth_floor_bytes: usize,
 }
+
+/// Bytes a new state can cost at most while no array doubles: its node, an OPEN entry per
+/// push and its index entry (a page of the paged index is counted in the fixed part).
+const STATE_BYTES_BOUND: usize = size_of::<Node>() + 2 * size_of::<u128>() + 16;
+
+/// The fixed part of the growth allowance: a new chunk of nodes and of index pages, and the
+/// first buckets of OPEN.
+const GROWTH_FIXED_BYTES: usize = 1 << 20;
 
 /// The width, in cost, of a bucket of the open list: 1/32 of the median edge cost. Measured
 /// (`cargo bench --bench planning`, `--bench crossing`): 1/8 to 1/128 are within a few per
@@ -235,6 +246,16 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             cfg,
             check_mask: u64::from(cfg.check_interval.max(1).next_power_of_two()) - 1,
             max_states: cfg.max_states.unwrap_or(usize::MAX),
+            growth_floor_bytes: if cfg.max_memory_bytes.is_some() {
+                let degree = (0..lattice.local_count())
+                    .map(|l| lattice.edges_from(l as u16).len())
+                    .max()
+                    .unwrap_or(0);
+                let interval = cfg.check_interval.max(1).next_power_of_two() as usize;
+                GROWTH_FIXED_BYTES + interval * degree * STATE_BYTES_BOUND
+            } else {
+                0
+            },
         }
     }
 
@@ -340,6 +361,22 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
         }
     }
 
+    /// The memory budget's stop, if what the search holds (its arrays and the 2D
+    /// heuristic's distances) plus what it may allocate before the next check could pass
+    /// `cfg.max_memory_bytes`: one doubling of every array (a `Vec` or hash table grows by
+    /// doubling, the chunked ones by less) or, while they are small, what one check interval
+    /// of new states can take.
+    pub(super) fn over_memory(&self) -> Option<Stop> {
+        let limit = self.cfg.max_memory_bytes?;
+        let arrays = self.memory_bytes();
+        let held = arrays + self.grid.distance_bytes();
+        let growth = arrays.max(self.growth_floor_bytes);
+        (held.saturating_add(growth) > limit).then_some(Stop::Budget(Budget::Memory {
+            limit_bytes: limit,
+            held_bytes: held,
+        }))
+    }
+
     pub(super) fn memory_bytes(&self) -> usize {
         self.nodes.capacity_bytes()
             + self.index.memory_bytes()
@@ -367,7 +404,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                         Stop::Budget(Budget::Time)
                     };
                 }
-                if let Some(stop) = self.interrupted() {
+                if let Some(stop) = self.interrupted().or_else(|| self.over_memory()) {
                     return stop;
                 }
             }
