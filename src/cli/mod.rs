@@ -63,6 +63,7 @@ fn flag(field: Field) -> &'static str {
         Field::TimeLimit => "--time-limit",
         Field::MaxExpansions => "--max-expansions",
         Field::MaxStates => "--max-states",
+        Field::MaxMemory => "--max-memory-mib",
         Field::GoalTolerance => "--goal-tolerance",
         Field::GoalHeadingTolerance => "--goal-heading-tolerance",
         Field::SafetyMargin => "--safety-margin",

@@ -7,8 +7,9 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 
 use usv_engine::cost::cell_cost_shape;
-use usv_engine::files::{SbplProblem, load_map, read_file};
+use usv_engine::files::{SbplProblem, load_map_with, read_file};
 use usv_engine::follow;
+use usv_engine::memory_limit::check_primitive_set;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
@@ -61,6 +62,10 @@ pub struct PlanArgs {
     /// bounds its memory (50-70 bytes a state).
     #[arg(long)]
     pub max_states: Option<u64>,
+    /// Memory budget (MiB, ≥ 1): the search stops before it could hold more (states, index,
+    /// OPEN and the 2D heuristic), and a map or primitive set larger decoded is refused.
+    #[arg(long)]
+    pub max_memory_mib: Option<u64>,
     /// Goal position tolerance (metres; default: half a lattice cell diagonal).
     #[arg(long)]
     pub goal_tolerance: Option<f64>,
@@ -201,6 +206,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         time_limit_s: args.time_limit,
         max_expansions: args.max_expansions,
         max_states: args.max_states,
+        max_memory_mib: args.max_memory_mib,
         goal_tolerance_m: args.goal_tolerance,
         goal_heading_tolerance_rad: args.goal_heading_tolerance.to_radians(),
         cancel: None,
@@ -234,8 +240,9 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     };
     let start = parse_pose(start, "start")?;
     let goal = parse_pose(goal, "goal")?;
-    let map = load_map(map, args.resolution)?;
+    let map = load_map_with(map, args.resolution, args.max_memory_mib)?;
     let set = read_file(&args.primitives, None)?;
+    check_primitive_set(&args.primitives, &set, args.max_memory_mib)?;
     let Some((model, follow_options)) = sail else {
         return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
     };

@@ -33,6 +33,8 @@ pub enum Field {
     MaxExpansions,
     /// The planning stored-state budget.
     MaxStates,
+    /// The memory budget (MiB) of the search and of the maps and sets read for it.
+    MaxMemory,
     /// The goal position tolerance (metres).
     GoalTolerance,
     /// The goal heading tolerance (radians).
@@ -117,6 +119,7 @@ impl Field {
             Self::TimeLimit => "time limit (s)",
             Self::MaxExpansions => "expansion budget",
             Self::MaxStates => "stored-state budget",
+            Self::MaxMemory => "memory budget (MiB)",
             Self::GoalTolerance => "goal tolerance (m)",
             Self::GoalHeadingTolerance => "goal heading tolerance (rad)",
             Self::SafetyMargin => "safety margin (m)",
@@ -172,7 +175,8 @@ pub enum ErrorKind {
     FileFormat,
     /// The search exhausted every reachable state (exit 2, `NoPathError`).
     NoPath,
-    /// The time or expansion budget ran out first (exit 3, `BudgetExhaustedError`).
+    /// A budget (time, expansions, stored states, memory) ran out first, or a file is too
+    /// large for the memory budget (exit 3, `BudgetExhaustedError`).
     BudgetExhausted,
     /// Cancelled from another thread (exit 3, `KeyboardInterrupt`).
     Cancelled,
@@ -214,6 +218,21 @@ pub enum Error {
         what: &'static str,
         /// The extensions understood.
         expected: &'static str,
+    },
+    /// A map or primitive set whose decoded size is over the memory budget.
+    #[error(
+        "{path}: the {what} needs {needed_bytes} bytes decoded ({:.1} MiB), over the memory limit of {limit_mib} MiB",
+        *needed_bytes as f64 / 1048576.0
+    )]
+    OverMemoryLimit {
+        /// The file read.
+        path: PathBuf,
+        /// What it holds (`map`, `primitive set`).
+        what: String,
+        /// Its decoded size, bytes.
+        needed_bytes: u64,
+        /// The budget, MiB.
+        limit_mib: u64,
     },
     /// A plain image map was given without its cell size.
     #[error("{path}: a plain image map needs a resolution (m per cell)")]
@@ -375,6 +394,7 @@ impl Error {
             | Self::Vessel(_)
             | Self::VesselFile { .. } => ErrorKind::FileFormat,
             Self::Write { .. } => ErrorKind::Output,
+            Self::OverMemoryLimit { .. } => ErrorKind::BudgetExhausted,
             Self::Search(e) => match e {
                 SearchError::NoPath { .. } => ErrorKind::NoPath,
                 SearchError::BudgetExhausted { .. } => ErrorKind::BudgetExhausted,

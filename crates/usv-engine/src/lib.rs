@@ -12,6 +12,7 @@ pub mod follow;
 #[cfg(feature = "fuzzing")]
 pub mod fuzz_checks;
 pub mod inspect;
+pub mod memory_limit;
 pub mod open_loop;
 pub mod options;
 pub mod output;

@@ -56,6 +56,10 @@ pub struct PlanOptions {
     /// stays near this × the bytes per state (`search_memory_bytes / states_stored` of a
     /// plan: 50-70 B on the bundled maps).
     pub max_states: Option<u64>,
+    /// Memory budget of the search (MiB, ≥ 1): it stops with the budget error before it
+    /// could hold more (its states, index and OPEN plus the 2D heuristic's distances; see
+    /// [`memory_limit`](crate::memory_limit), which also refuses maps and sets over it).
+    pub max_memory_mib: Option<u64>,
     /// A goal cell within this distance of the goal point counts (0: the snapped cell);
     /// `None`: half a lattice cell diagonal, so that any goal point has a lattice point
     /// within reach (see [`default_goal_tolerance_m`](crate::planner::default_goal_tolerance_m)).
@@ -74,6 +78,7 @@ impl Default for PlanOptions {
             time_limit_s: None,
             max_expansions: None,
             max_states: None,
+            max_memory_mib: None,
             goal_tolerance_m: None,
             goal_heading_tolerance_rad: 0.0,
             cancel: None,
@@ -91,6 +96,8 @@ impl PlanOptions {
     /// assert!(nan.validate().is_err());
     /// let huge = PlanOptions { time_limit_s: Some(1e30), ..PlanOptions::default() };
     /// assert!(huge.validate().is_err());
+    /// let no_memory = PlanOptions { max_memory_mib: Some(0), ..PlanOptions::default() };
+    /// assert!(no_memory.validate().is_err());
     /// ```
     pub fn validate(&self) -> Result<Option<Duration>> {
         if !(self.epsilon.is_finite() && self.epsilon >= 1.0) {
@@ -105,6 +112,7 @@ impl PlanOptions {
         }
         non_negative(Field::GoalHeadingTolerance, self.goal_heading_tolerance_rad)?;
         self.max_states_usize()?;
+        self.max_memory_bytes()?;
         self.time_limit_s
             .map(|t| {
                 non_negative(Field::TimeLimit, t)?;
@@ -116,6 +124,13 @@ impl PlanOptions {
 }
 
 impl PlanOptions {
+    /// The memory budget as the search takes it (bytes).
+    pub(crate) fn max_memory_bytes(&self) -> Result<Option<usize>> {
+        self.max_memory_mib
+            .map(crate::memory_limit::limit_bytes)
+            .transpose()
+    }
+
     /// The state budget as the search takes it.
     pub(crate) fn max_states_usize(&self) -> Result<Option<usize>> {
         self.max_states

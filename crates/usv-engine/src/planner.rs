@@ -238,6 +238,7 @@ impl Planner {
             mode,
             max_expansions: options.max_expansions,
             max_states: options.max_states_usize()?,
+            max_memory_bytes: options.max_memory_bytes()?,
             time_budget,
             cancel: options.cancel.clone(),
             ..SearchConfig::default()

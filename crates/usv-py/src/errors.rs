@@ -69,6 +69,7 @@ fn argument(field: Field) -> &'static str {
         Field::TimeLimit => "time_limit",
         Field::MaxExpansions => "max_expansions",
         Field::MaxStates => "max_states",
+        Field::MaxMemory => "max_memory_mib",
         Field::GoalTolerance => "goal_tolerance_m",
         Field::GoalHeadingTolerance => "goal_heading_tolerance_rad",
         Field::SafetyMargin => "safety_margin_m",

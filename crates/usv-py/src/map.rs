@@ -12,7 +12,10 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
-use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin, Outside};
+use usv_engine::Field;
+use usv_engine::lattice::map::{Interpretation, Occupancy, OccupancyMap, Origin, Outside};
+use usv_engine::memory_limit::map_within;
+use crate::args::count;
 
 use crate::errors::{invalid, to_py};
 use crate::primitives::check_overwrite;
@@ -75,24 +78,37 @@ fn with_unknown(mut map: OccupancyMap, unknown_is_occupied: bool) -> PyMap {
 
 #[pymethods]
 impl PyMap {
-    /// Reads a ROS map_server YAML and its PGM/PNG image.
+    /// Reads a ROS map_server YAML and its PGM/PNG image; `max_memory_mib` refuses a map
+    /// larger decoded (from the image header, `BudgetExhaustedError`).
     #[staticmethod]
-    #[pyo3(signature = (path, unknown_is_occupied = true))]
-    fn from_yaml(path: PathBuf, unknown_is_occupied: bool) -> PyResult<Self> {
-        let map = OccupancyMap::load_ros_yaml(&path).map_err(to_py)?;
+    #[pyo3(signature = (path, unknown_is_occupied = true, max_memory_mib = None))]
+    fn from_yaml(
+        path: PathBuf,
+        unknown_is_occupied: bool,
+        max_memory_mib: Option<i128>,
+    ) -> PyResult<Self> {
+        let mib = count(Field::MaxMemory, max_memory_mib)?;
+        let map = map_within(&path, mib, |o| OccupancyMap::load_ros_yaml_with(&path, o))
+            .map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
     /// Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw).
     #[staticmethod]
-    #[pyo3(signature = (path, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true))]
+    #[pyo3(signature = (path, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true,
+        max_memory_mib = None))]
     fn from_image(
         path: PathBuf,
         resolution: f64,
         origin: Vec<f64>,
         unknown_is_occupied: bool,
+        max_memory_mib: Option<i128>,
     ) -> PyResult<Self> {
-        let map = OccupancyMap::from_image(&path, resolution, origin_of(origin)?).map_err(to_py)?;
+        let mib = count(Field::MaxMemory, max_memory_mib)?;
+        let origin = origin_of(origin)?;
+        let plain = Interpretation::default();
+        let read = |o: &_| OccupancyMap::from_image_with(&path, resolution, origin, &plain, o);
+        let map = map_within(&path, mib, read).map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 

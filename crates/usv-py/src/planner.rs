@@ -267,6 +267,7 @@ struct Settings {
     time_limit: Option<f64>,
     max_expansions: Option<i128>,
     max_states: Option<i128>,
+    max_memory_mib: Option<i128>,
     goal_tolerance_m: Option<f64>,
     goal_heading_tolerance_rad: f64,
 }
@@ -279,6 +280,7 @@ impl PyPlanner {
             time_limit_s: s.time_limit,
             max_expansions: count(Field::MaxExpansions, s.max_expansions)?,
             max_states: count(Field::MaxStates, s.max_states)?,
+            max_memory_mib: count(Field::MaxMemory, s.max_memory_mib)?,
             goal_tolerance_m: s.goal_tolerance_m,
             goal_heading_tolerance_rad: s.goal_heading_tolerance_rad,
             cancel: None,
@@ -353,11 +355,12 @@ impl PyPlanner {
     /// Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
     /// `time_limit` (s) stops the search, the goal heuristic's set-up included, within a
     /// few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
-    /// memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
+    /// memory) stop it deterministically, as `max_memory_mib` does before the search could
+    /// hold more than that many MiB (states, index, OPEN and the 2D heuristic). ARA* (`anytime=True`) returns its best path so
     /// far when a budget runs out; otherwise `BudgetExhaustedError`.
     #[pyo3(signature = (start, goal, *, epsilon = 1.0, anytime = false, time_limit = None,
-        max_expansions = None, max_states = None, goal_tolerance_m = None,
-        goal_heading_tolerance_rad = 0.0))]
+        max_expansions = None, max_states = None, max_memory_mib = None,
+        goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan(
         &self,
@@ -369,6 +372,7 @@ impl PyPlanner {
         time_limit: Option<f64>,
         max_expansions: Option<i128>,
         max_states: Option<i128>,
+        max_memory_mib: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
     ) -> PyResult<PyPath> {
@@ -382,6 +386,7 @@ impl PyPlanner {
             time_limit,
             max_expansions,
             max_states,
+            max_memory_mib,
             goal_tolerance_m,
             goal_heading_tolerance_rad,
         })?;
@@ -404,8 +409,8 @@ impl PyPlanner {
 
     /// Plans every (start, goal) pair in parallel; results in order, a failure as its exception.
     #[pyo3(signature = (queries, *, epsilon = 1.0, anytime = false, time_limit = None,
-        max_expansions = None, max_states = None, goal_tolerance_m = None,
-        goal_heading_tolerance_rad = 0.0))]
+        max_expansions = None, max_states = None, max_memory_mib = None,
+        goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan_many(
         &self,
@@ -416,6 +421,7 @@ impl PyPlanner {
         time_limit: Option<f64>,
         max_expansions: Option<i128>,
         max_states: Option<i128>,
+        max_memory_mib: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
     ) -> PyResult<Vec<Py<PyAny>>> {
@@ -435,6 +441,7 @@ impl PyPlanner {
             time_limit,
             max_expansions,
             max_states,
+            max_memory_mib,
             goal_tolerance_m,
             goal_heading_tolerance_rad,
         })?;

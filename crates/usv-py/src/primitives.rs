@@ -10,7 +10,10 @@ use pyo3::types::PyBytes;
 
 use usv_engine::files::{PrimitiveFileKind, read_file, read_file_as, write_file_as};
 use usv_engine::lattice::format::{read_usvp, write_usvp};
+use usv_engine::Field;
 use usv_engine::lattice::primitive::PrimitiveSet;
+use usv_engine::memory_limit::check_primitive_set;
+use crate::args::count;
 
 use crate::arrays::rows_to_array;
 use crate::errors::to_py;
@@ -55,11 +58,19 @@ fn read(
 
 #[pymethods]
 impl PyPrimitiveSet {
-    /// Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s footprint).
+    /// Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s
+    /// footprint); `max_memory_mib` refuses a set larger decoded (`BudgetExhaustedError`).
     #[staticmethod]
-    #[pyo3(signature = (path, spec = None))]
-    fn load(path: PathBuf, spec: Option<PyRef<'_, PyLatticeSpec>>) -> PyResult<Self> {
-        read(&path, None, spec.as_deref())
+    #[pyo3(signature = (path, spec = None, max_memory_mib = None))]
+    fn load(
+        path: PathBuf,
+        spec: Option<PyRef<'_, PyLatticeSpec>>,
+        max_memory_mib: Option<i128>,
+    ) -> PyResult<Self> {
+        let mib = count(Field::MaxMemory, max_memory_mib)?;
+        let set = read(&path, None, spec.as_deref())?;
+        check_primitive_set(&path, &set.set, mib).map_err(to_py)?;
+        Ok(set)
     }
 
     /// Reads an SBPL .mprim file.

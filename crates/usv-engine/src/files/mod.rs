@@ -9,7 +9,7 @@ pub mod primitives;
 pub mod sbpl_env;
 pub mod scenario;
 
-pub use map::load_map;
+pub use map::{load_map, load_map_with};
 pub use plan::load_plan;
 pub use primitives::{PrimitiveFileKind, read_file, read_file_as, write_file, write_file_as};
 pub use sbpl_env::SbplProblem;

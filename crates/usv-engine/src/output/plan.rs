@@ -13,7 +13,7 @@ use usv_lattice::primitive::footprint::Footprint;
 use super::map_panel::MapPanel;
 use super::mcap::{GridLayer, occupancy_cells, write_plan_mcap};
 use super::svg::{Style, Svg, TextStyle};
-use usv_lattice::search::SearchError;
+use usv_lattice::search::{Budget, SearchError};
 
 use crate::error::{Error, Result};
 use crate::planner::{MapPose, PathStep, PlannedPath};
@@ -44,7 +44,8 @@ pub struct PlanReport {
     pub planning_time_s: Option<f64>,
     /// States the search stored; `None` without a path.
     pub states_stored: Option<usize>,
-    /// Memory the search's structures held (bytes); `None` without a path.
+    /// Memory the search's structures held (bytes); without a path, `None` unless the
+    /// memory budget stopped it: then what it held, the 2D heuristic's distances included.
     pub search_memory_bytes: Option<usize>,
     /// Proven suboptimality bound: `cost ≤ epsilon_bound × optimal cost` (1: optimal);
     /// `None` without a path.
@@ -105,7 +106,14 @@ impl PlanReport {
                     }
                     _ => None,
                 },
-                search_memory_bytes: None,
+                // A search stopped by its memory budget says what it held.
+                search_memory_bytes: match e {
+                    Error::Search(SearchError::BudgetExhausted {
+                        budget: Budget::Memory { held_bytes, .. },
+                        ..
+                    }) => Some(*held_bytes),
+                    _ => None,
+                },
                 epsilon_bound: None,
                 start_snap_m: None,
                 goal_snap_m: None,
