@@ -9,6 +9,7 @@ use pyo3::types::{PyBytes, PyTuple};
 
 use usv_engine::sweep::{RunOptions, Sweep, SweepSpec, SweepTable, Value, read_table};
 
+use crate::arrays::rows_to_array;
 use crate::errors::to_py;
 use crate::run::interruptible;
 
@@ -146,6 +147,23 @@ impl PySweep {
                 )
             })
             .collect()
+    }
+
+    /// Plans the run `run_id` again (and sails it, for a sailed run), as the sweep did:
+    /// (planned (N, 2) [x_m, y_m], sailed (M, 2) or None). The table keeps metrics only;
+    /// this is what draws a run on its map. The GIL is released while it runs.
+    fn run_track<'py>(
+        &self,
+        py: Python<'py>,
+        run_id: String,
+    ) -> PyResult<(
+        Bound<'py, numpy::PyArray2<f64>>,
+        Option<Bound<'py, numpy::PyArray2<f64>>>,
+    )> {
+        let sweep = self.sweep.clone();
+        let track = interruptible(py, move |_cancel| sweep.run_track(&run_id))?.map_err(to_py)?;
+        let sailed = track.sailed.as_deref().map(|s| rows_to_array(py, s.iter().copied()));
+        Ok((rows_to_array(py, track.planned.iter().copied()), sailed))
     }
 
     /// Runs `jobs` (indices; default: all) on `threads` threads (0: one per core): the

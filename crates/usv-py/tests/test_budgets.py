@@ -3,12 +3,16 @@ mixed plans on one planner give, each, the answer a single `plan` gives."""
 
 from __future__ import annotations
 
+import math
 import random
+import re
 
 import numpy as np
 import pytest
 
 import usv
+
+from conftest import GUNNERUS_USVP, MAPS
 
 START, GOAL = (10.0, 10.0, 0.0), (180.0, 150.0, 0.0)
 
@@ -131,3 +135,39 @@ def test_plan_many_under_stress_equals_single_plans(planner, lagoon_map):
             assert len(results) == len(idx)
             for i, r in zip(idx, results):
                 assert _same(r, singles[i]), (i, r, singles[i])
+
+
+def test_a_memory_budget_stops_the_search_before_it_holds_more(thesis_set):
+    canal = usv.Map.from_yaml(MAPS / "canal.yaml")
+    planner = usv.Planner(canal, thesis_set)
+    start, goal = (120.0, 100.0, math.radians(10.9)), (880.0, 150.0, math.radians(32.0))
+    full = planner.plan(start, goal)
+    stopped_on_the_way = 0
+    for mib in (6, 8, 12):  # the full search holds about 13 MB (9.6 MB of arrays)
+        with pytest.raises(usv.BudgetExhaustedError, match="memory budget") as e:
+            planner.plan(start, goal, max_memory_mib=mib)
+        found = re.search(r"\((\d+) bytes held, limit (\d+)", str(e.value))
+        assert found, str(e.value)
+        held, limit = (int(v) for v in found.groups())
+        assert limit == mib * 2**20 and held <= limit
+        assert e.value.expansions < full.expansions
+        stopped_on_the_way += e.value.expansions > 0
+    assert stopped_on_the_way >= 2
+    # room for every growth: the same path
+    roomy = planner.plan(start, goal, max_memory_mib=64)
+    np.testing.assert_array_equal(roomy.poses, full.poses)
+
+
+def test_a_map_or_set_larger_decoded_than_the_memory_budget_is_refused_at_load():
+    canal = MAPS / "canal.yaml"  # 1000 x 400 cells, 8 bytes each decoded
+    with pytest.raises(usv.BudgetExhaustedError, match=r"canal\.png.*3200000 bytes.*1 MiB"):
+        usv.Map.from_yaml(canal, max_memory_mib=1)
+    assert usv.Map.from_yaml(canal, max_memory_mib=4).width == 1000
+    with pytest.raises(usv.BudgetExhaustedError, match="memory limit"):
+        usv.Map.from_image(MAPS / "canal.png", 1.0, max_memory_mib=1)
+    gunnerus = GUNNERUS_USVP
+    with pytest.raises(usv.BudgetExhaustedError, match=r"gunnerus\.usvp: the primitive set"):
+        usv.PrimitiveSet.load(gunnerus, max_memory_mib=1)
+    assert len(usv.PrimitiveSet.load(gunnerus, max_memory_mib=1024)) > 0
+    with pytest.raises(usv.InvalidInputError, match="max_memory_mib"):
+        usv.PrimitiveSet.load(gunnerus, max_memory_mib=0)

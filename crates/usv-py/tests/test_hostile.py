@@ -93,6 +93,7 @@ PLAN_ARGUMENTS: dict[str, set[str]] = {
     "time_limit": {"zero", "zero_int"},
     "max_expansions": {"zero_int"},
     "max_states": set(),
+    "max_memory_mib": set(),
     "goal_tolerance_m": {"zero", "huge", "zero_int", "huge_int"},
     "goal_heading_tolerance_rad": {"zero", "huge", "zero_int", "huge_int"},
     "anytime": set(),

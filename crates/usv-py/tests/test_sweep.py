@@ -9,6 +9,7 @@ import subprocess
 from pathlib import Path
 from typing import Any, Iterator
 
+import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 import pytest
@@ -145,3 +146,34 @@ def test_the_summary_draws_the_failures_first(tmp_path: Path, small: usv.Sweep, 
         sum(1 for r in local.to_pylist() if r["map"] == "harbour" and not r["error_stage"]) / 4
     )
     assert rates["crossing"] < 1.0
+
+
+def test_the_worst_runs_are_drawn_with_their_planned_and_sailed_paths(
+    tmp_path: Path, small: usv.Sweep, local: pa.Table, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
+
+    figures: list[Any] = []
+    close = plt.close
+    monkeypatch.setattr(plt, "close", lambda fig=None: (figures.append(fig), close(fig))[1])
+    drawn = usv.plot_sweep(local, tmp_path / "summary.png", sweep=small, worst=3)
+    assert len(figures) == 1
+    rows = {r["run_id"]: r for r in local.to_pylist()}
+    lines = [ln for ax in figures[0].axes for ln in ax.get_lines() if isinstance(ln, Line2D)]
+    # every worst run that plans: its planned path and its sailed track, point for point
+    with_paths = [i for i in drawn["worst"] if not rows[i]["error_stage"] == "plan"]
+    assert with_paths, drawn
+    for run_id in with_paths:
+        planned, sailed = small.run_track(run_id)
+        assert drawn["tracks"][run_id]["planned"] == len(planned) > 2
+        assert any(len(ln.get_xdata()) == len(planned)
+                   and np.allclose(ln.get_xydata(), planned) for ln in lines), run_id
+        assert sailed is not None and len(sailed) > 2  # the sweep sails every plan
+        assert any(len(ln.get_xdata()) == len(sailed)
+                   and np.allclose(ln.get_xydata(), sailed) for ln in lines), run_id
+        # the path planned again ends at the goal the row asked for
+        assert np.hypot(planned[-1, 0] - rows[run_id]["goal_x_m"],
+                        planned[-1, 1] - rows[run_id]["goal_y_m"]) < 10.0
+    with pytest.raises(usv.InvalidInputError, match="no run"):
+        small.run_track("atlantis/none/00000")

@@ -29,6 +29,8 @@ use jobs::{conditions, expand_jobs};
 mod resume;
 mod spec;
 mod table;
+mod tracks;
+pub use tracks::RunTrack;
 pub mod traffic;
 
 pub use files::{TableFormat, read_table, write_table};

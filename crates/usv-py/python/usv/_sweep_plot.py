@@ -4,7 +4,7 @@ cross-track error against wind and current, and the worst runs on their maps."""
 from __future__ import annotations
 
 import os
-from typing import Any, Dict, List, Optional, Union
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 from usv._usv import Sweep
 
@@ -17,6 +17,17 @@ def _columns(table: Any) -> Dict[str, List[Any]]:
     return {n: [r[n] for r in rows] for n in names}
 
 
+def _track(sweep: Sweep, run_id: str) -> Tuple[Any, Any]:
+    """The run's planned path and sailed track (planned again: the table holds metrics
+    only), or (None, None) when it does not plan."""
+    from usv._usv import UsvError
+
+    try:
+        return sweep.run_track(run_id)
+    except UsvError:
+        return None, None
+
+
 def plot_sweep(
     table: Any,
     path: Union[str, "os.PathLike[str]"],
@@ -26,8 +37,11 @@ def plot_sweep(
     """Draws the summary of `table` (as :func:`usv.sweep` returns it) into `path` (PNG,
     SVG or PDF by extension): success rate and median planning time per map, cross-track
     RMS against wind and against current speed, and, given the `sweep` (for its maps), the
-    `worst` runs (failures first, then the largest cross-track error) drawn on their maps.
-    Returns the numbers drawn (per-map success rates and the worst runs' ids)."""
+    `worst` runs (failures first, then the largest cross-track error) drawn on their maps:
+    the path planned (blue) and, for a sailed run, the track sailed (orange), both
+    re-planned with `Sweep.run_track` (a run that does not plan shows the straight line
+    asked for). Returns the numbers drawn (per-map success rates, the worst runs' ids, and
+    per drawn run the points of its planned and sailed lines)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -69,6 +83,7 @@ def plot_sweep(
             ax.scatter([p[0] for p in pts], [p[1] for p in pts], s=8, alpha=0.6)
         ax.set_xlabel(label)
         ax.set_ylabel("cross-track RMS (m)")
+    tracks: Dict[str, Dict[str, int]] = {}
     if sweep is not None:
         grids = {m[0]: m for m in sweep.maps()}
         for k, i in enumerate(order):
@@ -77,11 +92,20 @@ def plot_sweep(
             img = np.frombuffer(blocked, dtype=np.uint8).reshape(h, w)
             ax.imshow(img, origin="lower", cmap="Greys", extent=(ox, ox + w * res, oy, oy + h * res))
             sx, sy, gx, gy = (c[k2][i] for k2 in ("start_x_m", "start_y_m", "goal_x_m", "goal_y_m"))
-            ax.plot([sx, gx], [sy, gy], "--", color="tab:red", lw=1)
+            planned, sailed = _track(sweep, c["run_id"][i])
+            if planned is None:
+                # no path (the run failed to plan): the straight line it was asked for
+                ax.plot([sx, gx], [sy, gy], "--", color="tab:red", lw=1, label="asked")
+            else:
+                ax.plot(planned[:, 0], planned[:, 1], "-", color="tab:blue", lw=1.2, label="planned")
+                tracks[c["run_id"][i]] = {"planned": len(planned)}
+            if sailed is not None:
+                ax.plot(sailed[:, 0], sailed[:, 1], "-", color="tab:orange", lw=1.0, label="sailed")
+                tracks[c["run_id"][i]]["sailed"] = len(sailed)
             ax.plot([sx], [sy], "o", color="tab:green")
             ax.plot([gx], [gy], "*", color="tab:red", ms=10)
             why = c["error_kind"][i] or (c.get("verdict", [""] * n)[i] or "")
             ax.set_title(f"{c['run_id'][i]}\n{why}", fontsize=7)
     fig.savefig(path)
     plt.close(fig)
-    return {"success_rate": rate, "worst": [c["run_id"][i] for i in order]}
+    return {"success_rate": rate, "worst": [c["run_id"][i] for i in order], "tracks": tracks}

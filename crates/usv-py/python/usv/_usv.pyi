@@ -182,8 +182,11 @@ class PrimitiveSet:
     """A lattice spec and its motion primitives."""
 
     @staticmethod
-    def load(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
-        """Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s footprint)."""
+    def load(
+        path: _StrPath, spec: LatticeSpec | None = None, max_memory_mib: int | None = None
+    ) -> PrimitiveSet:
+        """Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s
+        footprint); `max_memory_mib` refuses a set larger decoded (`BudgetExhaustedError`)."""
     @staticmethod
     def from_mprim(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
         """Reads an SBPL .mprim file."""
@@ -215,14 +218,18 @@ class Map:
     """
 
     @staticmethod
-    def from_yaml(path: _StrPath, unknown_is_occupied: bool = True) -> Map:
-        """Reads a ROS map_server YAML and its PGM/PNG image."""
+    def from_yaml(
+        path: _StrPath, unknown_is_occupied: bool = True, max_memory_mib: int | None = None
+    ) -> Map:
+        """Reads a ROS map_server YAML and its PGM/PNG image; `max_memory_mib` refuses a map
+        larger decoded (from the image header, `BudgetExhaustedError`)."""
     @staticmethod
     def from_image(
         path: _StrPath,
         resolution: float,
         origin: Sequence[float] = ...,  # (0.0, 0.0, 0.0)
         unknown_is_occupied: bool = True,
+        max_memory_mib: int | None = None,
     ) -> Map:
         """Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw)."""
     @staticmethod
@@ -349,13 +356,15 @@ class Planner:
         time_limit: float | None = None,
         max_expansions: int | None = None,
         max_states: int | None = None,
+        max_memory_mib: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
     ) -> Path:
         """Plans from `start` to `goal` (map frame; headings in radians, speeds in m/s).
         `time_limit` (s) stops the search, the goal heuristic's set-up included, within a
         few milliseconds; `max_expansions` and `max_states` (stored states, which bound its
-        memory) stop it deterministically. ARA* (`anytime=True`) returns its best path so
+        memory) stop it deterministically, as `max_memory_mib` does before the search could
+        hold more than that many MiB (states, index, OPEN and the 2D heuristic). ARA* (`anytime=True`) returns its best path so
         far when a budget runs out; otherwise `BudgetExhaustedError`."""
     def plan_many(
         self,
@@ -366,6 +375,7 @@ class Planner:
         time_limit: float | None = None,
         max_expansions: int | None = None,
         max_states: int | None = None,
+        max_memory_mib: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
     ) -> list[Path | UsvError]:
@@ -667,6 +677,11 @@ class Sweep:
         """(name, width, height, resolution_m, origin, blocked cells) per map."""
     def run(self, jobs: Sequence[int] | None = None, threads: int = 0) -> list[tuple[Any, ...]]:
         """The rows of `jobs` (default: all), sorted by run id."""
+    def run_track(
+        self, run_id: str
+    ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]:
+        """Plans the run `run_id` again (and sails it, for a sailed run), as the sweep did:
+        (planned (N, 2) [x_m, y_m], sailed (M, 2) or None), to draw it on its map."""
     def run_to_file(
         self,
         output: PathLike[str] | str,
