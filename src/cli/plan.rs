@@ -9,11 +9,11 @@ use clap::Args;
 use usv_engine::cost::cell_cost_shape;
 use usv_engine::files::{SbplProblem, load_map_with, read_file};
 use usv_engine::follow;
-use usv_engine::memory_limit::check_primitive_set;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
 use usv_engine::lattice::search::CellCostRule;
+use usv_engine::memory_limit::check_primitive_set;
 use usv_engine::output::{FollowOutputs, PlanOutputs, PlanReport, write_plan_outputs};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 

@@ -107,9 +107,12 @@ pub fn map_within(
             && height <= u64::from(defaults.max_side)
             && width * height <= defaults.max_cells as u64 =>
         {
-            return Err(over(path, &format!("map ({})", image.display()), {
-                map_bytes(width, height)
-            }, mib));
+            return Err(over(
+                path,
+                &format!("map ({})", image.display()),
+                { map_bytes(width, height) },
+                mib,
+            ));
         }
         other => other?,
     };

@@ -10,7 +10,9 @@ use usv_engine::memory_limit::{MIB, check_primitive_set, map_bytes, primitive_se
 use usv_engine::{Error, ErrorKind, Field, MapPose, PlanOptions, Planner, PlannerOptions};
 
 fn data(rel: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(rel)
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
 }
 
 fn pose(x_m: f64, y_m: f64, heading_deg: f64) -> MapPose {
@@ -44,7 +46,10 @@ fn a_map_larger_decoded_than_the_budget_is_refused_naming_file_and_sizes() {
             assert_eq!(*limit_mib, mib);
             assert_eq!(e.kind(), ErrorKind::BudgetExhausted);
             let text = e.to_string();
-            assert!(text.contains("canal.png") && text.contains(&needed.to_string()), "{text}");
+            assert!(
+                text.contains("canal.png") && text.contains(&needed.to_string()),
+                "{text}"
+            );
         }
         other => panic!("{other:?}"),
     }
@@ -100,7 +105,9 @@ fn the_search_stops_with_the_budget_error_before_holding_more() {
     let set = read_file(&data("primitives/thesis.usvp"), None).unwrap();
     let planner = Planner::new(map, set, &PlannerOptions::default()).unwrap();
     let (start, goal) = (pose(120.0, 100.0, 10.9), pose(880.0, 150.0, 32.0));
-    let full = planner.plan(&start, &goal, &PlanOptions::default()).unwrap();
+    let full = planner
+        .plan(&start, &goal, &PlanOptions::default())
+        .unwrap();
     // What the unbounded search held, in MiB, rounded down: too little for it.
     let mib = (full.search_memory_bytes as u64 / MIB).max(1);
     let options = PlanOptions {

@@ -443,7 +443,11 @@ fn the_memory_budget_stops_before_the_search_holds_more() {
                 // Within the budget (or the best path so far when it ran out): its arrays
                 // never held more than the limit.
                 Ok(p) => {
-                    assert!(p.memory_bytes + fixed <= limit, "{mode:?}: {}", p.memory_bytes);
+                    assert!(
+                        p.memory_bytes + fixed <= limit,
+                        "{mode:?}: {}",
+                        p.memory_bytes
+                    );
                     assert!(p.cost <= p.epsilon_bound * full.cost + 1e-9 * full.cost);
                     if limit >= fixed + 4 * full.memory_bytes {
                         // Room for every growth: the search is the unbounded one.
@@ -471,11 +475,13 @@ fn a_memory_budget_smaller_than_the_heuristic_stops_before_expanding() {
     let mut c = cfg(SearchMode::AStar);
     c.max_memory_bytes = Some(64 * 1024);
     match planner.plan(&q, &c, &mut HeuristicCache::default()) {
-        Err(e @ SearchError::BudgetExhausted {
-            budget: Budget::Memory { held_bytes, .. },
-            expansions: 0,
-            ..
-        }) => {
+        Err(
+            e @ SearchError::BudgetExhausted {
+                budget: Budget::Memory { held_bytes, .. },
+                expansions: 0,
+                ..
+            },
+        ) => {
             // The 2D heuristic's distances alone: 8 bytes a map cell here (grid relaxation).
             assert!(held_bytes >= 200 * 200 * 8, "{held_bytes}");
             assert!(e.to_string().contains("memory budget exhausted"), "{e}");

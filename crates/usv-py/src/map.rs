@@ -12,10 +12,10 @@ use pyo3::exceptions::{PyTypeError, PyValueError};
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
+use crate::args::count;
 use usv_engine::Field;
 use usv_engine::lattice::map::{Interpretation, Occupancy, OccupancyMap, Origin, Outside};
 use usv_engine::memory_limit::map_within;
-use crate::args::count;
 
 use crate::errors::{invalid, to_py};
 use crate::primitives::check_overwrite;

@@ -8,12 +8,12 @@ use pyo3::exceptions::PyIndexError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
+use crate::args::count;
+use usv_engine::Field;
 use usv_engine::files::{PrimitiveFileKind, read_file, read_file_as, write_file_as};
 use usv_engine::lattice::format::{read_usvp, write_usvp};
-use usv_engine::Field;
 use usv_engine::lattice::primitive::PrimitiveSet;
 use usv_engine::memory_limit::check_primitive_set;
-use crate::args::count;
 
 use crate::arrays::rows_to_array;
 use crate::errors::to_py;

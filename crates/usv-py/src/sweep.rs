@@ -162,7 +162,10 @@ impl PySweep {
     )> {
         let sweep = self.sweep.clone();
         let track = interruptible(py, move |_cancel| sweep.run_track(&run_id))?.map_err(to_py)?;
-        let sailed = track.sailed.as_deref().map(|s| rows_to_array(py, s.iter().copied()));
+        let sailed = track
+            .sailed
+            .as_deref()
+            .map(|s| rows_to_array(py, s.iter().copied()));
         Ok((rows_to_array(py, track.planned.iter().copied()), sailed))
     }
 
