@@ -110,7 +110,7 @@ pub fn map_within(
             return Err(over(
                 path,
                 &format!("map ({})", image.display()),
-                { map_bytes(width, height) },
+                map_bytes(width, height),
                 mib,
             ));
         }

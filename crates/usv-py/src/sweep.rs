@@ -19,6 +19,12 @@ type PyColumn = (String, String, bool);
 /// A map for pictures: (name, width, height, resolution_m, origin, blocked cells).
 type PyMapGrid<'py> = (String, u32, u32, f64, (f64, f64, f64), Bound<'py, PyBytes>);
 
+/// A run drawn again: (planned (N, 2), sailed (M, 2) or None).
+type PyTrack<'py> = (
+    Bound<'py, numpy::PyArray2<f64>>,
+    Option<Bound<'py, numpy::PyArray2<f64>>>,
+);
+
 /// A sweep: its maps, primitive sets and vessels loaded, its runs expanded.
 #[pyclass(name = "Sweep", module = "usv._usv", frozen)]
 pub struct PySweep {
@@ -152,14 +158,7 @@ impl PySweep {
     /// Plans the run `run_id` again (and sails it, for a sailed run), as the sweep did:
     /// (planned (N, 2) [x_m, y_m], sailed (M, 2) or None). The table keeps metrics only;
     /// this is what draws a run on its map. The GIL is released while it runs.
-    fn run_track<'py>(
-        &self,
-        py: Python<'py>,
-        run_id: String,
-    ) -> PyResult<(
-        Bound<'py, numpy::PyArray2<f64>>,
-        Option<Bound<'py, numpy::PyArray2<f64>>>,
-    )> {
+    fn run_track<'py>(&self, py: Python<'py>, run_id: String) -> PyResult<PyTrack<'py>> {
         let sweep = self.sweep.clone();
         let track = interruptible(py, move |_cancel| sweep.run_track(&run_id))?.map_err(to_py)?;
         let sailed = track
