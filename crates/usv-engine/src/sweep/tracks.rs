@@ -25,7 +25,7 @@ impl Sweep {
     ///
     /// ```
     /// let sweep = usv_engine::sweep::Sweep::parse(
-    ///     "[[map]]\nbundled = \"canal\"\n[scenarios.random]\npairs_per_map = 1\nseed = 3\n",
+    ///     "seed = 3\n[[map]]\nbundled = \"canal\"\n[scenarios.random]\npairs_per_map = 1\n",
     ///     "s.toml".as_ref(),
     /// ).unwrap();
     /// let id = sweep.run_ids(0).remove(0);
