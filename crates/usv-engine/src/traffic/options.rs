@@ -138,9 +138,9 @@ impl TrafficOptions {
 }
 
 /// Refuses the search options a plan among traffic does not apply (so that no face lets
-/// them pass silently): a time limit (its expansion budget and cancellation apply), the
-/// heuristic inflation ε ≠ 1 and the anytime search (the safe-interval search is optimal
-/// over its intervals, not inflated).
+/// them pass silently): a time limit, a stored-state or memory budget (its expansion budget
+/// and cancellation apply), the heuristic inflation ε ≠ 1 and the anytime search (the
+/// safe-interval search is optimal over its intervals, not inflated).
 ///
 /// ```
 /// use usv_engine::PlanOptions;
@@ -164,6 +164,18 @@ pub fn check_plan_options(options: &crate::PlanOptions) -> crate::Result<()> {
             value: options.epsilon.to_string(),
             reason: "the search among traffic is not inflated nor anytime: ε must be 1",
         });
+    }
+    for (field, budget) in [
+        (Field::MaxStates, options.max_states),
+        (Field::MaxMemory, options.max_memory_mib),
+    ] {
+        if let Some(b) = budget {
+            return Err(Error::InvalidValue {
+                field,
+                value: b.to_string(),
+                reason: "not applied by the search among traffic (use the expansion budget)",
+            });
+        }
     }
     Ok(())
 }
