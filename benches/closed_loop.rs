@@ -11,46 +11,27 @@ use std::sync::Arc;
 use std::time::Duration;
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
-use usv_dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
 use usv_dynamics::follower::{Follower, FollowerConfig, TrolleyConfig};
-use usv_dynamics::model::{Model, State};
 use usv_dynamics::simulate::{DEFAULT_DT_S, rk4_step};
-use usv_dynamics::vessel::Vessel;
-use usv_engine::follow::{FollowOptions, sail_planned, to_ned};
-use usv_engine::{PlanOptions, Planner, PlannerOptions, bundled};
+use usv_engine::follow::{FollowOptions, sail_planned};
+use usv_engine::{PlanOptions, PlannerOptions};
+
+#[path = "support/crossing_loop.rs"]
+mod crossing_loop;
+
+use crossing_loop::{CrossingLoop, crossing_loop};
 
 fn bench(c: &mut Criterion) {
-    let scenario = bundled::crossing().expect("bundled scenario");
-    let map = scenario.map.clone();
-    let planner = Planner::new(
-        scenario.map,
-        scenario.primitives,
-        &PlannerOptions::default(),
-    )
-    .expect("planner");
-    let plan = planner
-        .plan(&scenario.start, &scenario.goal, &PlanOptions::default())
-        .expect("plan");
-    let model = Model::new(Vessel::gunnerus()).expect("preset");
-    let path = Arc::new(
-        usv_engine::follow::reference_path_of(&plan.poses, &map).expect("a path the map holds"),
-    );
-    let env = EnvironmentSchedule::constant(Environment {
-        wind: Wind {
-            speed_m_s: 10.0,
-            direction_from_rad: 4.0,
-        },
-        current: Current {
-            speed_m_s: 0.5,
-            direction_rad: 1.0,
-        },
-    });
-    let first = plan.poses[0];
-    let (n, e, psi) = to_ned(first.x_m, first.y_m, first.heading_rad);
-    let mut start = State::at_rest(model.equilibrium());
-    start.eta[0] = n;
-    start.eta[1] = e;
-    start.eta[5] = psi;
+    let CrossingLoop {
+        planner,
+        plan,
+        map,
+        goal,
+        model,
+        path,
+        env,
+        start,
+    } = crossing_loop().expect("the bundled crossing");
     let mut g = c.benchmark_group("closed_loop");
     g.measurement_time(Duration::from_secs(5));
     g.throughput(Throughput::Elements(1));
@@ -71,7 +52,7 @@ fn bench(c: &mut Criterion) {
                 let cmd = follower.command(t, black_box(&s));
                 s = rk4_step(&model, t, &s, &cmd, &env, DEFAULT_DT_S);
                 k += 1;
-                // restart at the end of the path (a 167 s plan)
+                // restart before the end of the path (a 270 s plan)
                 if k == 20_000 {
                     (s, k) = (start, 0);
                     follower = config
@@ -89,7 +70,7 @@ fn bench(c: &mut Criterion) {
             &PlannerOptions::default(),
             &PlanOptions::default(),
             &plan,
-            scenario.goal,
+            goal,
             &map,
             &calm,
         )

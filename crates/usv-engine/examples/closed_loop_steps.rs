@@ -15,13 +15,17 @@
 use std::hint::black_box;
 use std::sync::Arc;
 
-use usv_engine::dynamics::environment::{Current, Environment, EnvironmentSchedule, Wind};
+use usv_engine::dynamics::environment::EnvironmentSchedule;
 use usv_engine::dynamics::follower::{Follower, FollowerConfig, TrolleyConfig};
 use usv_engine::dynamics::model::{Model, State};
 use usv_engine::dynamics::simulate::{DEFAULT_DT_S, rk4_step};
-use usv_engine::dynamics::{Vessel, guidance::path::ReferencePath};
-use usv_engine::follow::{reference_path_of, to_ned};
-use usv_engine::{PlanOptions, Planner, PlannerOptions, bundled};
+
+// The bench reads the planner and the plan too.
+#[allow(dead_code)]
+#[path = "../../../benches/support/crossing_loop.rs"]
+mod crossing_loop;
+
+use crossing_loop::{CrossingLoop, crossing_loop};
 
 /// `steps` closed-loop steps from `start`; returns the last state.
 #[inline(never)]
@@ -45,32 +49,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().collect();
     let steps: u64 = args.get(1).map_or(Ok(20_000), |a| a.parse())?;
     let controller = args.get(2).map_or("alos", String::as_str);
-    let scenario = bundled::crossing()?;
-    let map = scenario.map.clone();
-    let planner = Planner::new(
-        scenario.map,
-        scenario.primitives,
-        &PlannerOptions::default(),
-    )?;
-    let plan = planner.plan(&scenario.start, &scenario.goal, &PlanOptions::default())?;
-    let model = Model::new(Vessel::gunnerus())?;
-    let path: Arc<ReferencePath> = Arc::new(reference_path_of(&plan.poses, &map)?);
-    let env = EnvironmentSchedule::constant(Environment {
-        wind: Wind {
-            speed_m_s: 10.0,
-            direction_from_rad: 4.0,
-        },
-        current: Current {
-            speed_m_s: 0.5,
-            direction_rad: 1.0,
-        },
-    });
-    let first = plan.poses[0];
-    let (n, e, psi) = to_ned(first.x_m, first.y_m, first.heading_rad);
-    let mut start = State::at_rest(model.equilibrium());
-    start.eta[0] = n;
-    start.eta[1] = e;
-    start.eta[5] = psi;
+    let CrossingLoop {
+        model,
+        path,
+        env,
+        start,
+        ..
+    } = crossing_loop()?;
     let config = match controller {
         "alos" => FollowerConfig::default(),
         "trolley-pid" => {

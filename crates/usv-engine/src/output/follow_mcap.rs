@@ -22,7 +22,7 @@ use serde_json::{Value, json};
 
 use super::follow::mode_name;
 use super::mcap::{
-    FRAME_ID, GRID_SCHEMA, GridLayer, POSES_SCHEMA, SCENE_SCHEMA, grid_message, pose, time,
+    FRAME_ID, GRID_SCHEMA, GridLayer, Log, POSES_SCHEMA, SCENE_SCHEMA, grid_message, pose, time,
 };
 use super::traffic::{TARGETS_TOPIC, TrafficLayer, message_times};
 use crate::follow::{FollowRun, FollowSample};
@@ -149,26 +149,6 @@ fn hull_message(s: &FollowSample, hull_m: &[[f64; 2]]) -> Value {
                    "points": points, "color": color, "colors": [], "indices": []}],
     });
     json!({"deletions": [], "entities": [entity]})
-}
-
-struct Log<W: Write + Seek> {
-    writer: mcap::Writer<W>,
-    sequence: u32,
-}
-
-impl<W: Write + Seek> Log<W> {
-    fn write(&mut self, channel_id: u16, t_s: f64, message: &Value) -> Result<(), mcap::McapError> {
-        let ns = (t_s.max(0.0) * 1e9).round() as u64;
-        self.sequence += 1;
-        let header = mcap::records::MessageHeader {
-            channel_id,
-            sequence: self.sequence,
-            log_time: ns,
-            publish_time: ns,
-        };
-        self.writer
-            .write_to_known_channel(&header, message.to_string().as_bytes())
-    }
 }
 
 /// Writes the log of `run` on `grid` (see the module's table). Deterministic: the same run

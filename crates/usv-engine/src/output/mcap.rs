@@ -198,13 +198,19 @@ pub fn write_plan_mcap_among<W: Write + Seek>(
 }
 
 /// A log being written: the writer and the messages' sequence number.
-struct Log<W: Write + Seek> {
-    writer: mcap::Writer<W>,
-    sequence: u32,
+pub(super) struct Log<W: Write + Seek> {
+    pub(super) writer: mcap::Writer<W>,
+    pub(super) sequence: u32,
 }
 
 impl<W: Write + Seek> Log<W> {
-    fn write(&mut self, channel_id: u16, t_s: f64, message: &Value) -> Result<(), mcap::McapError> {
+    /// Writes `message` on `channel_id` at `t_s` (seconds from the run's start).
+    pub(super) fn write(
+        &mut self,
+        channel_id: u16,
+        t_s: f64,
+        message: &Value,
+    ) -> Result<(), mcap::McapError> {
         let ns = (t_s.max(0.0) * 1e9).round() as u64;
         self.sequence += 1;
         let header = mcap::records::MessageHeader {
