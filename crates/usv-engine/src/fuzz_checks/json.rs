@@ -108,15 +108,24 @@ pub fn scenario_json(data: &[u8]) {
     }
 }
 
-/// Traffic JSON (`docs/traffic-format.md`): a typed error, or targets whose ground-truth
-/// states over the first hour are finite.
+/// Traffic JSON (`docs/traffic-format.md`), read as a file and as the plain values the
+/// faces hand over (`Traffic::from_api_value`, which also takes `"NaN"` and `"inf"`): a
+/// typed error, or targets whose ground-truth states over the first hour are finite.
 pub fn traffic_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
-    let Ok(traffic) = crate::traffic::Traffic::parse(text, Path::new("fuzz.json")) else {
-        return;
-    };
+    if let Ok(traffic) = crate::traffic::Traffic::parse(text, Path::new("fuzz.json")) {
+        assert_finite_states(&traffic);
+    }
+    if let Ok(value) = serde_json::from_str::<serde_json::Value>(text)
+        && let Ok(traffic) = crate::traffic::Traffic::from_api_value(&value)
+    {
+        assert_finite_states(&traffic);
+    }
+}
+
+fn assert_finite_states(traffic: &crate::traffic::Traffic) {
     for target in &traffic.targets {
         for t_s in [0.0, 1.0, 60.0, 3600.0] {
             let s = target.state_at(t_s);
