@@ -441,38 +441,7 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                     }
                     seen_tags.push(tag);
                     let ng = g + (d - t) + base + moving.edge_penalty(col, row, e, d);
-                    let slot = index.entry((nkey.0, tag));
-                    let ni = match slot {
-                        std::collections::hash_map::Entry::Occupied(o) => {
-                            let ni = *o.get();
-                            let m = &mut nodes[ni as usize];
-                            if m.closed || ng >= m.g {
-                                continue;
-                            }
-                            ni
-                        }
-                        std::collections::hash_map::Entry::Vacant(v) => {
-                            let ni = nodes.len() as u32;
-                            v.insert(ni);
-                            nodes.push(Node {
-                                key: nkey,
-                                t: arrival,
-                                g: ng,
-                                parent: node,
-                                primitive: e.primitive,
-                                depart: d,
-                                closed: false,
-                            });
-                            open.push(Open {
-                                f: ng + hn,
-                                g: ng,
-                                node: ni,
-                            });
-                            continue;
-                        }
-                    };
-                    let m = &mut nodes[ni as usize];
-                    *m = Node {
+                    let reached = Node {
                         key: nkey,
                         t: arrival,
                         g: ng,
@@ -481,12 +450,30 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                         depart: d,
                         closed: false,
                     };
-                    open.push(Open {
-                        f: ng + hn,
-                        g: ng,
-                        node: ni,
-                    });
-                    // Under way, later departures only arrive later at the same node.
+                    let ni = match index.entry((nkey.0, tag)) {
+                        std::collections::hash_map::Entry::Occupied(o) => {
+                            let m = &mut nodes[*o.get() as usize];
+                            (!m.closed && ng < m.g).then(|| {
+                                *m = reached;
+                                *o.get()
+                            })
+                        }
+                        std::collections::hash_map::Entry::Vacant(v) => {
+                            let ni = nodes.len() as u32;
+                            v.insert(ni);
+                            nodes.push(reached);
+                            Some(ni)
+                        }
+                    };
+                    if let Some(ni) = ni {
+                        open.push(Open {
+                            f: ng + hn,
+                            g: ng,
+                            node: ni,
+                        });
+                    }
+                    // Under way, later departures only arrive later at the same node (and
+                    // `seen_tags` would skip them): do not test their moves at all.
                     if tag == UNDER_WAY {
                         break;
                     }
