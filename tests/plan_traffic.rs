@@ -188,3 +188,55 @@ fn bad_traffic_and_a_start_in_a_target_region_exit_4_naming_what() {
     assert_eq!(o.status.code(), Some(4));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `--traffic --follow`: the plan is sailed among the file's targets, replanned every
+/// period from their state then; the run's outputs draw and log them, and the report
+/// names each target with its closest approach.
+#[test]
+fn a_plan_among_traffic_is_sailed_among_the_targets() {
+    let dir = scene("follow");
+    let traffic = dir.join("traffic.json");
+    std::fs::write(&traffic, PASSING).unwrap();
+    let (run_json, run_mcap) = (dir.join("run.json"), dir.join("run.mcap"));
+    let o = plan(
+        &dir,
+        &[
+            "--traffic",
+            traffic.to_str().unwrap(),
+            "--follow",
+            "--replan-period",
+            "10",
+            "--follow-json",
+            run_json.to_str().unwrap(),
+            "--follow-mcap",
+            run_mcap.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(stdout.contains("sailed: arrived"), "{stdout}");
+    assert!(stdout.contains("  P: closest"), "{stdout}");
+    let run = json(&run_json);
+    assert_eq!(run["metrics"]["collisions"], 0);
+    let events = run["replan_events"].as_array().unwrap();
+    assert!(events.len() >= 10, "{events:?}");
+    assert!(events.iter().all(|e| e["reason"] == "periodic"));
+    let log = std::fs::read(&run_mcap).unwrap();
+    assert!(
+        log.windows(16).any(|w| w == b"/traffic/targets"),
+        "no targets channel"
+    );
+    // a bad period is refused before anything is planned
+    let o = plan(
+        &dir,
+        &[
+            "--traffic",
+            traffic.to_str().unwrap(),
+            "--follow",
+            "--replan-period",
+            "0",
+        ],
+    );
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -37,6 +37,10 @@ pub struct SailArgs {
     /// Replan from the vessel's state when its cross-track error passes this (metres).
     #[arg(long, allow_hyphen_values = true)]
     pub replan_cross_track: Option<f64>,
+    /// Replan every this many seconds from the vessel's state (among traffic the targets'
+    /// predictions are renewed from their state then; default there 5 s).
+    #[arg(long, allow_hyphen_values = true)]
+    pub replan_period: Option<f64>,
     /// The simulation and control step (seconds, 0.0001 to 1; default 0.01).
     #[arg(long, allow_hyphen_values = true)]
     pub dt: Option<f64>,
@@ -53,6 +57,7 @@ impl SailArgs {
             || self.wind.is_some()
             || self.current.is_some()
             || self.replan_cross_track.is_some()
+            || self.replan_period.is_some()
             || self.dt.is_some()
             || self.record_interval.is_some()
     }
@@ -134,9 +139,17 @@ pub fn sail_setup(sail: &SailArgs) -> Result<(Model, FollowOptions), CliError> {
         record_interval_s: sail.record_interval.unwrap_or(defaults.record_interval_s),
         follower: choice.config(&vessel),
         environment: environment_from_compass(wind, current),
-        replan: sail.replan_cross_track.map(|m| ReplanOptions {
-            cross_track_threshold_m: Some(m),
-            ..ReplanOptions::default()
+        replan: (sail.replan_cross_track.is_some() || sail.replan_period.is_some()).then(|| {
+            ReplanOptions {
+                cross_track_threshold_m: sail.replan_cross_track,
+                period_s: sail.replan_period,
+                max_replans: if sail.replan_period.is_some() {
+                    usize::MAX
+                } else {
+                    ReplanOptions::default().max_replans
+                },
+                ..ReplanOptions::default()
+            }
         }),
         ..defaults
     };

@@ -7,21 +7,26 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::Args;
 
 use usv_engine::cost::cell_cost_shape;
+use usv_engine::dynamics::Model;
+use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
 use usv_engine::files::{SbplProblem, load_map_with, read_file};
 use usv_engine::follow;
+use usv_engine::follow::FollowOptions;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
 use usv_engine::lattice::search::CellCostRule;
 use usv_engine::memory_limit::check_primitive_set;
+use usv_engine::output::write_follow_outputs_among;
 use usv_engine::output::{
     FollowOutputs, PlanOutputs, PlanReport, TrafficLayer, write_plan_outputs,
     write_plan_outputs_among,
 };
+use usv_engine::planner::TrafficPath;
 use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
-use super::follow::{SailArgs, sail_setup, write_and_report};
+use super::follow::{SailArgs, report, sail_setup, write_and_report};
 use super::{CliError, exit};
 
 #[derive(Args, Debug, Clone)]
@@ -116,8 +121,10 @@ pub struct PlanArgs {
     pub follow_mcap: Option<PathBuf>,
     /// Other vessels (a traffic JSON, docs/traffic-format.md): plan among them in space
     /// and time (safe intervals, COLREGs costs); the JSON gains the targets' encounters,
-    /// separations and the time waited, the SVG and MCAP draw them.
-    #[arg(long, conflicts_with_all = ["sbpl_env", "follow"])]
+    /// separations and the time waited, the SVG and MCAP draw them. With --follow the plan
+    /// is sailed among the targets as the file moves them, replanning every
+    /// --replan-period (5 s) from the vessel's and the targets' state then.
+    #[arg(long, conflicts_with = "sbpl_env")]
     pub traffic: Option<PathBuf>,
     /// The traffic file's clock at the start (s): the targets are where the file puts them
     /// at this time.
@@ -258,14 +265,14 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         );
     }
     // Present unless --sbpl-env is (clap checks).
-    let (Some(map), Some(start), Some(goal)) = (&args.map, &args.start, &args.goal) else {
+    let (Some(map_path), Some(start), Some(goal)) = (&args.map, &args.start, &args.goal) else {
         return Err(CliError::bad_input(
             "--map, --start and --goal are needed without --sbpl-env",
         ));
     };
     let start = parse_pose(start, "start")?;
     let goal = parse_pose(goal, "goal")?;
-    let map = load_map_with(map, args.resolution, args.max_memory_mib)?;
+    let map = load_map_with(map_path, args.resolution, args.max_memory_mib)?;
     let set = read_file(&args.primitives, None)?;
     check_primitive_set(&args.primitives, &set, args.max_memory_mib)?;
     if let Some(traffic) = traffic {
@@ -274,16 +281,35 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             start_time_s: args.traffic_start_time,
             options: &TrafficOptions::default(),
         };
-        plan_among_and_write(
+        // the run is measured on the map as given, not the planner's inflated one
+        let plain_map = sail.is_some().then(|| map.clone());
+        let (planner, path) = plan_among_and_write(
             map,
             set,
             &planner_options,
             (start, goal),
-            options,
+            options.clone(),
             &among,
             outputs,
         )?;
-        return Ok(exit::OK);
+        let (Some((model, follow)), Some(plain_map)) = (sail, plain_map) else {
+            return Ok(exit::OK);
+        };
+        let sail_among = SailAmong {
+            model: &model,
+            follow,
+            plan_options: options,
+            planner_options,
+            map_path: map_path.clone(),
+        };
+        return sail_among.run(
+            &planner,
+            (start, goal),
+            &path,
+            &among,
+            &plain_map,
+            follow_outputs,
+        );
     }
     let Some((model, follow_options)) = sail else {
         return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
@@ -342,7 +368,7 @@ fn plan_among_and_write(
     mut options: PlanOptions,
     among: &Among<'_>,
     outputs: PlanOutputs<'_>,
-) -> Result<(), CliError> {
+) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
     let planner = Planner::new(map, set, planner_options)?;
     options.cancel = Some(cancel_on_ctrl_c());
@@ -358,6 +384,12 @@ fn plan_among_and_write(
     let layer = TrafficLayer::planned(among.traffic, among.start_time_s, among.options);
     write_plan_outputs_among(&report, planner.map(), &footprint, Some(&layer), outputs)?;
     let found = result?;
+    print_found_among(&found);
+    Ok((planner, found.path))
+}
+
+/// A line about a path found among targets, and one per target.
+fn print_found_among(found: &TrafficPath) {
     let path = &found.path;
     println!(
         "path found among {} targets: {:.1} s ({:.1} s waiting), {:.1} m, cost {:.3}, {} expansions in {:.3} s",
@@ -375,7 +407,80 @@ fn plan_among_and_write(
             t.id, t.encounter, t.min_separation_m, t.min_separation_t_s
         );
     }
-    Ok(())
+}
+
+/// How `usv plan --traffic --follow` sails the path found among the targets.
+struct SailAmong<'a> {
+    model: &'a Model,
+    follow: FollowOptions,
+    plan_options: PlanOptions,
+    planner_options: PlannerOptions,
+    map_path: PathBuf,
+}
+
+impl SailAmong<'_> {
+    /// Sails `path` among `among`'s targets as the file moves them (replanning among their
+    /// renewed predictions), writes the run's outputs with the targets, reports the run and
+    /// each target, and gives the exit code (unsound on contact with the map or a target).
+    fn run(
+        self,
+        planner: &Planner,
+        (start, goal): (MapPose, MapPose),
+        path: &PlannedPath,
+        among: &Among<'_>,
+        map: &OccupancyMap,
+        outputs: FollowOutputs<'_>,
+    ) -> Result<u8, CliError> {
+        let case = Case {
+            name: "plan".into(),
+            map_path: self.map_path,
+            start,
+            goal,
+            truth: among.traffic.from_clock(among.start_time_s),
+        };
+        let case_planner = AmongTraffic {
+            options: self.plan_options.clone(),
+            traffic: among.options.clone(),
+        };
+        let suite = SuiteOptions {
+            closed_loop: true,
+            replan_period_s: self
+                .follow
+                .replan
+                .as_ref()
+                .and_then(|r| r.period_s)
+                .unwrap_or(SuiteOptions::default().replan_period_s),
+            follow: self.follow,
+            plan_options: self.plan_options,
+            planner_options: self.planner_options,
+            ..SuiteOptions::default()
+        };
+        suite.validate()?;
+        let sailed = sail_among(&case, planner, &case_planner, self.model, map, &suite, path)?;
+        let layer = sailed.traffic_layer(&case, &case_planner);
+        write_follow_outputs_among(&sailed.run, map, Some(&layer), outputs)?;
+        let code = report(&sailed.run);
+        for t in &sailed.result.metrics.targets {
+            println!(
+                "  {}: closest {:.1} m at {:.1} s, hulls {}",
+                t.id,
+                t.geometry.cpa_m,
+                t.geometry.t_cpa_s,
+                match t.geometry.contact_s {
+                    Some(at) => format!("TOUCHED at {at:.1} s"),
+                    None => format!(
+                        "{:.1} m apart at the closest",
+                        t.geometry.min_hull_distance_m
+                    ),
+                }
+            );
+        }
+        Ok(if sailed.result.collisions > 0 {
+            exit::UNSOUND_RUN
+        } else {
+            code
+        })
+    }
 }
 
 /// A flag Ctrl-C raises (a second Ctrl-C while the first is handled ends the process).

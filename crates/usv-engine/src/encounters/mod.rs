@@ -37,7 +37,7 @@ pub use metrics::{
 };
 pub use report::{csv, markdown, run_dir};
 pub use suite::{
-    AmongTraffic, CasePlanner, CaseResult, ClosedLoopResult, IgnoreTraffic, SuiteOptions, run_case,
-    run_suite, sail_case, standard_deviations,
+    AmongTraffic, CasePlanner, CaseResult, ClosedLoopResult, IgnoreTraffic, SailedAmong,
+    SuiteOptions, run_case, run_suite, sail_among, sail_case, standard_deviations,
 };
 pub use track::{Track, TrackPoint, wrap_pi};

@@ -14,12 +14,13 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use usv_dynamics::model::Model;
+use usv_lattice::map::OccupancyMap;
 
 use crate::encounters::case::{Case, Deviation};
 use crate::encounters::metrics::{EncounterMetrics, evaluate};
 use crate::encounters::track::Track;
 use crate::error::{Error, Field, Result};
-use crate::follow::{FollowOptions, ReplanOptions, sail_planned_with};
+use crate::follow::{FollowOptions, FollowRun, ReplanOptions, sail_planned_with};
 use crate::options::{PlanOptions, PlannerOptions};
 use crate::output::traffic::TrafficLayer;
 use crate::output::{
@@ -358,25 +359,65 @@ pub fn run_case(
     Ok(row)
 }
 
-/// Sails `plan` in closed loop among the case's true targets, replanning every period.
-pub fn sail_case(
+/// A closed-loop run among a case's true targets: what was sailed, and what it measured
+/// against the targets.
+#[derive(Debug, Clone)]
+pub struct SailedAmong {
+    /// The run (trajectory, plans, replans, the map measures).
+    pub run: FollowRun,
+    /// Its measures against the targets' true motion.
+    pub result: ClosedLoopResult,
+}
+
+impl SailedAmong {
+    /// The targets of the run for its pictures and logs: the truth, and the prediction
+    /// each plan was made with.
+    pub fn traffic_layer(&self, case: &Case, case_planner: &dyn CasePlanner) -> TrafficLayer {
+        TrafficLayer {
+            truth: case.truth.clone(),
+            predictions: self
+                .run
+                .plans
+                .iter()
+                .map(|p| (p.from_t_s, case.prediction_at(p.from_t_s)))
+                .collect(),
+            start_time_s: 0.0,
+            clearance_m: case_planner.passing_distance_m(),
+            uncertainty: case_planner.uncertainty(),
+        }
+    }
+}
+
+/// Sails `plan` in closed loop on `map` (as given, not inflated) among the case's true
+/// targets, replanning with `case_planner` every [`SuiteOptions::replan_period_s`] from
+/// the vessel's state and the targets' state then (and also on the follow options' own
+/// replanning triggers, e.g. a cross-track threshold), and measures the run against the
+/// targets.
+pub fn sail_among(
     case: &Case,
     planner: &Planner,
     case_planner: &dyn CasePlanner,
     model: &Model,
+    map: &OccupancyMap,
     options: &SuiteOptions,
     plan: &PlannedPath,
-) -> Result<ClosedLoopResult> {
+) -> Result<SailedAmong> {
     let own_hull = planner.primitive_set().spec.footprint.polygon_m.clone();
     let mut follow = options.follow.clone();
     follow.replan = Some(ReplanOptions {
         period_s: Some(options.replan_period_s),
         max_replans: usize::MAX,
-        ..ReplanOptions::default()
+        ..follow.replan.unwrap_or_default()
     });
     let goal = case.goal;
-    let replan = |start: &MapPose, t_s: f64| {
-        case_planner.plan(planner, start, &goal, &case.prediction_at(t_s), t_s)
+    let replan = |start: &MapPose, start_time_s: f64, now_s: f64| {
+        case_planner.plan(
+            planner,
+            start,
+            &goal,
+            &case.prediction_at(now_s),
+            start_time_s,
+        )
     };
     let run = sail_planned_with(
         model,
@@ -385,36 +426,14 @@ pub fn sail_case(
         &options.plan_options,
         plan,
         goal,
-        planner.map(),
+        map,
         &follow,
         &replan,
     )?;
-    if let Some((_, run_log)) = options.log_paths(&case.name) {
-        let layer = TrafficLayer {
-            truth: case.truth.clone(),
-            predictions: run
-                .plans
-                .iter()
-                .map(|p| (p.from_t_s, case.prediction_at(p.from_t_s)))
-                .collect(),
-            start_time_s: 0.0,
-            clearance_m: case_planner.passing_distance_m(),
-            uncertainty: case_planner.uncertainty(),
-        };
-        write_follow_outputs_among(
-            &run,
-            planner.map(),
-            Some(&layer),
-            FollowOutputs {
-                mcap: Some(&run_log),
-                ..FollowOutputs::default()
-            },
-        )?;
-    }
     let own = Track::from_samples(&run.samples);
     let t_end = own.span_s().1;
     let m = evaluate(&own, &own_hull, &case.truth_tracks(t_end), 0.0, t_end);
-    Ok(ClosedLoopResult {
+    let result = ClosedLoopResult {
         collisions: m.collisions,
         min_cpa_m: m.min_cpa_m,
         compliance_score: m.compliance_score,
@@ -422,7 +441,40 @@ pub fn sail_case(
         replans_tried: run.replan_events.len(),
         simulated_s: run.metrics.simulated_s,
         metrics: m,
-    })
+    };
+    Ok(SailedAmong { run, result })
+}
+
+/// [`sail_among`] on the planner's map, writing the run's log if the options ask.
+pub fn sail_case(
+    case: &Case,
+    planner: &Planner,
+    case_planner: &dyn CasePlanner,
+    model: &Model,
+    options: &SuiteOptions,
+    plan: &PlannedPath,
+) -> Result<ClosedLoopResult> {
+    let sailed = sail_among(
+        case,
+        planner,
+        case_planner,
+        model,
+        planner.map(),
+        options,
+        plan,
+    )?;
+    if let Some((_, run_log)) = options.log_paths(&case.name) {
+        write_follow_outputs_among(
+            &sailed.run,
+            planner.map(),
+            Some(&sailed.traffic_layer(case, case_planner)),
+            FollowOutputs {
+                mcap: Some(&run_log),
+                ..FollowOutputs::default()
+            },
+        )?;
+    }
+    Ok(sailed.result)
 }
 
 /// Refuses, before anything runs, a log of the suite that exists (unless

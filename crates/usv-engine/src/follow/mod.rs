@@ -81,20 +81,20 @@ pub fn sail_planned(
     map: &OccupancyMap,
     options: &FollowOptions,
 ) -> Result<FollowRun> {
-    let (voyage, options) = planned_voyage(model, planner, planner_options, plan, map, options);
-    match &options.replan {
-        Some(r) => {
-            let mut replanner =
-                replan::Replanner::new(planner, planner_options, plan_options, goal, r);
-            run(&voyage, &options, Some(&mut replanner))
-        }
-        None => run(&voyage, &options, None),
-    }
+    let voyage = PlannedVoyage {
+        model,
+        planner,
+        planner_options,
+        plan_options,
+        plan,
+        goal,
+        map,
+    };
+    voyage.sail(options, None)
 }
 
-/// As [`sail_planned`], replanning with `plan_fn` (a plan from the vessel's state, its
-/// schedule starting at the given time on the run's clock), e.g. among moving targets
-/// with `options.replan`'s period.
+/// As [`sail_planned`], replanning with `plan_fn` (see [`PlanFn`]) whenever
+/// `options.replan` asks for it, e.g. among moving targets with its period.
 #[allow(clippy::too_many_arguments)]
 pub fn sail_planned_with(
     model: &Model,
@@ -107,31 +107,57 @@ pub fn sail_planned_with(
     options: &FollowOptions,
     plan_fn: &PlanFn<'_>,
 ) -> Result<FollowRun> {
-    let (voyage, options) = planned_voyage(model, planner, planner_options, plan, map, options);
-    let r = options.replan.clone().unwrap_or_default();
-    let mut replanner = replan::Replanner::new(planner, planner_options, plan_options, goal, &r)
-        .with_plan_fn(plan_fn);
-    run(&voyage, &options, Some(&mut replanner))
+    let voyage = PlannedVoyage {
+        model,
+        planner,
+        planner_options,
+        plan_options,
+        plan,
+        goal,
+        map,
+    };
+    voyage.sail(options, Some(plan_fn))
 }
 
-/// The voyage of a planned path: the planner's footprint as the hull, and as the corridor
-/// the footprint's margin plus the planner's safety margin.
-fn planned_voyage<'a>(
+/// A plan made by a planner, to sail.
+struct PlannedVoyage<'a> {
     model: &'a Model,
     planner: &'a Planner,
-    planner_options: &PlannerOptions,
+    planner_options: &'a PlannerOptions,
+    plan_options: &'a PlanOptions,
     plan: &'a PlannedPath,
+    goal: MapPose,
     map: &'a OccupancyMap,
-    options: &FollowOptions,
-) -> (Voyage<'a>, FollowOptions) {
-    let footprint = &planner.primitive_set().spec.footprint;
-    let mut options = options.clone();
-    options.margin_m = footprint.margin_m + planner_options.safety_margin_m;
-    let voyage = Voyage {
-        model,
-        poses: &plan.poses,
-        map,
-        hull_m: &footprint.polygon_m,
-    };
-    (voyage, options)
+}
+
+impl PlannedVoyage<'_> {
+    /// Sails it with the planner's footprint as the hull and, as the corridor, the
+    /// footprint's margin plus the planner's safety margin; replans (with `plan_fn`, else
+    /// the planner) if `options.replan` asks for it.
+    fn sail(&self, options: &FollowOptions, plan_fn: Option<&PlanFn<'_>>) -> Result<FollowRun> {
+        let footprint = &self.planner.primitive_set().spec.footprint;
+        let mut options = options.clone();
+        options.margin_m = footprint.margin_m + self.planner_options.safety_margin_m;
+        let voyage = Voyage {
+            model: self.model,
+            poses: &self.plan.poses,
+            map: self.map,
+            hull_m: &footprint.polygon_m,
+        };
+        let Some(r) = &options.replan else {
+            return run(&voyage, &options, None);
+        };
+        let mut replanner = replan::Replanner::new(
+            self.planner,
+            self.planner_options,
+            self.plan_options,
+            self.goal,
+            r,
+            self.plan,
+        );
+        if let Some(f) = plan_fn {
+            replanner = replanner.with_plan_fn(f);
+        }
+        run(&voyage, &options, Some(&mut replanner))
+    }
 }

@@ -264,6 +264,54 @@ impl Traffic {
     pub fn ids(&self) -> Vec<&str> {
         self.targets.iter().map(|t| t.id.as_str()).collect()
     }
+
+    /// The same motion on a clock that reads 0 at `t0_s` of this one (a run that starts at
+    /// `t0_s` on the traffic file's clock sees the targets there at its time 0).
+    ///
+    /// ```
+    /// use usv_engine::traffic::Traffic;
+    /// let text = r#"{"targets": [{"id": "T1", "x_m": 0, "y_m": 0, "course_deg": 90,
+    ///     "speed_m_s": 2, "length_m": 30, "beam_m": 10}]}"#;
+    /// let traffic = Traffic::parse(text, "t.json".as_ref()).unwrap();
+    /// let later = traffic.from_clock(10.0);
+    /// assert!((later.targets[0].state_at(0.0).x_m - 20.0).abs() < 1e-9);
+    /// assert!((later.targets[0].state_at(5.0).x_m - traffic.targets[0].state_at(15.0).x_m).abs() < 1e-9);
+    /// ```
+    pub fn from_clock(&self, t0_s: f64) -> Traffic {
+        let shifted = |t: &Target| {
+            let motion = match &t.motion {
+                TargetMotion::ConstantVelocity {
+                    course_rad,
+                    speed_m_s,
+                    ..
+                } => {
+                    let s = t.state_at(t0_s);
+                    TargetMotion::ConstantVelocity {
+                        x_m: s.x_m,
+                        y_m: s.y_m,
+                        course_rad: *course_rad,
+                        speed_m_s: *speed_m_s,
+                    }
+                }
+                TargetMotion::Route(points) => TargetMotion::Route(
+                    points
+                        .iter()
+                        .map(|p| Waypoint {
+                            t_s: p.t_s - t0_s,
+                            ..*p
+                        })
+                        .collect(),
+                ),
+            };
+            Target {
+                motion,
+                ..t.clone()
+            }
+        };
+        Traffic {
+            targets: self.targets.iter().map(shifted).collect(),
+        }
+    }
 }
 
 /// Compass degrees (clockwise from north) to map-frame radians (counter-clockwise from east).
