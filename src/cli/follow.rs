@@ -143,11 +143,6 @@ pub fn sail_setup(sail: &SailArgs) -> Result<(Model, FollowOptions), CliError> {
             ReplanOptions {
                 cross_track_threshold_m: sail.replan_cross_track,
                 period_s: sail.replan_period,
-                max_replans: if sail.replan_period.is_some() {
-                    usize::MAX
-                } else {
-                    ReplanOptions::default().max_replans
-                },
                 ..ReplanOptions::default()
             }
         }),

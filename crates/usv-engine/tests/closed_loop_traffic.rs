@@ -55,7 +55,6 @@ fn periodic_replans_from_rest_are_stitched_and_the_vessel_arrives_on_time() {
     let options = FollowOptions {
         replan: Some(ReplanOptions {
             period_s: Some(5.0),
-            max_replans: usize::MAX,
             ..ReplanOptions::default()
         }),
         ..FollowOptions::default()

@@ -11,11 +11,13 @@ use pyo3::types::PyDict;
 use usv_engine::dynamics::follower::FollowerMode;
 use usv_engine::dynamics::model::Model;
 use usv_engine::dynamics::vessel::Vessel;
+use usv_engine::encounters::{ClosedLoopResult, SailedAmong};
 use usv_engine::follow::{FollowOptions, FollowRun, MapChange, ReplanOptions};
 use usv_engine::follow::{FollowerChoice, environment_from_compass};
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
-use usv_engine::output::{FollowOutputs, write_follow_outputs};
+use usv_engine::output::{FollowOutputs, TrafficLayer, write_follow_outputs_among};
+use usv_engine::traffic::{Traffic, TrafficOptions};
 
 use crate::arrays::rows_to_array;
 use crate::errors::{invalid, to_py};
@@ -105,6 +107,7 @@ impl RunSettings<'_, '_> {
 pub fn replan_options(
     cross_track_m: Option<f64>,
     map_changes: Option<Vec<(f64, PyRef<'_, PyMap>)>>,
+    period_s: Option<f64>,
 ) -> PyResult<Option<ReplanOptions>> {
     let changes = map_changes
         .unwrap_or_default()
@@ -117,12 +120,13 @@ pub fn replan_options(
             })
         })
         .collect::<PyResult<Vec<_>>>()?;
-    if cross_track_m.is_none() && changes.is_empty() {
+    if cross_track_m.is_none() && changes.is_empty() && period_s.is_none() {
         return Ok(None);
     }
     let options = ReplanOptions {
         cross_track_threshold_m: cross_track_m,
         map_changes: changes,
+        period_s,
         ..ReplanOptions::default()
     };
     options.validate().map_err(to_py)?;
@@ -247,11 +251,39 @@ pub fn sail<'py>(
 #[pyclass(name = "FollowRun", module = "usv._usv", frozen)]
 pub struct PyFollowRun {
     run: FollowRun,
+    /// A run among traffic: the targets' motion and the measures against them.
+    among: Option<Among>,
+}
+
+/// What a run among traffic keeps: the targets (clock 0 at the run's start) and the
+/// measures against them.
+struct Among {
+    truth: Traffic,
+    encounter: ClosedLoopResult,
+}
+
+impl Among {
+    /// The targets for the pictures and logs.
+    fn layer(&self, run: &FollowRun) -> TrafficLayer {
+        let o = TrafficOptions::default();
+        TrafficLayer::sailed(&self.truth, run, o.min_passing_distance_m, o.uncertainty)
+    }
 }
 
 impl PyFollowRun {
     pub fn new(run: FollowRun) -> Self {
-        Self { run }
+        Self { run, among: None }
+    }
+
+    /// A run among `truth`'s targets (clock 0 at the run's start).
+    pub fn among(sailed: SailedAmong, truth: &Traffic) -> Self {
+        Self {
+            run: sailed.run,
+            among: Some(Among {
+                truth: truth.clone(),
+                encounter: sailed.result,
+            }),
+        }
     }
 
     fn column<'py, F: Fn(&usv_engine::follow::FollowSample) -> T, T: numpy::Element>(
@@ -534,8 +566,8 @@ impl PyFollowRun {
         self.run.plans.iter().map(|p| p.from_t_s).collect()
     }
 
-    /// Every replanning attempt: dicts with `t_s`, `reason` ("cross_track" or
-    /// "map_changed"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
+    /// Every replanning attempt: dicts with `t_s`, `reason` ("cross_track",
+    /// "map_changed" or "periodic"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
     /// `found`, `planned_duration_s` (None if not found) and `error` (None if found).
     #[getter]
     fn replan_events<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
@@ -606,17 +638,62 @@ impl PyFollowRun {
         outputs.refuse_existing(overwrite).map_err(to_py)?;
         let map = Arc::clone(&map.map);
         let run = &self.run;
-        crate::run::without_gil(py, || write_follow_outputs(run, &map, outputs))?.map_err(to_py)
+        let layer = self.among.as_ref().map(|a| a.layer(run));
+        crate::run::without_gil(py, || {
+            write_follow_outputs_among(run, &map, layer.as_ref(), outputs)
+        })?
+        .map_err(to_py)
     }
 
-    /// Rebuilds a run from `__reduce__`'s state.
+    /// A run among traffic: the measures against the targets' true motion, as a dict
+    /// (`collisions` with targets, `min_cpa_m`, `compliance_score`, `replans`, and per
+    /// target in `metrics.targets` the closest approach, the hull distance and any
+    /// contact); `None` for a run without traffic.
+    #[getter]
+    fn encounter<'py>(&self, py: Python<'py>) -> PyResult<Option<Bound<'py, PyAny>>> {
+        let Some(among) = &self.among else {
+            return Ok(None);
+        };
+        let text = serde_json::to_string(&among.encounter).map_err(invalid)?;
+        Ok(Some(py.import("json")?.call_method1("loads", (text,))?))
+    }
+
+    /// Rebuilds a run from `__reduce__`'s state (among traffic: the targets' file JSON and
+    /// the measures against them).
     #[staticmethod]
-    fn _from_state(state: &str) -> PyResult<Self> {
-        Ok(Self::new(serde_json::from_str(state).map_err(invalid)?))
+    #[pyo3(signature = (state, traffic_json = None, encounter_json = None))]
+    fn _from_state(
+        state: &str,
+        traffic_json: Option<&str>,
+        encounter_json: Option<&str>,
+    ) -> PyResult<Self> {
+        let run = serde_json::from_str(state).map_err(invalid)?;
+        let among = match (traffic_json, encounter_json) {
+            (Some(t), Some(e)) => Some(Among {
+                truth: Traffic::parse(t, std::path::Path::new("<pickle>")).map_err(to_py)?,
+                encounter: serde_json::from_str(e).map_err(invalid)?,
+            }),
+            _ => None,
+        };
+        Ok(Self { run, among })
     }
 
-    fn __reduce__<'py>(slf: &Bound<'py, Self>) -> PyResult<(Bound<'py, PyAny>, (String,))> {
-        let state = serde_json::to_string(&slf.get().run).map_err(invalid)?;
-        Ok((slf.get_type().getattr("_from_state")?, (state,)))
+    #[allow(clippy::type_complexity)]
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, (String, Option<String>, Option<String>))> {
+        let this = slf.get();
+        let state = serde_json::to_string(&this.run).map_err(invalid)?;
+        let (traffic, encounter) = match &this.among {
+            Some(a) => (
+                Some(a.truth.to_json()),
+                Some(serde_json::to_string(&a.encounter).map_err(invalid)?),
+            ),
+            None => (None, None),
+        };
+        Ok((
+            slf.get_type().getattr("_from_state")?,
+            (state, traffic, encounter),
+        ))
     }
 }

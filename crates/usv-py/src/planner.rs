@@ -9,6 +9,7 @@ use numpy::PyArray2;
 use pyo3::prelude::*;
 use rayon::prelude::*;
 
+use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
 use usv_engine::follow;
 use usv_engine::lattice::lattice::spec::FootprintSpec;
 use usv_engine::lattice::map::OccupancyMap;
@@ -35,7 +36,7 @@ pub struct PyPath {
     /// The (inflated) map it was planned on and the footprint, for the pictures and logs.
     map: Arc<OccupancyMap>,
     footprint: FootprintSpec,
-    /// The targets of a plan among traffic, for the pictures and logs (not pickled).
+    /// The targets of a plan among traffic, for the pictures, the logs and sailing it.
     traffic: Option<Arc<TrafficLayer>>,
 }
 
@@ -74,6 +75,11 @@ impl PyPath {
         }
     }
 
+    /// The start the path was planned from (as requested).
+    pub(crate) fn start(&self) -> MapPose {
+        self.report.start
+    }
+
     /// The goal the path was planned to (as requested).
     pub(crate) fn goal(&self) -> MapPose {
         self.report.goal
@@ -82,6 +88,13 @@ impl PyPath {
     /// The footprint it was planned with.
     pub(crate) fn footprint(&self) -> &FootprintSpec {
         &self.footprint
+    }
+
+    /// The targets it was planned among and the start's time on their clock, if any.
+    pub(crate) fn traffic_planned_among(&self) -> Option<(Traffic, f64)> {
+        self.traffic
+            .as_ref()
+            .map(|l| (l.truth.clone(), l.start_time_s))
     }
 
     fn write(&self, outputs: PlanOutputs<'_>) -> PyResult<()> {
@@ -221,26 +234,44 @@ impl PyPath {
         )
     }
 
-    /// Rebuilds a path from `__reduce__`'s state.
+    /// Rebuilds a path from `__reduce__`'s state (the targets, if it was planned among
+    /// traffic: their file's JSON and the start's time on their clock).
     #[staticmethod]
+    #[pyo3(signature = (report_json, map, footprint_json, traffic_json = None, traffic_start_time_s = 0.0))]
     fn _from_state(
         report_json: &str,
         map: PyRef<'_, PyMap>,
         footprint_json: &str,
+        traffic_json: Option<&str>,
+        traffic_start_time_s: f64,
     ) -> PyResult<Self> {
+        let traffic = traffic_json
+            .map(|text| Traffic::parse(text, std::path::Path::new("<pickle>")).map_err(to_py))
+            .transpose()?
+            .map(|t| {
+                Arc::new(TrafficLayer::planned(
+                    &t,
+                    traffic_start_time_s,
+                    &TrafficOptions::default(),
+                ))
+            });
         Ok(Self {
             report: serde_json::from_str(report_json).map_err(invalid)?,
             map: map.map.clone(),
             footprint: serde_json::from_str(footprint_json).map_err(invalid)?,
-            traffic: None,
+            traffic,
         })
     }
 
     #[allow(clippy::type_complexity)]
     fn __reduce__<'py>(
         slf: &Bound<'py, Self>,
-    ) -> PyResult<(Bound<'py, PyAny>, (String, PyMap, String))> {
+    ) -> PyResult<(
+        Bound<'py, PyAny>,
+        (String, PyMap, String, Option<String>, f64),
+    )> {
         let this = slf.get();
+        let among = this.traffic_planned_among();
         Ok((
             slf.get_type().getattr("_from_state")?,
             (
@@ -249,6 +280,8 @@ impl PyPath {
                     map: this.map.clone(),
                 },
                 serde_json::to_string(&this.footprint).map_err(invalid)?,
+                among.as_ref().map(|(t, _)| t.to_json()),
+                among.map_or(0.0, |(_, t0)| t0),
             ),
         ))
     }
@@ -558,10 +591,19 @@ impl PyPlanner {
     /// The run steps every `dt_s`, records every `record_interval_s`, has arrived within
     /// `arrival_radius_m` of the path's end, and stops after `time_limit_factor` × the
     /// planned duration + 60 s. The GIL is released while it runs.
+    ///
+    /// `replan_period_s`: replan every this many seconds too (stitched onto the plan in
+    /// force while the vessel tracks it). Among traffic — `traffic` (as for `plan`, with
+    /// `traffic_start_time_s`), or by default the targets the path was planned among — the
+    /// targets move as given, every replan (each `replan_period_s`, default 5 s) plans among
+    /// their prediction from their state then, and the run's `encounter` holds the
+    /// measures against them (contacts, closest approaches), as `usv plan --traffic
+    /// --follow` does.
     #[pyo3(signature = (path, *, vessel = VesselArg::Preset("gunnerus".into()), controller = "alos",
         wind = None, current = None, replan_cross_track_m = None, map_changes = None,
         replan_time_limit = None, dt_s = 0.01, record_interval_s = 0.1, arrival_radius_m = 3.0,
-        time_limit_factor = 2.0, clearance_range_m = 50.0))]
+        time_limit_factor = 2.0, clearance_range_m = 50.0, replan_period_s = None,
+        traffic = None, traffic_start_time_s = None))]
     #[allow(clippy::too_many_arguments)]
     fn follow<'py>(
         &self,
@@ -579,7 +621,17 @@ impl PyPlanner {
         arrival_radius_m: f64,
         time_limit_factor: f64,
         clearance_range_m: f64,
+        replan_period_s: Option<f64>,
+        traffic: Option<&Bound<'py, PyAny>>,
+        traffic_start_time_s: Option<f64>,
     ) -> PyResult<PyFollowRun> {
+        let among = match (traffic, traffic_start_time_s) {
+            (Some(t), t0) => Some(((*PyTraffic::of(t)?).clone(), t0.unwrap_or(0.0))),
+            (None, Some(_)) => {
+                return Err(invalid("traffic_start_time_s: needs traffic="));
+            }
+            (None, None) => path.traffic_planned_among(),
+        };
         let settings = RunSettings {
             vessel,
             controller,
@@ -592,7 +644,7 @@ impl PyPlanner {
             clearance_range_m,
         };
         let (model, mut options) = settings.build()?;
-        options.replan = replan_options(replan_cross_track_m, map_changes)?;
+        options.replan = replan_options(replan_cross_track_m, map_changes, replan_period_s)?;
         let plan_options = PlanOptions {
             time_limit_s: replan_time_limit,
             ..PlanOptions::default()
@@ -600,25 +652,55 @@ impl PyPlanner {
         plan_options
             .validate()
             .map_err(|e| invalid(format!("replan_time_limit: {e}")))?;
-        let (plan, goal) = (path.planned(), path.goal());
+        let (plan, start, goal) = (path.planned(), path.start(), path.goal());
         drop(path);
         let planner = self.planner.clone();
         let map = self.original_map.clone();
         let planner_options = self.options.clone();
-        let run = without_gil(py, move || {
-            follow::sail_planned(
-                &model,
-                &planner,
-                &planner_options,
-                &plan_options,
-                &plan,
-                goal,
-                &map,
-                &options,
-            )
+        let Some((traffic, t0)) = among else {
+            let run = without_gil(py, move || {
+                follow::sail_planned(
+                    &model,
+                    &planner,
+                    &planner_options,
+                    &plan_options,
+                    &plan,
+                    goal,
+                    &map,
+                    &options,
+                )
+            })?
+            .map_err(|e| engine_error(py, &e))?;
+            return Ok(PyFollowRun::new(run));
+        };
+        check_plan_options(&plan_options).map_err(|e| engine_error(py, &e))?;
+        let case = Case {
+            name: "path".into(),
+            map_path: Default::default(),
+            start,
+            goal,
+            truth: traffic.from_clock(t0),
+        };
+        let suite = SuiteOptions {
+            closed_loop: true,
+            replan_period_s: replan_period_s.unwrap_or(SuiteOptions::default().replan_period_s),
+            follow: options,
+            plan_options: plan_options.clone(),
+            planner_options: planner_options.clone(),
+            ..SuiteOptions::default()
+        };
+        suite.validate().map_err(to_py)?;
+        let case_planner = AmongTraffic {
+            options: plan_options,
+            traffic: TrafficOptions::default(),
+        };
+        let sailed = without_gil(py, move || {
+            sail_among(&case, &planner, &case_planner, &model, &map, &suite, &plan)
+                .map(|s| (s, case))
         })?
         .map_err(|e| engine_error(py, &e))?;
-        Ok(PyFollowRun::new(run))
+        let (sailed, case) = sailed;
+        Ok(PyFollowRun::among(sailed, &case.truth))
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

@@ -159,3 +159,59 @@ def test_the_suite_checks_its_replanning_period_in_the_engine():
         usv.encounters(REPO / "scenarios" / "encounters", replan_period_s=0.0)
     with pytest.raises(usv.InvalidInputError, match="replan_period_s"):
         usv.encounters(REPO / "scenarios" / "encounters", replan_period_s=float("nan"))
+
+
+def test_a_path_among_traffic_is_sailed_among_its_targets_as_the_cli_sails_it(sea, tmp_path):
+    folder, pgm, planner = sea
+    path = planner.plan(START, GOAL, traffic=[PASSING])
+    run = planner.follow(path, replan_period_s=10.0)
+    assert run.arrived and run.collisions == 0
+    encounter = run.encounter
+    assert encounter is not None and encounter["collisions"] == 0
+    [target] = encounter["metrics"]["targets"]
+    assert target["id"] == "P" and target["geometry"]["contact_s"] is None
+    assert target["geometry"]["min_hull_distance_m"] > 0.8 * 50.0
+    periodic = [e for e in run.replan_events if e["reason"] == "periodic"]
+    assert len(periodic) >= 10 and all(e["found"] for e in periodic)
+    # a run without traffic has no encounter; the explicit traffic is the path's own
+    assert planner.follow(planner.plan(START, GOAL)).encounter is None
+    explicit = planner.follow(path, replan_period_s=10.0, traffic=[PASSING])
+    assert np.array_equal(explicit.trajectory, run.trajectory)
+    assert explicit.encounter == encounter
+
+    traffic_file = tmp_path / "traffic.json"
+    traffic_file.write_text(json.dumps({"targets": [PASSING]}))
+    out = tmp_path / "run.json"
+    r = run_cli(
+        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
+        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
+        "--follow", "--replan-period", "10", "--follow-json", out,
+    )
+    assert r.returncode == 0, r.stderr
+    cli = json.loads(out.read_text())
+    assert [(e["t_s"], e["planned_duration_s"]) for e in cli["replan_events"]] == [
+        (e["t_s"], e["planned_duration_s"]) for e in run.replan_events
+    ]
+    assert np.allclose(np.array([[s["x_m"], s["y_m"]] for s in cli["samples"]]),
+                       run.trajectory[:, 1:3])
+
+    with pytest.raises(usv.InvalidInputError, match="traffic_start_time_s"):
+        planner.follow(planner.plan(START, GOAL), traffic_start_time_s=3.0)
+
+
+def test_pickled_paths_and_runs_keep_their_targets(sea, tmp_path):
+    import pickle
+
+    _, pgm, planner = sea
+    path = planner.plan(START, GOAL, traffic=[PASSING])
+    again = pickle.loads(pickle.dumps(path))
+    path.to_svg(tmp_path / "a.svg")
+    again.to_svg(tmp_path / "b.svg")
+    picture = (tmp_path / "b.svg").read_text()
+    assert picture == (tmp_path / "a.svg").read_text() and ">P<" in picture
+    run = planner.follow(path, replan_period_s=20.0)
+    run2 = pickle.loads(pickle.dumps(run))
+    assert run2 == run and run2.encounter == run.encounter
+    log = tmp_path / "run.mcap"
+    run2.write(usv.Map.from_image(pgm, 1.0), mcap=log)
+    assert b"/traffic/targets" in log.read_bytes()

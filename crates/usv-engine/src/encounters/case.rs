@@ -13,7 +13,7 @@ use crate::error::{Error, Result};
 use crate::files::Scenario;
 use crate::pose::MapPose;
 use crate::traffic::colregs::classify;
-use crate::traffic::{ShipState, Target, TargetMotion, Traffic, Waypoint};
+use crate::traffic::{ShipState, TargetMotion, Traffic, Waypoint};
 
 /// One case: where the own ship sails and the targets' true motion.
 #[derive(Debug, Clone, PartialEq)]
@@ -174,26 +174,7 @@ impl Case {
     /// What the planner is told at `t_s`: every target at constant velocity from its true
     /// state then (a tracker's prediction).
     pub fn prediction_at(&self, t_s: f64) -> Traffic {
-        Traffic {
-            targets: self
-                .truth
-                .targets
-                .iter()
-                .map(|t| {
-                    let s = t.state_at(t_s);
-                    let (vx, vy) = s.velocity();
-                    Target {
-                        motion: TargetMotion::ConstantVelocity {
-                            x_m: s.x_m - vx * t_s,
-                            y_m: s.y_m - vy * t_s,
-                            course_rad: s.course_rad,
-                            speed_m_s: s.speed_m_s,
-                        },
-                        ..t.clone()
-                    }
-                })
-                .collect(),
-        }
+        self.truth.predicted_at(t_s)
     }
 
     /// The own ship's duty towards each target, from the geometry at the start.

@@ -373,18 +373,12 @@ impl SailedAmong {
     /// The targets of the run for its pictures and logs: the truth, and the prediction
     /// each plan was made with.
     pub fn traffic_layer(&self, case: &Case, case_planner: &dyn CasePlanner) -> TrafficLayer {
-        TrafficLayer {
-            truth: case.truth.clone(),
-            predictions: self
-                .run
-                .plans
-                .iter()
-                .map(|p| (p.from_t_s, case.prediction_at(p.from_t_s)))
-                .collect(),
-            start_time_s: 0.0,
-            clearance_m: case_planner.passing_distance_m(),
-            uncertainty: case_planner.uncertainty(),
-        }
+        TrafficLayer::sailed(
+            &case.truth,
+            &self.run,
+            case_planner.passing_distance_m(),
+            case_planner.uncertainty(),
+        )
     }
 }
 
@@ -406,7 +400,6 @@ pub fn sail_among(
     let mut follow = options.follow.clone();
     follow.replan = Some(ReplanOptions {
         period_s: Some(options.replan_period_s),
-        max_replans: usize::MAX,
         ..follow.replan.unwrap_or_default()
     });
     let goal = case.goal;

@@ -52,7 +52,8 @@ pub struct ReplanOptions {
     pub lead_time_s: f64,
     /// At least this long between two replans for the cross-track error (s; default 20).
     pub min_interval_s: f64,
-    /// At most this many replans in a run (default 20).
+    /// At most this many replans in a run for the cross-track error or a map change
+    /// (default 20; periodic replans are bounded by their period).
     pub max_replans: usize,
     /// Replan every this many seconds (among moving targets, whose predictions change as
     /// they move); `None` (default): never for this reason.
@@ -308,7 +309,12 @@ impl<'a> Replanner<'a> {
         let Some(reason) = reason else {
             return Ok((changed, None));
         };
-        if self.events.len() >= self.options.max_replans {
+        let unscheduled = self
+            .events
+            .iter()
+            .filter(|e| e.reason != ReplanReason::Periodic)
+            .count();
+        if reason != ReplanReason::Periodic && unscheduled >= self.options.max_replans {
             return Ok((changed, None));
         }
         self.last_replan_s = t_s;

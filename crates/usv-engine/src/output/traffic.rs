@@ -110,6 +110,27 @@ impl TrafficLayer {
         }
     }
 
+    /// The layer of a closed-loop run among `truth` (clock 0 at the run's start), each of
+    /// its plans made with the prediction from the targets' state when its schedule starts.
+    pub fn sailed(
+        truth: &Traffic,
+        run: &crate::follow::FollowRun,
+        clearance_m: f64,
+        uncertainty: Uncertainty,
+    ) -> Self {
+        Self {
+            truth: truth.clone(),
+            predictions: run
+                .plans
+                .iter()
+                .map(|p| (p.from_t_s, truth.predicted_at(p.from_t_s)))
+                .collect(),
+            start_time_s: 0.0,
+            clearance_m,
+            uncertainty,
+        }
+    }
+
     /// The prediction in force at log time `t_s` and when it was made.
     fn prediction_at(&self, t_s: f64) -> (f64, &Traffic) {
         let i = self

@@ -33,6 +33,7 @@ mod parse;
 pub mod predict;
 pub mod rules;
 pub mod spacetime;
+mod write;
 
 use std::path::Path;
 
@@ -258,6 +259,46 @@ impl Traffic {
     /// True when there is no target (planning then is the static plan, exactly).
     pub fn is_empty(&self) -> bool {
         self.targets.is_empty()
+    }
+
+    /// What a tracker predicts at `t_s`: every target at constant velocity from its state
+    /// then (on the same clock).
+    pub fn predicted_at(&self, t_s: f64) -> Traffic {
+        Traffic {
+            targets: self
+                .targets
+                .iter()
+                .map(|t| {
+                    let s = t.state_at(t_s);
+                    let (vx, vy) = s.velocity();
+                    Target {
+                        motion: TargetMotion::ConstantVelocity {
+                            x_m: s.x_m - vx * t_s,
+                            y_m: s.y_m - vy * t_s,
+                            course_rad: s.course_rad,
+                            speed_m_s: s.speed_m_s,
+                        },
+                        ..t.clone()
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// The traffic file's JSON text (docs/traffic-format.md), which [`Traffic::parse`] reads
+    /// back (courses go through compass degrees: equal to within rounding).
+    ///
+    /// ```
+    /// use usv_engine::traffic::Traffic;
+    /// let text = r#"{"targets": [{"id": "T1", "x_m": 10, "y_m": 0, "course_deg": 45,
+    ///     "speed_m_s": 3, "length_m": 31.25, "beam_m": 9.6}]}"#;
+    /// let traffic = Traffic::parse(text, "t.json".as_ref()).unwrap();
+    /// let again = Traffic::parse(&traffic.to_json(), "again.json".as_ref()).unwrap();
+    /// let (a, b) = (traffic.targets[0].state_at(100.0), again.targets[0].state_at(100.0));
+    /// assert!((a.x_m - b.x_m).abs() < 1e-9 && (a.y_m - b.y_m).abs() < 1e-9);
+    /// ```
+    pub fn to_json(&self) -> String {
+        write::to_value(self).to_string()
     }
 
     /// The target ids, in order.

@@ -416,6 +416,9 @@ class Planner:
         arrival_radius_m: float = 3.0,
         time_limit_factor: float = 2.0,
         clearance_range_m: float = 50.0,
+        replan_period_s: float | None = None,
+        traffic: _TrafficLike | None = None,
+        traffic_start_time_s: float | None = None,
     ) -> FollowRun:
         """Sails `path` (planned by this planner) on the planner's map as given (not
         inflated), with the footprint as the hull and the footprint's plus the safety margin
@@ -432,6 +435,13 @@ class Planner:
         The run steps every `dt_s`, records every `record_interval_s`, has arrived within
         `arrival_radius_m` of the path's end, and stops after `time_limit_factor` × the
         planned duration + 60 s. The GIL is released while it runs.
+
+        `replan_period_s`: replan every this many seconds too (stitched onto the plan in
+        force while the vessel tracks it). Among traffic — `traffic` (as for `plan`, with
+        `traffic_start_time_s`), or by default the targets the path was planned among — the
+        targets move as given, every replan (each `replan_period_s`, default 5 s) plans among
+        their prediction from their state then, and the run's `encounter` holds the
+        measures against them, as `usv plan --traffic --follow` does.
         """
 
 @final
@@ -501,6 +511,12 @@ class FollowRun:
     def metrics(self) -> dict[str, Any]:
         """Every measure as a dict (the attributes above, without the verdict)."""
     @property
+    def encounter(self) -> dict[str, Any] | None:
+        """A run among traffic: the measures against the targets' true motion
+        (`collisions` with targets, `min_cpa_m`, `compliance_score`, `replans`, and per
+        target in `metrics["targets"]` the closest approach, hull distance and any contact);
+        None for a run without traffic."""
+    @property
     def thrusters(self) -> list[str]:
         """The thrusters' names, in the order of `commands`' second axis."""
     @property
@@ -551,8 +567,8 @@ class FollowRun:
         """When the vessel started following each plan (s from the run's start)."""
     @property
     def replan_events(self) -> list[dict[str, Any]]:
-        """Every replanning attempt: dicts with `t_s`, `reason` ("cross_track" or
-        "map_changed"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
+        """Every replanning attempt: dicts with `t_s`, `reason` ("cross_track",
+        "map_changed" or "periodic"), `start` (x_m, y_m, heading_rad, speed_m_s; before snapping),
         `found`, `planned_duration_s` (None if not found) and `error` (None if found)."""
     def write(
         self,
