@@ -110,18 +110,40 @@ pub fn scenario_json(data: &[u8]) {
 
 /// Traffic JSON (`docs/traffic-format.md`), read as a file and as the plain values the
 /// faces hand over (`Traffic::from_api_value`, which also takes `"NaN"` and `"inf"`): a
-/// typed error, or targets whose ground-truth states over the first hour are finite.
+/// typed error, or targets whose ground-truth states over the first hour are finite; and
+/// what it reads, written back (`Traffic::to_json`), reads again as the same motion.
 pub fn traffic_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
     if let Ok(traffic) = crate::traffic::Traffic::parse(text, Path::new("fuzz.json")) {
         assert_finite_states(&traffic);
+        let again = crate::traffic::Traffic::parse(&traffic.to_json(), Path::new("again.json"))
+            .expect("the traffic written reads back");
+        assert_same_motion(&traffic, &again);
     }
     if let Ok(value) = serde_json::from_str::<serde_json::Value>(text)
         && let Ok(traffic) = crate::traffic::Traffic::from_api_value(&value)
     {
         assert_finite_states(&traffic);
+    }
+}
+
+/// The same targets, at the same places over the first minute (courses pass through
+/// compass degrees: equal to within rounding).
+fn assert_same_motion(a: &crate::traffic::Traffic, b: &crate::traffic::Traffic) {
+    assert_eq!(a.ids(), b.ids());
+    for (p, q) in a.targets.iter().zip(&b.targets) {
+        assert_eq!((p.length_m, p.beam_m), (q.length_m, q.beam_m));
+        for t_s in [0.0, 60.0] {
+            let (s, r) = (p.state_at(t_s), q.state_at(t_s));
+            let tolerance = 1e-9 * (1.0 + s.x_m.abs().max(s.y_m.abs()) + 50.0 * t_s);
+            assert!(
+                (s.x_m - r.x_m).abs() <= tolerance && (s.y_m - r.y_m).abs() <= tolerance,
+                "target {} at {t_s} s: {s:?} read back as {r:?}",
+                p.id
+            );
+        }
     }
 }
 
