@@ -18,7 +18,7 @@ use usv_engine::lattice::search::HeuristicCache;
 use usv_engine::options::validate_pose;
 use usv_engine::output::{PlanOutputs, PlanReport, TrafficLayer, write_plan_outputs_among};
 use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
-use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
+use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions, TrafficPath};
 
 use crate::args::count;
 use crate::arrays::rows_to_array;
@@ -370,18 +370,28 @@ impl PyPlanner {
             )
         })?;
         match result {
-            Ok(found) => {
-                let mut path = self.path(&found.path, start, goal);
-                path.report = PlanReport::in_traffic(&Ok(found), start, goal, &traffic_options);
-                path.traffic = Some(Arc::new(TrafficLayer::planned(
-                    &traffic,
-                    start_time_s,
-                    &traffic_options,
-                )));
-                Ok(path)
-            }
+            Ok(found) => Ok(self.path_among(found, (start, goal), &traffic, start_time_s)),
             Err(e) => Err(engine_error(py, &e)),
         }
+    }
+
+    /// The `Path` of a plan found among `traffic`, keeping its targets.
+    fn path_among(
+        &self,
+        found: TrafficPath,
+        (start, goal): (MapPose, MapPose),
+        traffic: &Traffic,
+        start_time_s: f64,
+    ) -> PyPath {
+        let traffic_options = TrafficOptions::default();
+        let mut path = self.path(&found.path, start, goal);
+        path.report = PlanReport::in_traffic(&Ok(found), start, goal, &traffic_options);
+        path.traffic = Some(Arc::new(TrafficLayer::planned(
+            traffic,
+            start_time_s,
+            &traffic_options,
+        )));
+        path
     }
 
     fn path(&self, path: &PlannedPath, start: MapPose, goal: MapPose) -> PyPath {
@@ -515,9 +525,12 @@ impl PyPlanner {
     }
 
     /// Plans every (start, goal) pair in parallel; results in order, a failure as its exception.
+    /// With `traffic` (as for `plan`), every pair is planned among the same targets, its
+    /// start at `traffic_start_time_s` on their clock.
     #[pyo3(signature = (queries, *, epsilon = 1.0, anytime = false, time_limit = None,
         max_expansions = None, max_states = None, max_memory_mib = None,
-        goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0))]
+        goal_tolerance_m = None, goal_heading_tolerance_rad = 0.0, traffic = None,
+        traffic_start_time_s = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn plan_many(
         &self,
@@ -531,6 +544,8 @@ impl PyPlanner {
         max_memory_mib: Option<i128>,
         goal_tolerance_m: Option<f64>,
         goal_heading_tolerance_rad: f64,
+        traffic: Option<&Bound<'_, PyAny>>,
+        traffic_start_time_s: f64,
     ) -> PyResult<Vec<Py<PyAny>>> {
         let pairs = queries
             .iter()
@@ -554,6 +569,41 @@ impl PyPlanner {
         })?;
         let planner = self.planner.clone();
         let jobs = pairs.clone();
+        if let Some(traffic) = traffic {
+            let traffic = PyTraffic::of(traffic)?;
+            check_plan_options(&options).map_err(|e| engine_error(py, &e))?;
+            let among = traffic.clone();
+            let results: Vec<usv_engine::Result<TrafficPath>> = interruptible(py, move |cancel| {
+                let options = PlanOptions {
+                    cancel: Some(cancel),
+                    ..options
+                };
+                jobs.par_iter()
+                    .map(|(start, goal)| {
+                        planner.plan_in_traffic(
+                            start,
+                            goal,
+                            &among,
+                            traffic_start_time_s,
+                            &options,
+                            &TrafficOptions::default(),
+                        )
+                    })
+                    .collect()
+            })?;
+            return results
+                .into_iter()
+                .zip(&pairs)
+                .map(|(result, &poses)| match result {
+                    Ok(found) => Ok(Py::new(
+                        py,
+                        self.path_among(found, poses, &traffic, traffic_start_time_s),
+                    )?
+                    .into_any()),
+                    Err(e) => Ok(engine_error(py, &e).into_value(py).into_any()),
+                })
+                .collect();
+        }
         let results: Vec<usv_engine::Result<PlannedPath>> = interruptible(py, move |cancel| {
             let options = PlanOptions {
                 cancel: Some(cancel),

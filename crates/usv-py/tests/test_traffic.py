@@ -215,3 +215,20 @@ def test_pickled_paths_and_runs_keep_their_targets(sea, tmp_path):
     log = tmp_path / "run.mcap"
     run2.write(usv.Map.from_image(pgm, 1.0), mcap=log)
     assert b"/traffic/targets" in log.read_bytes()
+
+
+def test_plan_many_among_traffic_gives_each_query_its_own_plan(sea):
+    _, _, planner = sea
+    other_start = (140.0, 30.0, math.pi / 2)
+    on_target = (255.0, 285.0, math.pi / 2)  # inside the target's region: refused
+    results = planner.plan_many(
+        [(START, GOAL), (other_start, GOAL), (on_target, GOAL)], traffic=[PASSING]
+    )
+    assert np.array_equal(results[0].poses, planner.plan(START, GOAL, traffic=[PASSING]).poses)
+    assert np.array_equal(
+        results[1].poses, planner.plan(other_start, GOAL, traffic=[PASSING]).poses
+    )
+    assert results[0].traffic is not None and results[1].traffic is not None
+    assert isinstance(results[2], usv.InvalidInputError)
+    with pytest.raises(usv.InvalidInputError, match="time"):
+        planner.plan_many([(START, GOAL)], traffic=[PASSING], time_limit=5.0)

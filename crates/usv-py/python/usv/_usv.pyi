@@ -398,8 +398,12 @@ class Planner:
         max_memory_mib: int | None = None,
         goal_tolerance_m: float | None = None,
         goal_heading_tolerance_rad: float = 0.0,
+        traffic: _TrafficLike | None = None,
+        traffic_start_time_s: float = 0.0,
     ) -> list[Path | UsvError]:
-        """Plans every (start, goal) pair in parallel; results in order, a failure as its exception."""
+        """Plans every (start, goal) pair in parallel; results in order, a failure as its exception.
+        With `traffic` (as for `plan`), every pair is planned among the same targets, its
+        start at `traffic_start_time_s` on their clock."""
     def follow(
         self,
         path: Path,
