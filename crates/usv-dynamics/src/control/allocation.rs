@@ -14,10 +14,10 @@
 //! When a thruster would exceed its limit, sailing, steering (N) keeps priority and surge is
 //! reduced; on the spot, the position (X, Y) keeps priority and the yaw moment is reduced; if
 //! the first alone saturates, all forces are scaled down together. Each thruster's force
-//! becomes a thrust and an azimuth, pointing ahead or astern (reverse thrust), whichever is
-//! closer to where the pod points now, and its thrust is reduced while the pod still turns
-//! towards the new direction (cos of the angle still to turn), so that it never pushes the
-//! wrong way.
+//! becomes an azimuth within ±135° of ahead ([`AZIMUTH_SECTOR_RAD`]), pointing along the
+//! force ahead or astern (reverse thrust), whichever the pod reaches sooner, and a thrust:
+//! the force's projection on where the pod points now, so that while it turns it gives what
+//! it can and never pushes the wrong way.
 
 use nalgebra::DMatrix;
 use thiserror::Error;
@@ -83,7 +83,18 @@ pub struct Allocation {
     surge_yaw: Vec<[f64; 2]>,
     /// The same for (X, Y, N), if the thrusters can produce them.
     surge_sway_yaw: Option<Vec<[f64; 3]>>,
+    /// How far from ahead the azimuths are turned (rad; within their own limits).
+    sector_rad: f64,
 }
+
+/// How far from ahead the allocation turns an azimuth, either way (rad): 135°. A pod that
+/// followed its force round towards ±180° (as in a turn that brakes) has to swing the whole
+/// way back when the force crosses astern: at 10°/s that is 15 s, and on the bundled
+/// crossing the thrust was nil for 4 s of it while the hull drifted ashore. Within ±135°
+/// (more than ±90°) every force can be pushed along, ahead or with reverse thrust, so a
+/// force that swings aft is met by reversing the thrust (braking astern, as azimuth-driven
+/// vessels brake) instead of by chasing it round.
+pub const AZIMUTH_SECTOR_RAD: f64 = 0.75 * std::f64::consts::PI;
 
 impl Allocation {
     /// Precomputes the allocation; refuses thrusters that cannot produce surge and yaw.
@@ -126,6 +137,7 @@ impl Allocation {
                     .map(|j| [p[(j, 0)], p[(j, 1)], p[(j, 2)]])
                     .collect()
             }),
+            sector_rad: AZIMUTH_SECTOR_RAD,
         })
     }
 
@@ -227,7 +239,11 @@ impl Allocation {
         for (i, th) in self.thrusters.iter().enumerate() {
             let fx = steer_scale * steer[i][0] + surge_fraction * surge[i][0];
             let fy = steer_scale * steer[i][1] + surge_fraction * surge[i][1];
-            command.thrusters[i] = thruster_command(th, fx, fy, &state.thrusters[i]);
+            let sector = (
+                th.min_angle_rad.max(-self.sector_rad),
+                th.max_angle_rad.min(self.sector_rad),
+            );
+            command.thrusters[i] = thruster_command(th, sector, fx, fy, &state.thrusters[i]);
         }
         Allocated {
             command,
@@ -250,48 +266,49 @@ fn largest_share(a: [f64; 2], b: [f64; 2], f: f64) -> f64 {
     ((-ab + disc.sqrt()) / bb).clamp(0.0, 1.0)
 }
 
-/// Thrust and azimuth that produce (F_x, F_y), ahead or astern, whichever is nearer the
-/// pod's present angle; a tiny force keeps the present angle.
-fn thruster_command(th: &ThrusterParams, fx: f64, fy: f64, now: &ThrusterState) -> ThrusterState {
+/// The thrust and azimuth that produce (F_x, F_y) from the pod's present state `now`.
+///
+/// The azimuth asked is the force's direction ahead or astern (reverse thrust), within the
+/// sector, whichever the pod reaches sooner: its slew at the azimuth rate plus the change of
+/// thrust at the thrust rate (a thruster whose own range leaves neither is turned to the
+/// limit nearer the force). The thrust asked is the force's projection on the pod's present
+/// direction: what the pod gives where it points now, reversed when it points more than 90°
+/// away, so that it never pushes against the force while it turns.
+fn thruster_command(
+    th: &ThrusterParams,
+    (lo, hi): (f64, f64),
+    fx: f64,
+    fy: f64,
+    now: &ThrusterState,
+) -> ThrusterState {
+    use std::f64::consts::{PI, TAU};
+    let (s, c) = now.angle_rad.sin_cos();
+    let thrust_n = (fx * c + fy * s).clamp(th.min_thrust_n, th.max_thrust_n);
     let f = fx.hypot(fy);
     if f < 1e-3 * th.max_thrust_n {
-        let (s, c) = now.angle_rad.sin_cos();
         return ThrusterState {
-            thrust_n: (fx * c + fy * s).clamp(th.min_thrust_n, th.max_thrust_n),
+            thrust_n,
             angle_rad: now.angle_rad,
         };
     }
     let ahead = fy.atan2(fx);
-    let mut best = (f64::INFINITY, ahead, f);
-    let mut consider = |angle: f64, thrust: f64| {
-        if thrust < th.min_thrust_n || thrust > th.max_thrust_n.max(0.0) + f {
-            return;
-        }
-        for a in [
-            angle,
-            angle - std::f64::consts::TAU,
-            angle + std::f64::consts::TAU,
-        ] {
-            if (th.min_angle_rad..=th.max_angle_rad).contains(&a) {
-                let turn = (a - now.angle_rad).abs();
-                if turn < best.0 {
-                    best = (turn, a, thrust);
-                }
+    let mut best = (f64::INFINITY, ahead.clamp(lo, hi));
+    for (direction, thrust) in [(ahead, f), (wrap_angle(ahead + PI), -f)] {
+        let thrust = thrust.clamp(th.min_thrust_n, th.max_thrust_n);
+        for angle in [direction - TAU, direction, direction + TAU] {
+            if !(lo..=hi).contains(&angle) {
+                continue;
+            }
+            let time_s = (angle - now.angle_rad).abs() / th.angle_rate_rad_s
+                + (thrust - now.thrust_n).abs() / th.thrust_rate_n_s;
+            if time_s < best.0 {
+                best = (time_s, angle);
             }
         }
-    };
-    consider(ahead, f);
-    consider(wrap_angle(ahead + std::f64::consts::PI), -f);
-    let (turn, angle, thrust) = if best.0.is_finite() {
-        best
-    } else {
-        let a = ahead.clamp(th.min_angle_rad, th.max_angle_rad);
-        ((a - now.angle_rad).abs(), a, f)
-    };
+    }
     ThrusterState {
-        // while the pod turns, push only along where it points
-        thrust_n: (thrust * turn.cos().max(0.0)).clamp(th.min_thrust_n, th.max_thrust_n),
-        angle_rad: angle,
+        thrust_n,
+        angle_rad: best.1,
     }
 }
 
@@ -381,6 +398,40 @@ mod tests {
                 .max_pure_force(1),
             0.0
         );
+    }
+
+    #[test]
+    fn a_force_that_swings_aft_is_met_within_the_sector_and_never_pushed_against() {
+        let th = &Vessel::gunnerus().thrusters[0];
+        let sector = (-AZIMUTH_SECTOR_RAD, AZIMUTH_SECTOR_RAD);
+        let f = 2e4;
+        for now_deg in (-135..=135).step_by(15) {
+            for thrust_n in [-f, 0.0, f] {
+                let now = ThrusterState {
+                    thrust_n,
+                    angle_rad: f64::from(now_deg).to_radians(),
+                };
+                for force_deg in (-180..180).step_by(10) {
+                    let (fs, fc) = f64::from(force_deg).to_radians().sin_cos();
+                    let out = thruster_command(th, sector, f * fc, f * fs, &now);
+                    assert!(out.angle_rad.abs() <= AZIMUTH_SECTOR_RAD + 1e-12);
+                    // the thrust along where the pod points now helps the force
+                    let along =
+                        out.thrust_n * (now.angle_rad - f64::from(force_deg).to_radians()).cos();
+                    assert!(along >= -1e-6, "{now:?} {force_deg} {out:?}");
+                }
+            }
+        }
+        // the case that ran a hull ashore: the pod at 132°, pushing ahead, and the force just
+        // across astern (−166°): reverse thrust at 14°, and meanwhile the pod still pushes
+        let now = ThrusterState {
+            thrust_n: f,
+            angle_rad: 132f64.to_radians(),
+        };
+        let (fs, fc) = (-166f64).to_radians().sin_cos();
+        let out = thruster_command(th, sector, f * fc, f * fs, &now);
+        assert!((out.angle_rad - 14f64.to_radians()).abs() < 1e-9, "{out:?}");
+        assert!(out.thrust_n > 0.4 * f, "{out:?}");
     }
 
     #[test]
