@@ -20,7 +20,7 @@ use crate::encounters::case::{Case, Deviation};
 use crate::encounters::metrics::{EncounterMetrics, evaluate};
 use crate::encounters::track::Track;
 use crate::error::{Error, Field, Result};
-use crate::follow::{FollowOptions, FollowRun, ReplanOptions, sail_planned_with};
+use crate::follow::{FollowOptions, FollowRun, PlannedVoyage, ReplanOptions};
 use crate::options::{PlanOptions, PlannerOptions};
 use crate::output::traffic::TrafficLayer;
 use crate::output::{
@@ -412,17 +412,16 @@ pub fn sail_among(
             start_time_s,
         )
     };
-    let run = sail_planned_with(
+    let voyage = PlannedVoyage {
         model,
         planner,
-        &options.planner_options,
-        &options.plan_options,
+        planner_options: &options.planner_options,
+        plan_options: &options.plan_options,
         plan,
         goal,
         map,
-        &follow,
-        &replan,
-    )?;
+    };
+    let run = voyage.sail(&follow, Some(&replan))?;
     let own = Track::from_samples(&run.samples);
     let t_end = own.span_s().1;
     let m = evaluate(&own, &own_hull, &case.truth_tracks(t_end), 0.0, t_end);

@@ -3,7 +3,8 @@
 //!
 //! - [`sail`]: a plan, a map, a vessel and a hull outline;
 //! - [`sail_planned`]: a plan made by a [`Planner`], with its footprint and margin, and
-//!   replanning from the vessel's actual state if the options ask for it.
+//!   replanning from the vessel's actual state if the options ask for it;
+//! - [`PlannedVoyage::sail`]: the same with a replanning function of one's own.
 //!
 //! ```
 //! use usv_engine::{bundled, follow, PlanOptions, Planner, PlannerOptions};
@@ -93,48 +94,31 @@ pub fn sail_planned(
     voyage.sail(options, None)
 }
 
-/// As [`sail_planned`], replanning with `plan_fn` (see [`PlanFn`]) whenever
-/// `options.replan` asks for it, e.g. among moving targets with its period.
-#[allow(clippy::too_many_arguments)]
-pub fn sail_planned_with(
-    model: &Model,
-    planner: &Planner,
-    planner_options: &PlannerOptions,
-    plan_options: &PlanOptions,
-    plan: &PlannedPath,
-    goal: MapPose,
-    map: &OccupancyMap,
-    options: &FollowOptions,
-    plan_fn: &PlanFn<'_>,
-) -> Result<FollowRun> {
-    let voyage = PlannedVoyage {
-        model,
-        planner,
-        planner_options,
-        plan_options,
-        plan,
-        goal,
-        map,
-    };
-    voyage.sail(options, Some(plan_fn))
-}
-
-/// A plan made by a planner, to sail.
-struct PlannedVoyage<'a> {
-    model: &'a Model,
-    planner: &'a Planner,
-    planner_options: &'a PlannerOptions,
-    plan_options: &'a PlanOptions,
-    plan: &'a PlannedPath,
-    goal: MapPose,
-    map: &'a OccupancyMap,
+/// A plan made by a planner, to sail: [`sail_planned`] with its parts named, and a
+/// replanning function of one's own (e.g. among moving targets, with `options.replan`'s
+/// period: see [`PlanFn`]).
+pub struct PlannedVoyage<'a> {
+    /// The vessel.
+    pub model: &'a Model,
+    /// The planner that made the plan (its footprint is the hull; it replans).
+    pub planner: &'a Planner,
+    /// How the planner was prepared (its safety margin widens the corridor).
+    pub planner_options: &'a PlannerOptions,
+    /// The replans' search options.
+    pub plan_options: &'a PlanOptions,
+    /// The plan.
+    pub plan: &'a PlannedPath,
+    /// Its goal (the replans').
+    pub goal: MapPose,
+    /// The map sailed on, as given (not inflated).
+    pub map: &'a OccupancyMap,
 }
 
 impl PlannedVoyage<'_> {
     /// Sails it with the planner's footprint as the hull and, as the corridor, the
     /// footprint's margin plus the planner's safety margin; replans (with `plan_fn`, else
     /// the planner) if `options.replan` asks for it.
-    fn sail(&self, options: &FollowOptions, plan_fn: Option<&PlanFn<'_>>) -> Result<FollowRun> {
+    pub fn sail(&self, options: &FollowOptions, plan_fn: Option<&PlanFn<'_>>) -> Result<FollowRun> {
         let footprint = &self.planner.primitive_set().spec.footprint;
         let mut options = options.clone();
         options.margin_m = footprint.margin_m + self.planner_options.safety_margin_m;
