@@ -8,7 +8,9 @@
 //! stored, the search's structures, and the peak heap of the first (cold: the goal heuristic
 //! is built) plan, counted by this binary's global allocator over the plan alone (the map,
 //! its distance field and the lattice already exist). Criterion then times cold plans (a
-//! new goal heuristic cache each time). `CHART_SCALE_TABLE_ONLY=1` prints the table alone.
+//! new goal heuristic cache each time). `CHART_SCALE_TABLE_ONLY=1` prints the table alone;
+//! `CHART_SCALE_WRITE_MAPS=DIR` also writes each chart as a ROS map (`DIR/chart_8km.yaml`
+//! and its PNG), for measuring a whole `usv plan` run on it.
 
 use std::hint::black_box;
 use std::path::PathBuf;
@@ -121,6 +123,11 @@ fn bench_charts(c: &mut Criterion) {
     ] {
         let t = Instant::now();
         let map = chart(side_m, seed);
+        if let Some(dir) = std::env::var_os("CHART_SCALE_WRITE_MAPS") {
+            let path = PathBuf::from(dir).join(format!("chart_{}km.yaml", side_m / 1000));
+            map.save_ros_yaml(&path).expect("write the chart");
+            println!("wrote {}", path.display());
+        }
         let planner = Planner::new(map, set.clone(), &PlannerOptions::default()).expect("planner");
         println!(
             "{} km chart: built with its distance field in {:.1} s",

@@ -14,19 +14,19 @@
 //! queued (consistency: the first unsettled cell of its shortest path is queued at a key no
 //! greater than `d(cell) + a(cell)`).
 
-use std::cmp::Reverse;
-use std::collections::BinaryHeap;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use super::graph::LatticeGraph;
 use super::obstacles::Obstacles;
+use super::radix_queue::RadixQueue;
 use super::relaxation::{GRID_STEPS, Relaxation};
 
 /// The open set of the 2D Dijkstra: a bucket queue (Dial) for the grid relaxation, whose
 /// bucket width is at most the smallest step so that a bucket's cells cannot improve one
-/// another (exact), or a binary heap (by key: the distance, plus the aim's term when aimed).
+/// another (exact), or a monotone heap (by key: the distance, plus the aim's term when
+/// aimed; it pops like a binary heap, see [`RadixQueue`]).
 #[derive(Debug, Clone)]
 enum Queue {
     Buckets {
@@ -36,7 +36,7 @@ enum Queue {
         current: u64,
         live: usize,
     },
-    Heap(BinaryHeap<Reverse<(u64, u32)>>),
+    Heap(RadixQueue),
 }
 
 impl Queue {
@@ -50,7 +50,7 @@ impl Queue {
                 ring[(b % n) as usize].push(cell);
                 *live += 1;
             }
-            Queue::Heap(h) => h.push(Reverse((d.to_bits(), cell))),
+            Queue::Heap(h) => h.push(d, cell),
         }
     }
     /// A lower bound on the distance of every cell still queued (∞ if none).
@@ -71,9 +71,7 @@ impl Queue {
                 }
                 *current as f64 * *width
             }
-            Queue::Heap(h) => h
-                .peek()
-                .map_or(f64::INFINITY, |Reverse((d, _))| f64::from_bits(*d)),
+            Queue::Heap(h) => h.min_distance(),
         }
     }
     fn pop(&mut self) -> Option<u32> {
@@ -96,33 +94,80 @@ impl Queue {
                     *current += 1;
                 }
             }
-            Queue::Heap(h) => h.pop().map(|Reverse((_, c))| c),
+            Queue::Heap(h) => h.pop(),
         }
     }
 }
 
-/// The distances of the Dijkstra, one per map cell, stored XOR the bits of −∞ so that
-/// "nothing yet" (−∞) is all zero bits: the vector comes from the allocator's zeroed pages
-/// (`vec![0; n]`), touched only where the Dijkstra goes, instead of being filled up front
-/// (32 MB on a 2 km map at 1 m: milliseconds that no clock check could interrupt).
+/// The distances of the Dijkstra, one per stored point, and per point whether it is in open
+/// water (its clearance above every relaxed move's reach, so no move into it checks cells).
+///
+/// A distance is stored XOR the bits of −∞ so that "nothing yet" (−∞) is all zero bits: the
+/// vector comes from the allocator's zeroed pages (`vec![0; n]`), touched only where the
+/// Dijkstra goes, instead of being filled up front (32 MB on a 2 km map at 1 m: milliseconds
+/// that no clock check could interrupt). The open-water byte (0: not read yet) is read from
+/// the map's clearance the first time a move into the point is tried: on a chart the map's
+/// distance field (4 bytes a cell) is far larger than the caches, and reading it for every
+/// move was a cache miss each (a fifth of the 2D search's time on an 8 km chart); the byte
+/// array is 1/25 of it at 5 m lattice points. The moves checked are exactly those the
+/// clearance itself would give.
 #[derive(Debug, Clone)]
-struct Distances(Vec<u64>);
+struct Distances {
+    dist: Vec<u64>,
+    open_water: Vec<u8>,
+}
 
 const NONE_BITS: u64 = f64::NEG_INFINITY.to_bits();
+const WATER_UNREAD: u8 = 0;
+const WATER_OPEN: u8 = 1;
+const WATER_NEAR: u8 = 2;
 
 impl Distances {
     fn new(n: usize) -> Self {
-        Self(vec![0; n])
+        Self {
+            dist: vec![0; n],
+            open_water: vec![WATER_UNREAD; n],
+        }
     }
     #[inline(always)]
     fn get(&self, i: usize) -> f64 {
-        f64::from_bits(self.0[i] ^ NONE_BITS)
+        f64::from_bits(self.dist[i] ^ NONE_BITS)
     }
     #[inline(always)]
     fn set(&mut self, i: usize, x: f64) {
-        self.0[i] = x.to_bits() ^ NONE_BITS;
+        self.dist[i] = x.to_bits() ^ NONE_BITS;
+    }
+    /// The clearance (cells) of point `i` at cell `(col, row)`, or +∞ when it is known to
+    /// exceed `max_reach` (the largest reach of any relaxed move).
+    #[inline(always)]
+    fn clearance<O: Obstacles>(
+        &mut self,
+        i: usize,
+        obstacles: &O,
+        col: i32,
+        row: i32,
+        max_reach: f64,
+    ) -> f64 {
+        if self.open_water[i] == WATER_OPEN {
+            return f64::INFINITY;
+        }
+        let cl = obstacles.clearance_cells(col, row);
+        self.open_water[i] = if cl > max_reach {
+            WATER_OPEN
+        } else {
+            WATER_NEAR
+        };
+        cl
+    }
+    fn bytes(&self) -> usize {
+        self.dist.capacity() * size_of::<u64>() + self.open_water.capacity()
     }
 }
+
+/// Stored points per side of a tile: the points are stored tile by tile (8 × 8 points,
+/// 512 bytes of distances), so that the moves out of a point, up to a few tens of points long, and out of
+/// its neighbours along the front fall in a few tiles instead of a few tens of rows.
+const TILE: usize = 8;
 
 /// Backward Dijkstra from the goal cells over a relaxation of the lattice (see
 /// [`Relaxation`]), run on demand: a cell's value is settled the first time it is
@@ -136,9 +181,10 @@ impl Distances {
 pub(crate) struct Grid2d {
     width: i32,
     height: i32,
-    /// Map cells between stored points (1: every cell), and stored points per row.
+    /// Map cells between stored points (1: every cell), and tiles of stored points per
+    /// row (see [`TILE`]).
     stride: i32,
-    points_x: usize,
+    tiles_x: usize,
     /// Settled: the distance (≥ 0). Tentative: `−(distance) − 1` (−∞ if none yet).
     dist: Distances,
     queue: Queue,
@@ -152,6 +198,8 @@ pub(crate) struct Grid2d {
     /// The aim (see the module doc): the start cell and the rate per cell of the key's
     /// distance term (0: not aimed, a plain Dijkstra).
     aim: ([f64; 2], f64),
+    /// The largest reach of any relaxed move (cells): beyond it, no move checks cells.
+    max_reach: f64,
 }
 
 /// Cells settled between checks of the clock and the flag: a few hundred microseconds with
@@ -180,7 +228,9 @@ impl Grid2d {
             1
         };
         let points_x = (w.max(0) as usize).div_ceil(stride as usize);
-        let n = points_x * (h.max(0) as usize).div_ceil(stride as usize);
+        let points_y = (h.max(0) as usize).div_ceil(stride as usize);
+        let tiles_x = points_x.div_ceil(TILE);
+        let n = tiles_x * points_y.div_ceil(TILE) * TILE * TILE;
         // Smallest and largest step of the relaxation.
         let span = match (lattice.relaxation(), lattice.grid_scale()) {
             (Relaxation::Grid16, Some(k)) => Some((k, k * GRID_STEPS[8].2)),
@@ -204,13 +254,13 @@ impl Grid2d {
                     live: 0,
                 }
             }
-            _ => Queue::Heap(BinaryHeap::new()),
+            _ => Queue::Heap(RadixQueue::new()),
         };
         let mut g = Self {
             width: w,
             height: h,
             stride,
-            points_x,
+            tiles_x,
             dist: Distances::new(n),
             queue,
             exhausted: false,
@@ -219,6 +269,7 @@ impl Grid2d {
             cancel: None,
             interrupted: false,
             aim: ([0.0, 0.0], 0.0),
+            max_reach: lattice.relaxed().iter().map(|m| m.reach).fold(0.0, f64::max),
         };
         for &[c, r] in seeds {
             if c >= 0 && r >= 0 && c < w && r < h {
@@ -293,16 +344,20 @@ impl Grid2d {
     /// The stored point of cell `(col, row)` (in the map, and on the lattice if `stride` > 1).
     #[inline(always)]
     fn point(&self, col: i32, row: i32) -> usize {
-        (row / self.stride) as usize * self.points_x + (col / self.stride) as usize
+        let (px, py) = (
+            (col / self.stride) as usize,
+            (row / self.stride) as usize,
+        );
+        ((py / TILE) * self.tiles_x + px / TILE) * (TILE * TILE) + (py % TILE) * TILE + px % TILE
     }
 
     /// The cell of stored point `i`.
     #[inline(always)]
     fn cell(&self, i: usize) -> (i32, i32) {
-        (
-            (i % self.points_x) as i32 * self.stride,
-            (i / self.points_x) as i32 * self.stride,
-        )
+        let (tile, within) = (i / (TILE * TILE), i % (TILE * TILE));
+        let px = (tile % self.tiles_x) * TILE + within % TILE;
+        let py = (tile / self.tiles_x) * TILE + within / TILE;
+        (px as i32 * self.stride, py as i32 * self.stride)
     }
 
     /// The queue key of stored point `i` at distance `d`.
@@ -340,18 +395,15 @@ impl Grid2d {
                 *live = 0;
                 ring.iter_mut().flat_map(std::mem::take).collect()
             }
-            Queue::Heap(h) => std::mem::take(h)
-                .into_iter()
-                .map(|Reverse((_, c))| c)
-                .collect(),
+            Queue::Heap(h) => h.drain_cells(),
         };
-        let mut heap = BinaryHeap::with_capacity(queued.len());
+        let mut heap = RadixQueue::new();
         for c in queued {
             let x = self.dist.get(c as usize);
             // Settled cells' entries are stale; a tentative cell's key comes from its
             // current distance (duplicates then share a key and the second is skipped).
             if x < 0.0 && x.is_finite() {
-                heap.push(Reverse((self.key(tentative(x), c as usize).to_bits(), c)));
+                heap.push(self.key(tentative(x), c as usize), c);
             }
         }
         self.queue = Queue::Heap(heap);
@@ -373,6 +425,7 @@ impl Grid2d {
             Relaxation::Displacements => None,
         };
         let steps = grid.map(|k| GRID_STEPS.map(|(dc, dr, l)| (dc, dr, k * l)));
+        let max_reach = self.max_reach;
         loop {
             if self.queue.min_bound() - target_aim > limit {
                 return;
@@ -425,7 +478,7 @@ impl Grid2d {
                     if x >= 0.0 || nd >= tentative(x) {
                         continue;
                     }
-                    let cl = obstacles.clearance_cells(uc, ur);
+                    let cl = self.dist.clearance(u, obstacles, uc, ur, max_reach);
                     if (cl.is_nan() || cl <= m.reach) && !obstacles.cells_free(uc, ur, &m.cells) {
                         continue;
                     }
@@ -453,7 +506,7 @@ impl Grid2d {
     /// Bytes of the stored distances, the grid's storage (fixed when it is made, so a memory
     /// budget counts the same whether the grid came from the cache or not).
     pub(crate) fn distance_bytes(&self) -> usize {
-        self.dist.0.capacity() * size_of::<u64>()
+        self.dist.bytes()
     }
 }
 
@@ -488,9 +541,10 @@ mod tests {
             let mut buckets = Grid2d::new(&lat, &map, &seeds);
             assert!(matches!(buckets.queue, Queue::Buckets { .. }));
             let mut heap = Grid2d::new(&lat, &map, &seeds);
-            heap.queue = Queue::Heap(BinaryHeap::new());
+            heap.queue = Queue::Heap(RadixQueue::new());
             for &[c, r] in &seeds {
-                heap.queue.push(0.0, (r * 40 + c) as u32);
+                let i = heap.point(c, r);
+                heap.queue.push(0.0, i as u32);
             }
             for r in 0..30 {
                 for c in 0..40 {

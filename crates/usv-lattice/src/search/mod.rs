@@ -96,6 +96,7 @@ mod obstacles;
 mod open;
 mod plan;
 mod query;
+mod radix_queue;
 mod relaxation;
 mod run;
 mod sipp;
