@@ -269,7 +269,11 @@ impl Grid2d {
             cancel: None,
             interrupted: false,
             aim: ([0.0, 0.0], 0.0),
-            max_reach: lattice.relaxed().iter().map(|m| m.reach).fold(0.0, f64::max),
+            max_reach: lattice
+                .relaxed()
+                .iter()
+                .map(|m| m.reach)
+                .fold(0.0, f64::max),
         };
         for &[c, r] in seeds {
             if c >= 0 && r >= 0 && c < w && r < h {
@@ -344,10 +348,7 @@ impl Grid2d {
     /// The stored point of cell `(col, row)` (in the map, and on the lattice if `stride` > 1).
     #[inline(always)]
     fn point(&self, col: i32, row: i32) -> usize {
-        let (px, py) = (
-            (col / self.stride) as usize,
-            (row / self.stride) as usize,
-        );
+        let (px, py) = ((col / self.stride) as usize, (row / self.stride) as usize);
         ((py / TILE) * self.tiles_x + px / TILE) * (TILE * TILE) + (py % TILE) * TILE + px % TILE
     }
 

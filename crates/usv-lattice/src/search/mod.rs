@@ -30,7 +30,8 @@
 //!
 //! `state` (states and keys), `cost` (the cost model), `swath_check` (swath reaches, boxes
 //! and probe groups), `relaxation` (what the 2D heuristic relaxes the lattice to), `graph`
-//! ([`LatticeGraph`]), `heuristic_2d` (the on-demand 2D Dijkstra), `heuristic_cache`,
+//! ([`LatticeGraph`]), `heuristic_2d` (the on-demand 2D Dijkstra) and `radix_queue` (its
+//! queue once aimed), `heuristic_cache`,
 //! `free_space` (computing and checking the table), `query` (what a search is asked),
 //! `goal` (snapping, the goal region and its seeds), `transition_bound` (the cost of speed
 //! and heading changes the position heuristics forget), `plan` (what it returns), `run` (the
