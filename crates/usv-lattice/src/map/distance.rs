@@ -37,18 +37,25 @@ impl DistanceField {
     /// The distance field of `map`'s blocked cells ([`OccupancyMap::blocked_cells`]).
     pub fn new(map: &OccupancyMap, outside: Outside) -> Self {
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let d2 = squared_distance_cells_with(map.blocked_cells(), w, h, outside);
         let res = map.resolution();
-        let dist_m = d2
-            .iter()
-            .map(|&d| {
+        // Row by row into the field: the whole map's squared distances as u64 (8 bytes a
+        // cell, 512 MB on an 8 km chart at 1 m) are never held at once.
+        let mut dist_m = Vec::with_capacity(w * h);
+        squared_distance_rows(map.blocked_cells(), w, h, |row, d2| {
+            dist_m.extend(d2.iter().enumerate().map(|(col, &d)| {
+                let d = if outside == Outside::Occupied {
+                    let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
+                    d.min(ring * ring)
+                } else {
+                    d
+                };
                 if d == INF_SQ {
                     f32::INFINITY
                 } else {
                     ((d as f64).sqrt() * res) as f32
                 }
-            })
-            .collect();
+            }));
+        });
         DistanceField {
             width: map.width(),
             height: map.height(),
@@ -182,6 +189,64 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
         row.copy_from_slice(&out);
     }
     g
+}
+
+/// The squared distances of [`squared_distance_cells`], handed over one row at a time
+/// (`each_row(row, d2)`, rows in order): the column pass keeps a 1D distance per cell as
+/// `u32` (half the bytes of the whole map's `u64`s) and one row of output.
+pub(crate) fn squared_distance_rows(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    mut each_row: impl FnMut(usize, &[u64]),
+) {
+    const NONE: u32 = u32::MAX;
+    if w == 0 || h == 0 {
+        return;
+    }
+    // Columns: as in `squared_distance_cells`, the distance to the nearest blocked cell
+    // above or below (rows fit in u32: a map has at most u32::MAX cells a side).
+    let mut g = vec![NONE; w * h];
+    let mut seen = vec![usize::MAX; w];
+    for row in 0..h {
+        let b = &blocked[row * w..(row + 1) * w];
+        let out = &mut g[row * w..(row + 1) * w];
+        for col in 0..w {
+            if b[col] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                out[col] = (row - seen[col]) as u32;
+            }
+        }
+    }
+    seen.fill(usize::MAX);
+    for row in (0..h).rev() {
+        let b = &blocked[row * w..(row + 1) * w];
+        let out = &mut g[row * w..(row + 1) * w];
+        for col in 0..w {
+            if b[col] != 0 {
+                seen[col] = row;
+            }
+            if seen[col] != usize::MAX {
+                out[col] = out[col].min((seen[col] - row) as u32);
+            }
+        }
+    }
+    let mut f = vec![0u64; w];
+    let mut out = vec![0u64; w];
+    let mut scratch = Envelope::with_capacity(w);
+    for (row, g_row) in g.chunks_exact(w).enumerate() {
+        for (x, &d) in f.iter_mut().zip(g_row) {
+            *x = if d == NONE {
+                INF_SQ
+            } else {
+                u64::from(d) * u64::from(d)
+            };
+        }
+        scratch.transform(&f, &mut out);
+        each_row(row, &out);
+    }
 }
 
 /// The feature transform: for every cell (row-major from the south-west corner), the index
@@ -419,6 +484,26 @@ mod tests {
                 brute(&blocked, w, h),
                 "case {case} {w}x{h}"
             );
+        }
+    }
+
+    #[test]
+    fn rows_match_brute_force_on_pseudo_random_grids() {
+        let mut s: u64 = 0x1234_5678_9ABC_DEF1;
+        for case in 0..300 {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let (w, h, blocked) = random_grid(&mut s, 17, 13);
+            let mut rows = Vec::new();
+            let mut next_row = 0;
+            squared_distance_rows(&blocked, w, h, |row, d2| {
+                assert_eq!(row, next_row, "case {case}: rows in order");
+                next_row += 1;
+                rows.extend_from_slice(d2);
+            });
+            assert_eq!(next_row, h, "case {case}");
+            assert_eq!(rows, brute(&blocked, w, h), "case {case} {w}x{h}");
         }
     }
 }
