@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use usv_engine::dynamics::Model;
-use usv_engine::files::{load_map, load_plan, read_file};
+use usv_engine::files::{load_map, load_plan, read_file_cancellable};
 use usv_engine::follow::{
     self, FollowOptions, FollowRun, FollowerChoice, ReplanOptions, Verdict,
     environment_from_compass,
@@ -198,20 +198,26 @@ pub fn run(args: &FollowArgs) -> Result<u8, CliError> {
         ..PlannerOptions::default()
     };
     planner_options.validate()?;
+    // Ctrl-C from here on ends with the cancelled exit code (see `usv plan`).
+    let cancel = super::plan::ctrl_c_flag();
+    options.cancel = Some(cancel.clone());
     let (report, plan) = load_plan(&args.path)?;
     let map = load_map(&args.map, args.resolution)?;
     let set = match &args.primitives {
-        Some(p) => read_file(p, None)?,
+        Some(p) => read_file_cancellable(p, None, Some(&cancel))?,
         None => usv_engine::bundled::gunnerus_primitives()?,
     };
     let run = if options.replan.is_some() {
         // replanning needs the planner: the map and the set the plan was made with
-        let planner = Planner::new(map.clone(), set, &planner_options)?;
+        let planner = Planner::new_cancellable(map.clone(), set, &planner_options, Some(&cancel))?;
         follow::sail_planned(
             &model,
             &planner,
             &planner_options,
-            &PlanOptions::default(),
+            &PlanOptions {
+                cancel: Some(cancel.clone()),
+                ..PlanOptions::default()
+            },
             &plan,
             report.goal,
             &map,

@@ -1,13 +1,13 @@
 //! `usv plan`: plan on a map with a primitive set and write the path.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 
 use clap::Args;
 
 use usv_engine::cost::cell_cost_shape;
-use usv_engine::files::{SbplProblem, load_map_with, read_file};
+use usv_engine::files::{SbplProblem, load_map_with, read_file_cancellable};
 use usv_engine::follow;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
@@ -232,6 +232,11 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     // Every value is checked before the (slow) loading of the map and the set.
     planner_options.validate()?;
     options.validate()?;
+    // Ctrl-C from here on ends with the cancelled exit code: a map being read is finished
+    // (a few ms), the set, the planner, the search and the sail stop at their next poll,
+    // and no output is written after a cancel before the search.
+    let cancel = ctrl_c_flag();
+    options.cancel = Some(cancel.clone());
     let traffic = match &args.traffic {
         Some(path) => {
             check_plan_options(&options)?;
@@ -266,7 +271,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let start = parse_pose(start, "start")?;
     let goal = parse_pose(goal, "goal")?;
     let map = load_map_with(map, args.resolution, args.max_memory_mib)?;
-    let set = read_file(&args.primitives, None)?;
+    let set = read_file_cancellable(&args.primitives, None, Some(&cancel))?;
     check_primitive_set(&args.primitives, &set, args.max_memory_mib)?;
     if let Some(traffic) = traffic {
         let among = Among {
@@ -285,7 +290,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         )?;
         return Ok(exit::OK);
     }
-    let Some((model, follow_options)) = sail else {
+    let Some((model, mut follow_options)) = sail else {
         return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
     };
     // the run is measured on the map as given, not the planner's inflated one
@@ -298,6 +303,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         options.clone(),
         outputs,
     )?;
+    follow_options.cancel = Some(cancel);
     let run = follow::sail_planned(
         &model,
         &planner,
@@ -344,8 +350,8 @@ fn plan_among_and_write(
     outputs: PlanOutputs<'_>,
 ) -> Result<(), CliError> {
     let footprint = set.spec.footprint.clone();
-    let planner = Planner::new(map, set, planner_options)?;
-    options.cancel = Some(cancel_on_ctrl_c());
+    let cancel = options.cancel.get_or_insert_with(ctrl_c_flag).clone();
+    let planner = Planner::new_cancellable(map, set, planner_options, Some(&cancel))?;
     let result = planner.plan_in_traffic(
         &start,
         &goal,
@@ -378,12 +384,16 @@ fn plan_among_and_write(
     Ok(())
 }
 
-/// A flag Ctrl-C raises (a second Ctrl-C while the first is handled ends the process).
-fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    cancel
+/// The flag Ctrl-C raises; its handler is installed on the first call (once a process).
+pub(crate) fn ctrl_c_flag() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = cancel.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+        cancel
+    })
+    .clone()
 }
 
 /// [`plan_and_write`], giving back the planner and the path.
@@ -396,8 +406,8 @@ fn plan_write(
     outputs: PlanOutputs<'_>,
 ) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
-    let planner = Planner::new(map, set, planner_options)?;
-    options.cancel = Some(cancel_on_ctrl_c());
+    let cancel = options.cancel.get_or_insert_with(ctrl_c_flag).clone();
+    let planner = Planner::new_cancellable(map, set, planner_options, Some(&cancel))?;
     let result = planner.plan(&start, &goal, &options);
     let report = PlanReport::new(&result, start, goal);
     write_plan_outputs(&report, planner.map(), &footprint, outputs)?;

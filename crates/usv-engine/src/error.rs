@@ -225,6 +225,13 @@ pub enum Error {
         /// The extensions understood.
         expected: &'static str,
     },
+    /// A phase other than the search (reading a set, preparing a planner, sailing) was
+    /// cancelled from another thread (exit 3, `KeyboardInterrupt`).
+    #[error("cancelled while {during}")]
+    Cancelled {
+        /// The phase (`reading the primitive set`, `preparing the planner`, `sailing`).
+        during: &'static str,
+    },
     /// A map or primitive set whose decoded size is over the memory budget.
     #[error(
         "{path}: the {what} needs {needed_bytes} bytes decoded ({:.1} MiB), over the memory limit of {limit_mib} MiB",
@@ -390,6 +397,7 @@ impl Error {
                 crate::traffic::TrafficProblem::InvalidValue => ErrorKind::InvalidInput,
                 _ => ErrorKind::FileFormat,
             },
+            Self::Format(e) if e.is_cancelled() => ErrorKind::Cancelled,
             Self::Scenario { .. }
             | Self::PlanFile { .. }
             | Self::SweepFile { .. }
@@ -401,6 +409,7 @@ impl Error {
             | Self::VesselFile { .. } => ErrorKind::FileFormat,
             Self::Write { .. } => ErrorKind::Output,
             Self::OverMemoryLimit { .. } => ErrorKind::BudgetExhausted,
+            Self::Cancelled { .. } => ErrorKind::Cancelled,
             Self::Search(e) => match e {
                 SearchError::NoPath { .. } => ErrorKind::NoPath,
                 SearchError::BudgetExhausted { .. } => ErrorKind::BudgetExhausted,

@@ -7,16 +7,18 @@
 
 use std::sync::Arc;
 use std::sync::Mutex;
+use std::sync::atomic::AtomicBool;
 
 use serde::{Deserialize, Serialize};
 
+use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::primitive::footprint::Footprint;
 use usv_lattice::primitive::swath::swath;
 use usv_lattice::primitive::{Pose, PrimitiveSet};
 use usv_lattice::search::{
     CostModel, FreeSpaceTable, GoalQuery, HeuristicCache, LatticeGraph, MapObstacles, Plan,
-    PoseQuery, Query, SearchConfig, SearchMode,
+    PoseQuery, Query, SearchConfig, SearchError, SearchMode,
 };
 
 use crate::cost::cost_model;
@@ -101,10 +103,32 @@ impl Planner {
     /// Prepares planning with `set` on `map`, inflated by the options' safety margin (on top
     /// of the footprint's own margin), edges priced as the options say.
     pub fn new(map: OccupancyMap, set: PrimitiveSet, options: &PlannerOptions) -> Result<Self> {
+        Self::new_cancellable(map, set, options, None)
+    }
+
+    /// As [`Self::new`], stopping with [`Error::Cancelled`] once `cancel` is raised (by
+    /// another thread: Ctrl-C, `KeyboardInterrupt`). The lattice index polls it once per
+    /// primitive, the inflation and the distance field once per row.
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_engine::{bundled, ErrorKind, Planner, PlannerOptions};
+    /// let scenario = bundled::crossing().unwrap();
+    /// let raised = AtomicBool::new(true);
+    /// let e = Planner::new_cancellable(scenario.map, scenario.primitives,
+    ///     &PlannerOptions::default(), Some(&raised)).err().unwrap();
+    /// assert_eq!(e.kind(), ErrorKind::Cancelled);
+    /// ```
+    pub fn new_cancellable(
+        map: OccupancyMap,
+        set: PrimitiveSet,
+        options: &PlannerOptions,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Self> {
         // `cost_model` checks the turn time and `with_cost_model` the margin, as
         // `PlannerOptions::validate` does for a face that checks before loading files.
         let costs = cost_model(&set, options.sbpl_time_to_turn_45_deg_s, options.cell_cost)?;
-        Self::with_cost_model(map, set, options.safety_margin_m, &costs)
+        Self::with_cost_model_cancellable(map, set, options.safety_margin_m, &costs, cancel)
     }
 
     /// As [`Self::new`], pricing the edges with any `costs` (e.g. with penalties).
@@ -114,7 +138,22 @@ impl Planner {
         safety_margin_m: f64,
         costs: &CostModel,
     ) -> Result<Self> {
+        Self::with_cost_model_cancellable(map, set, safety_margin_m, costs, None)
+    }
+
+    /// As [`Self::with_cost_model`], cancellable as [`Self::new_cancellable`] is.
+    pub fn with_cost_model_cancellable(
+        map: OccupancyMap,
+        set: PrimitiveSet,
+        safety_margin_m: f64,
+        costs: &CostModel,
+        cancel: Option<&AtomicBool>,
+    ) -> Result<Self> {
+        const DURING: &str = "preparing the planner";
+        let cancel = Cancel::new(cancel);
+        let cancelled = |_: Cancelled| Error::Cancelled { during: DURING };
         crate::options::non_negative(Field::SafetyMargin, safety_margin_m)?;
+        cancel.check().map_err(cancelled)?;
         let swath_m = set.spec.swath_cell_size_m();
         if (map.resolution() - swath_m).abs() > 1e-9 * swath_m {
             return Err(Error::ResolutionMismatch {
@@ -133,22 +172,28 @@ impl Planner {
                 swath(&[at], &footprint, swath_m)
             })
             .collect();
-        let lattice = LatticeGraph::with_swath_resolution(&set, costs, swath_m)?
+        let lattice = LatticeGraph::with_swath_resolution_cancellable(&set, costs, swath_m, cancel)
+            .map_err(|e| match e {
+                SearchError::Cancelled { .. } => Error::Cancelled { during: DURING },
+                e => e.into(),
+            })?
             .with_footprints(&per_heading)?;
         // The margin is a clearance: the footprint, in free cells only, keeps it from every
         // blocked cell's square (not only from cell centres).
         let map = if safety_margin_m > 0.0 {
-            map.inflate_clearance(safety_margin_m)
+            map.inflate_clearance_cancellable(safety_margin_m, cancel)
+                .map_err(cancelled)?
         } else {
             map
         };
+        let obstacles = MapObstacles::new_cancellable(map, cancel).map_err(cancelled)?;
         // The set's free-space table only where it was computed for exactly these edges and
         // costs (not under SBPL's cost rule or penalties): never a wrong heuristic.
         let free_space = set.free_space.clone().filter(|t| t.check(&lattice).is_ok());
         Ok(Self {
             set,
             lattice,
-            obstacles: MapObstacles::new(map),
+            obstacles,
             cache: Mutex::new(HeuristicCache::new(8)),
             free_space,
         })

@@ -1,6 +1,7 @@
 #![doc = include_str!("../README.md")]
 #![warn(missing_docs)]
 
+pub mod cancel;
 pub mod format;
 pub mod generate;
 pub mod lattice;

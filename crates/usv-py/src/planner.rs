@@ -387,8 +387,14 @@ impl PyPlanner {
         options.validate().map_err(to_py)?;
         let set = primitives.get().set.clone();
         let occupancy = map.map.clone();
-        let planner = crate::run::without_gil(py, || {
-            Planner::new((*occupancy).clone(), (*set).clone(), &options)
+        // Ctrl-C stops the preparation (distance field, lattice index) as it stops a plan.
+        let planner = interruptible(py, |cancel| {
+            Planner::new_cancellable(
+                (*occupancy).clone(),
+                (*set).clone(),
+                &options,
+                Some(&cancel),
+            )
         })?
         .map_err(|e| engine_error(py, &e))?;
         Ok(Self {

@@ -10,13 +10,16 @@ use pyo3::types::PyBytes;
 
 use crate::args::count;
 use usv_engine::Field;
-use usv_engine::files::{PrimitiveFileKind, read_file, read_file_as, write_file_as};
+use usv_engine::files::{
+    PrimitiveFileKind, read_file, read_file_as, read_file_cancellable, write_file_as,
+};
 use usv_engine::lattice::format::{read_usvp, write_usvp};
 use usv_engine::lattice::primitive::PrimitiveSet;
 use usv_engine::memory_limit::check_primitive_set;
 
 use crate::arrays::rows_to_array;
 use crate::errors::to_py;
+use crate::run::interruptible;
 use crate::spec::PyLatticeSpec;
 
 /// A lattice spec and its motion primitives.
@@ -63,14 +66,20 @@ impl PyPrimitiveSet {
     #[staticmethod]
     #[pyo3(signature = (path, spec = None, max_memory_mib = None))]
     fn load(
+        py: Python<'_>,
         path: PathBuf,
         spec: Option<PyRef<'_, PyLatticeSpec>>,
         max_memory_mib: Option<i128>,
     ) -> PyResult<Self> {
         let mib = count(Field::MaxMemory, max_memory_mib)?;
-        let set = read(&path, None, spec.as_deref())?;
-        check_primitive_set(&path, &set.set, mib).map_err(to_py)?;
-        Ok(set)
+        let spec = spec.as_deref().map(|s| s.spec.clone());
+        // Without the GIL, and Ctrl-C stops the reading (a .usvp polls once per primitive).
+        let set = interruptible(py, |cancel| {
+            read_file_cancellable(&path, spec.as_ref(), Some(&cancel))
+        })?
+        .map_err(to_py)?;
+        check_primitive_set(&path, &set, mib).map_err(to_py)?;
+        Ok(PyPrimitiveSet::new(set))
     }
 
     /// Reads an SBPL .mprim file.

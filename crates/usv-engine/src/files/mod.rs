@@ -11,7 +11,9 @@ pub mod scenario;
 
 pub use map::{load_map, load_map_with};
 pub use plan::load_plan;
-pub use primitives::{PrimitiveFileKind, read_file, read_file_as, write_file, write_file_as};
+pub use primitives::{
+    PrimitiveFileKind, read_file, read_file_as, read_file_cancellable, write_file, write_file_as,
+};
 pub use sbpl_env::SbplProblem;
 pub use scenario::Scenario;
 

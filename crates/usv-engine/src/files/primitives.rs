@@ -4,7 +4,9 @@
 //! square, so that the swaths are the cells the path itself crosses.
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
+use usv_lattice::cancel::Cancel;
 use usv_lattice::format::{self, FormatError, ImportOptions};
 use usv_lattice::lattice::LatticeSpec;
 use usv_lattice::lattice::spec::FootprintSpec;
@@ -79,6 +81,37 @@ pub fn import_options(spec: Option<&LatticeSpec>) -> ImportOptions {
 /// ```
 pub fn read_file(path: &Path, spec: Option<&LatticeSpec>) -> Result<PrimitiveSet> {
     read_file_as(path, PrimitiveFileKind::of(path)?, spec)
+}
+
+/// As [`read_file`], stopping with the cancelled error ([`ErrorKind::Cancelled`](crate::ErrorKind))
+/// once `cancel` is raised by another thread: a `.usvp` polls it once per primitive, the
+/// (small) SBPL and Nav2 files before and after they are read.
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_engine::{ErrorKind, files::read_file_cancellable};
+/// let raised = AtomicBool::new(true);
+/// let path = std::path::Path::new("../../primitives/thesis.usvp");
+/// let e = read_file_cancellable(path, None, Some(&raised)).unwrap_err();
+/// assert_eq!(e.kind(), ErrorKind::Cancelled);
+/// ```
+pub fn read_file_cancellable(
+    path: &Path,
+    spec: Option<&LatticeSpec>,
+    cancel: Option<&AtomicBool>,
+) -> Result<PrimitiveSet> {
+    let kind = PrimitiveFileKind::of(path)?;
+    let cancel = Cancel::new(cancel);
+    let cancelled = |_| crate::Error::Cancelled {
+        during: "reading the primitive set",
+    };
+    cancel.check().map_err(cancelled)?;
+    let set = match kind {
+        PrimitiveFileKind::Usvp => format::read_usvp_file_cancellable(path, cancel)?,
+        kind => read_file_as(path, kind, spec)?,
+    };
+    cancel.check().map_err(cancelled)?;
+    Ok(set)
 }
 
 /// Reads a primitive file of the given kind, whatever its extension.

@@ -30,7 +30,7 @@ pub use choice::{
     FollowerChoice, ILOS_GAIN, current_from_compass, environment_from_compass, wind_from_compass,
 };
 pub use metrics::{FollowMetrics, Verdict};
-pub use options::{FollowOptions, MAX_RUN_S, MAX_TIME_LIMIT_FACTOR, MIN_DT_S};
+pub use options::{CANCEL_CHECK_STEPS, FollowOptions, MAX_RUN_S, MAX_TIME_LIMIT_FACTOR, MIN_DT_S};
 pub(crate) use options::{check_environment, check_step};
 pub use reference::{MAX_POSE_GAP_M, reference_path as reference_path_of, to_map, to_ned};
 pub use replan::{MapChange, PlanFn, ReplanEvent, ReplanOptions, ReplanReason};

@@ -1,5 +1,8 @@
 //! The settings of a closed-loop run, validated once for both faces.
 
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+
 use usv_dynamics::environment::Environment;
 use usv_dynamics::follower::FollowerConfig;
 use usv_dynamics::simulate::DEFAULT_DT_S;
@@ -46,7 +49,14 @@ pub struct FollowOptions {
     pub clearance_range_m: f64,
     /// Replanning, if any.
     pub replan: Option<ReplanOptions>,
+    /// Raised by another thread (Ctrl-C, `KeyboardInterrupt`) to stop the run with the
+    /// cancelled error; polled every [`CANCEL_CHECK_STEPS`] steps.
+    pub cancel: Option<Arc<AtomicBool>>,
 }
+
+/// Steps of a closed-loop run between two polls of its cancellation flag (≈ 0.5 ms of
+/// simulation on the bundled crossing).
+pub const CANCEL_CHECK_STEPS: u64 = 256;
 
 /// The strongest wind a run takes (m/s).
 pub const MAX_WIND_M_S: f64 = 150.0;
@@ -65,6 +75,7 @@ impl Default for FollowOptions {
             margin_m: 2.0,
             clearance_range_m: 50.0,
             replan: None,
+            cancel: None,
         }
     }
 }

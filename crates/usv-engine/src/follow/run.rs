@@ -17,12 +17,13 @@ use usv_dynamics::follower::{Follower, FollowerMode};
 use usv_dynamics::model::{Model, State};
 use usv_dynamics::simulate::rk4_step;
 use usv_dynamics::thruster::ThrusterState;
+use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::map::{HullClearanceMap, HullOutline, OccupancyMap};
 use usv_lattice::primitive::Pose;
 
 use crate::error::{Error, Field, Result};
 use crate::follow::metrics::FollowMetrics;
-use crate::follow::options::{FollowOptions, MAX_RUN_S};
+use crate::follow::options::{CANCEL_CHECK_STEPS, FollowOptions, MAX_RUN_S};
 use crate::follow::reference::{reference_path, to_map, to_ned};
 use crate::follow::replan::{ReplanEvent, Replanner};
 use crate::pose::MapPose;
@@ -210,7 +211,9 @@ pub(crate) fn run(
     let expected = (planned_duration_s + 60.0) / options.record_interval_s;
     let mut samples = Vec::with_capacity((expected as usize).min(1 << 20) + 2);
     let hull = HullOutline::new(voyage.hull_m)?;
-    let prepared = HullClearanceMap::new(map);
+    let cancel = Cancel::new(options.cancel.as_deref());
+    let cancelled = |_: Cancelled| Error::Cancelled { during: "sailing" };
+    let prepared = HullClearanceMap::new_cancellable(map, cancel).map_err(cancelled)?;
     let (mut saturated_steps, mut steps) = (0_u64, 0_u64);
     let (mut collisions, mut touching) = (0_usize, false);
     let mut min_clearance = options.clearance_range_m;
@@ -220,6 +223,9 @@ pub(crate) fn run(
     let mut last_position = (state.eta[0], state.eta[1]);
     let mut k: u64 = 0;
     loop {
+        if k.is_multiple_of(CANCEL_CHECK_STEPS) {
+            cancel.check().map_err(cancelled)?;
+        }
         let t = k as f64 * dt;
         if let Some(r) = replanner.as_deref_mut() {
             let (new_map, new_path) = r.step(t, &state, follower.signals())?;

@@ -34,8 +34,8 @@ pub use sbpl_env::{
     SbplCell, SbplEnvironment, read_sbpl_env, read_sbpl_env_file, sbpl_env_to_string,
 };
 pub use usvp::{
-    UsvpContents, read_usvp, read_usvp_contents, read_usvp_file, write_usvp, write_usvp_file,
-    write_usvp_with_heuristic,
+    UsvpContents, read_usvp, read_usvp_contents, read_usvp_contents_cancellable, read_usvp_file,
+    read_usvp_file_cancellable, write_usvp, write_usvp_file, write_usvp_with_heuristic,
 };
 
 use thiserror::Error;
@@ -130,6 +130,9 @@ pub enum FormatError {
     /// The footprint given for swath computation is unusable.
     #[error("footprint: {0}")]
     Footprint(#[from] crate::primitive::footprint::FootprintError),
+    /// Reading was cancelled from another thread ([`crate::cancel`]).
+    #[error("reading cancelled")]
+    Cancelled,
     /// The set cannot be expressed in the target format (e.g. several speeds in `.mprim`).
     #[error("{format} cannot hold this set: {message}")]
     Unsupported {
@@ -141,6 +144,16 @@ pub enum FormatError {
 }
 
 impl FormatError {
+    /// Whether reading was cancelled (in a named file or not), rather than the file being
+    /// wrong.
+    pub fn is_cancelled(&self) -> bool {
+        match self {
+            FormatError::Cancelled => true,
+            FormatError::InFile { source, .. } => source.is_cancelled(),
+            _ => false,
+        }
+    }
+
     pub(crate) fn in_file(self, path: &std::path::Path) -> Self {
         FormatError::InFile {
             path: path.display().to_string(),

@@ -3,8 +3,9 @@
 //! square. [`OccupancyMap::inflate`] compares cell centres (as ROS costmaps do), which lets
 //! a shape reaching into a free cell's corner come up to `r·√2` closer than the margin.
 
-use super::distance::{INF_SQ, squared_distance_cells};
+use super::distance::{INF_SQ, squared_cells};
 use super::{Occupancy, OccupancyMap};
+use crate::cancel::{Cancel, Cancelled};
 
 impl OccupancyMap {
     /// Blocks every free cell whose square comes within `margin_m` of a blocked cell's
@@ -25,13 +26,24 @@ impl OccupancyMap {
     /// assert!(grown.occupied(7, 5) && grown.occupied(7, 7) && !grown.occupied(8, 5));
     /// ```
     pub fn inflate_clearance(&self, margin_m: f64) -> OccupancyMap {
+        crate::cancel::never(self.inflate_clearance_cancellable(margin_m, Cancel::NEVER))
+    }
+
+    /// As [`Self::inflate_clearance`], stopping with [`Cancelled`] once `cancel` is raised
+    /// (polled once per row).
+    pub fn inflate_clearance_cancellable(
+        &self,
+        margin_m: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<OccupancyMap, Cancelled> {
         let mut out = self.clone();
         if margin_m.is_nan() || margin_m <= 0.0 {
-            return out;
+            return Ok(out);
         }
         let (w, h) = (self.width as usize, self.height as usize);
         let mut dilated = vec![0u8; w * h];
         for row in 0..h {
+            cancel.check()?;
             for col in 0..w {
                 if self.blocked[row * w + col] == 0 {
                     continue;
@@ -45,7 +57,7 @@ impl OccupancyMap {
         }
         let limit = margin_m / self.resolution;
         let limit2 = limit * limit;
-        for (i, &d2) in squared_distance_cells(&dilated, w, h).iter().enumerate() {
+        for (i, &d2) in squared_cells(&dilated, w, h, cancel)?.iter().enumerate() {
             if d2 != INF_SQ && (d2 as f64) < limit2 && self.blocked[i] == 0 {
                 out.cells[i] = Occupancy::Occupied;
                 out.blocked[i] = 1;
@@ -57,6 +69,6 @@ impl OccupancyMap {
                 }
             }
         }
-        out
+        Ok(out)
     }
 }

@@ -4,6 +4,7 @@
 //! (intersections compared by cross-multiplication), so the result is exact.
 
 use super::{OccupancyMap, Origin};
+use crate::cancel::{Cancel, Cancelled};
 
 /// Squared distance of a cell with no obstacle anywhere.
 pub(crate) const INF_SQ: u64 = u64::MAX;
@@ -36,8 +37,28 @@ pub struct DistanceField {
 impl DistanceField {
     /// The distance field of `map`'s blocked cells ([`OccupancyMap::blocked_cells`]).
     pub fn new(map: &OccupancyMap, outside: Outside) -> Self {
+        crate::cancel::never(Self::new_cancellable(map, outside, Cancel::NEVER))
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised (polled once
+    /// per row of each pass).
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_lattice::cancel::{Cancel, Cancelled};
+    /// use usv_lattice::map::{DistanceField, Occupancy, OccupancyMap, Origin, Outside};
+    /// let map = OccupancyMap::from_cells(2, 2, 1.0, Origin::new(0.0, 0.0), vec![Occupancy::Free; 4]).unwrap();
+    /// let raised = AtomicBool::new(true);
+    /// let cancelled = DistanceField::new_cancellable(&map, Outside::Free, Cancel::new(Some(&raised)));
+    /// assert_eq!(cancelled, Err(Cancelled));
+    /// ```
+    pub fn new_cancellable(
+        map: &OccupancyMap,
+        outside: Outside,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, Cancelled> {
         let (w, h) = (map.width() as usize, map.height() as usize);
-        let d2 = squared_distance_cells_with(map.blocked_cells(), w, h, outside);
+        let d2 = squared_distance_cells_cancellable(map.blocked_cells(), w, h, outside, cancel)?;
         let res = map.resolution();
         let dist_m = d2
             .iter()
@@ -49,7 +70,7 @@ impl DistanceField {
                 }
             })
             .collect();
-        DistanceField {
+        Ok(DistanceField {
             width: map.width(),
             height: map.height(),
             resolution: res,
@@ -58,7 +79,7 @@ impl DistanceField {
             dist_m,
             cos_yaw: map.cos_yaw,
             sin_yaw: map.sin_yaw,
-        }
+        })
     }
 
     /// Cells across (east).
@@ -123,7 +144,24 @@ pub(crate) fn squared_distance_cells_with(
     h: usize,
     outside: Outside,
 ) -> Vec<u64> {
-    let mut d2 = squared_distance_cells(blocked, w, h);
+    crate::cancel::never(squared_distance_cells_cancellable(
+        blocked,
+        w,
+        h,
+        outside,
+        Cancel::NEVER,
+    ))
+}
+
+/// As [`squared_distance_cells_with`], polling `cancel` once per row of each pass.
+pub(crate) fn squared_distance_cells_cancellable(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    outside: Outside,
+    cancel: Cancel<'_>,
+) -> Result<Vec<u64>, Cancelled> {
+    let mut d2 = squared_cells(blocked, w, h, cancel)?;
     if outside == Outside::Occupied {
         for row in 0..h {
             for col in 0..w {
@@ -133,21 +171,32 @@ pub(crate) fn squared_distance_cells_with(
             }
         }
     }
-    d2
+    Ok(d2)
 }
 
 /// Squared distances, in cells², from each cell centre to the nearest cell with
 /// `blocked != 0`; [`INF_SQ`] if there is none.
 pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<u64> {
+    crate::cancel::never(squared_cells(blocked, w, h, Cancel::NEVER))
+}
+
+/// [`squared_distance_cells`], polling `cancel` once per row of each of its three passes.
+pub(crate) fn squared_cells(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    cancel: Cancel<'_>,
+) -> Result<Vec<u64>, Cancelled> {
     let n = w * h;
     let mut g = vec![INF_SQ; n];
     if n == 0 {
-        return g;
+        return Ok(g);
     }
     // Columns: 1D distance to the nearest blocked cell above or below (the input is 0 / ∞),
     // by a sweep up and a sweep down, row by row so that memory is read in order.
     let mut seen = vec![usize::MAX; w];
     for row in 0..h {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -162,6 +211,7 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
     }
     seen.fill(usize::MAX);
     for row in (0..h).rev() {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -178,10 +228,11 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
     let mut out = vec![0u64; w];
     let mut scratch = Envelope::with_capacity(w);
     for row in g.chunks_exact_mut(w) {
+        cancel.check()?;
         scratch.transform(row, &mut out);
         row.copy_from_slice(&out);
     }
-    g
+    Ok(g)
 }
 
 /// The feature transform: for every cell (row-major from the south-west corner), the index

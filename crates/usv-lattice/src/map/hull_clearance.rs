@@ -193,6 +193,18 @@ impl<'a> HullClearanceMap<'a> {
         }
     }
 
+    /// As [`Self::new`], stopping with [`Cancelled`](crate::cancel::Cancelled) once `cancel`
+    /// is raised (the distance field polls it once per row).
+    pub fn new_cancellable(
+        map: &'a OccupancyMap,
+        cancel: crate::cancel::Cancel<'_>,
+    ) -> Result<Self, crate::cancel::Cancelled> {
+        Ok(HullClearanceMap {
+            map,
+            field: DistanceField::new_cancellable(map, Outside::Free, cancel)?,
+        })
+    }
+
     /// The map queried.
     pub fn map(&self) -> &'a OccupancyMap {
         self.map

@@ -2,6 +2,7 @@
 //! state, with edge costs under a [`CostModel`], swaths and their probe groups, start and
 //! goal footprints, and the relaxation the 2D heuristic runs on.
 
+use crate::cancel::Cancel;
 use crate::lattice::HeadingSet;
 use crate::primitive::{MotionState, PrimitiveSet};
 
@@ -110,6 +111,23 @@ impl LatticeGraph {
         costs: &CostModel,
         swath_resolution_m: f64,
     ) -> Result<Self, SearchError> {
+        Self::with_swath_resolution_cancellable(set, costs, swath_resolution_m, Cancel::NEVER)
+    }
+
+    /// As [`Self::with_swath_resolution`], stopping with [`SearchError::Cancelled`] (0
+    /// expansions) once `cancel` is raised: it is polled once per primitive and per local
+    /// state.
+    pub fn with_swath_resolution_cancellable(
+        set: &PrimitiveSet,
+        costs: &CostModel,
+        swath_resolution_m: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, SearchError> {
+        let poll = || {
+            cancel
+                .check()
+                .map_err(|_| SearchError::Cancelled { expansions: 0 })
+        };
         costs.validate()?;
         let spec = &set.spec;
         let headings = spec
@@ -197,6 +215,7 @@ impl LatticeGraph {
         // Edges.
         let mut by_start: Vec<Vec<(Edge, Vec<[i16; 2]>)>> = vec![Vec::new(); locals.len()];
         for (i, p) in set.primitives.iter().enumerate() {
+            poll()?;
             let mut swath: Vec<[i16; 2]> = Vec::with_capacity(p.swath.len());
             for &[x, y] in &p.swath {
                 let (Ok(x), Ok(y)) = (i16::try_from(x), i16::try_from(y)) else {
@@ -249,6 +268,7 @@ impl LatticeGraph {
         let mut groups: Vec<SwathGroup> = Vec::new();
         let mut edge_swaths: Vec<Vec<[i16; 2]>> = Vec::new();
         for list in by_start {
+            poll()?;
             for (mut e, swath) in list {
                 e.swath = (cells.len() as u32, swath.len() as u32);
                 let mine = group_swath(&swath, &mut group_cells);
@@ -279,6 +299,7 @@ impl LatticeGraph {
         // query.
         let mut footprint = Vec::with_capacity(locals.len());
         for l in 0..locals.len() {
+            poll()?;
             let mut acc: Option<Vec<[i16; 2]>> = None;
             let mut meet = |cells: Vec<[i16; 2]>| {
                 acc = Some(match acc.take() {
@@ -300,6 +321,7 @@ impl LatticeGraph {
             }
             footprint.push(acc.unwrap_or_default());
         }
+        poll()?;
         let moves: Vec<(i32, i32, f64)> = edges.iter().map(|e| (e.dx, e.dy, e.cost)).collect();
         let relaxed = relaxed_displacements(&moves, &edge_swaths);
         let rate_per_cell = relaxed

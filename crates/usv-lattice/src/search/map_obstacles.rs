@@ -3,6 +3,8 @@
 use super::obstacles::{BLOCKED, CostLayer, Obstacles};
 use std::sync::Arc;
 
+use crate::cancel::{Cancel, Cancelled};
+
 use crate::map::{DistanceField, OccupancyMap, Outside};
 
 /// An occupancy map (already inflated if a safety margin is wanted) with its exact distance
@@ -32,7 +34,13 @@ impl MapObstacles {
     /// the map is checked by the search itself) and, for a graded map
     /// ([`OccupancyMap::is_graded`]), its traversal costs and their distance field.
     pub fn new(map: OccupancyMap) -> Self {
-        let field = DistanceField::new(&map, Outside::Free);
+        crate::cancel::never(Self::new_cancellable(map, Cancel::NEVER))
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised (the distance
+    /// field polls it once per row).
+    pub fn new_cancellable(map: OccupancyMap, cancel: Cancel<'_>) -> Result<Self, Cancelled> {
+        let field = DistanceField::new_cancellable(&map, Outside::Free, cancel)?;
         let costs = if map.has_cost_layer() {
             CostLayer::new(
                 map.traversal_costs(),
@@ -42,11 +50,11 @@ impl MapObstacles {
         } else {
             None
         };
-        Self {
+        Ok(Self {
             map: Arc::new(map),
             field,
             costs,
-        }
+        })
     }
 
     /// The map.

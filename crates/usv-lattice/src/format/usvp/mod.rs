@@ -18,6 +18,7 @@ use std::path::Path;
 use std::sync::Arc;
 
 use super::FormatError;
+use crate::cancel::Cancel;
 use crate::lattice::LatticeSpec;
 use crate::primitive::footprint::Footprint;
 use crate::primitive::free_space::{FreeSpaceTable, TableError};
@@ -28,7 +29,7 @@ mod read;
 mod write;
 
 use check::Checker;
-pub use read::read_usvp_contents;
+pub use read::{read_usvp_contents, read_usvp_contents_cancellable};
 use write::to_bytes;
 
 /// The file magic.
@@ -112,8 +113,19 @@ pub fn read_usvp(bytes: &[u8]) -> Result<PrimitiveSet, FormatError> {
 
 /// Reads a `.usvp` file from disk.
 pub fn read_usvp_file(path: &Path) -> Result<PrimitiveSet, FormatError> {
+    read_usvp_file_cancellable(path, Cancel::NEVER)
+}
+
+/// As [`read_usvp_file`], stopping with [`FormatError::Cancelled`] (in the file) once
+/// `cancel` is raised: it is polled before and after the checksums and once per primitive.
+pub fn read_usvp_file_cancellable(
+    path: &Path,
+    cancel: Cancel<'_>,
+) -> Result<PrimitiveSet, FormatError> {
     let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
-    read_usvp(&bytes).map_err(|e| e.in_file(path))
+    read_usvp_contents_cancellable(&bytes, cancel)
+        .map(|c| c.set)
+        .map_err(|e| e.in_file(path))
 }
 
 /// Checks one primitive of a set with `spec`, swept with a footprint of reach `reach_m`, as

@@ -2,6 +2,7 @@
 //! every checksum, every float; never a panic.
 
 use super::*;
+use crate::cancel::Cancel;
 
 /// The SBPL cost multiplier of a version-1 record, which did not store it: the integer `m`
 /// if the primitive is an import (no curvature knots) whose cost is exactly `m × duration`
@@ -121,6 +122,26 @@ impl<'a> Cursor<'a> {
 
 /// Reads everything a `.usvp` file holds.
 pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
+    read_usvp_contents_cancellable(bytes, Cancel::NEVER)
+}
+
+/// As [`read_usvp_contents`], stopping with [`FormatError::Cancelled`] once `cancel` is
+/// raised (polled per section, per primitive and before the free-space table).
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_lattice::cancel::Cancel;
+/// use usv_lattice::format::read_usvp_contents_cancellable;
+/// let raised = AtomicBool::new(true);
+/// let e = read_usvp_contents_cancellable(b"USVP", Cancel::new(Some(&raised))).unwrap_err();
+/// assert!(e.is_cancelled());
+/// ```
+pub fn read_usvp_contents_cancellable(
+    bytes: &[u8],
+    cancel: Cancel<'_>,
+) -> Result<UsvpContents, FormatError> {
+    let poll = || cancel.check().map_err(|_| FormatError::Cancelled);
+    poll()?;
     let mut head = Cursor::new(bytes, 0, "header");
     let magic: [u8; 4] = head.array("magic")?;
     if magic != MAGIC {
@@ -166,6 +187,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
         }
         let base = head.base + head.pos;
         let payload = head.take(len as usize, "section payload")?;
+        poll()?;
         if crc32fast::hash(payload) != crc {
             return Err(FormatError::Usvp {
                 section: name,
@@ -247,6 +269,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
     let mut primitives = Vec::with_capacity(count);
     let mut cells_total: u64 = 0;
     for k in 0..count {
+        poll()?;
         c.primitive = Some(k);
         let start = MotionState {
             heading: c.u16("start heading")?,
@@ -352,6 +375,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
     c.primitive = None;
     c.finish()?;
 
+    poll()?;
     let mut free_space = None;
     if let Some((b, base)) = heur
         && b.starts_with(b"USVHTAB\0")
