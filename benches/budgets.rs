@@ -7,7 +7,9 @@
 //! plans: *cold* with a new goal heuristic each time (so short limits end in the 2D
 //! heuristic's Dijkstra over the map, the set-up phase) and *warm* with the goal heuristic
 //! kept (the limit ends in the search); then the latency from raising the cancellation flag
-//! (from another thread) to `plan` returning, in the set-up and in the search. Criterion then
+//! (from another thread) to `plan` returning, in the set-up and in the search, and in the
+//! phases around it: reading the shipped set, `Planner::new` on this map, and sailing the
+//! bundled crossing (flag raised at seeded offsets into each phase). Criterion then
 //! times the overshoot of a 50 ms limit per mode (`iter_custom`: the time it reports is the
 //! overshoot alone).
 
@@ -17,7 +19,9 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 
-use usv_engine::files::read_file;
+use usv_engine::dynamics::{Model, Vessel};
+use usv_engine::files::{read_file, read_file_cancellable};
+use usv_engine::follow::{self, FollowOptions};
 use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_engine::lattice::search::HeuristicCache;
 use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
@@ -151,13 +155,20 @@ impl Setup {
 }
 
 fn summary(mut v: Vec<f64>) -> String {
+    let all = v.len();
     v.retain(|x| x.is_finite());
     if v.is_empty() {
         return "–".into();
     }
     v.sort_by(f64::total_cmp);
+    // Calls that finished before the flag have no latency.
+    let finished = if v.len() < all {
+        format!(" ({} of {all} cancelled)", v.len())
+    } else {
+        String::new()
+    };
     format!(
-        "median {:6.2} ms, max {:6.2} ms",
+        "median {:6.2} ms, max {:6.2} ms{finished}",
         v[v.len() / 2],
         v[v.len() - 1]
     )
@@ -222,14 +233,120 @@ fn report(setup: &Setup) {
     }
 }
 
+/// The latency (ms) from raising the flag `after` the call starts (from another thread)
+/// to `call` returning; NaN if the call finished before the flag (nothing to measure).
+fn phase_latency_ms(after: Duration, call: impl FnOnce(&Arc<AtomicBool>) -> bool) -> f64 {
+    let flag = Arc::new(AtomicBool::new(false));
+    std::thread::scope(|scope| {
+        let raiser = scope.spawn(|| {
+            std::thread::sleep(after);
+            flag.store(true, Ordering::Relaxed);
+            Instant::now()
+        });
+        let cancelled = call(&flag);
+        let returned = Instant::now();
+        let raised = raiser.join().expect("raiser");
+        if !cancelled {
+            return f64::NAN;
+        }
+        returned.saturating_duration_since(raised).as_secs_f64() * 1e3
+    })
+}
+
+/// Seeded offsets in `[lo, hi)` ms, so the flag falls anywhere in a phase.
+fn offsets(seed: u64, lo_ms: f64, hi_ms: f64, n: usize) -> Vec<Duration> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            let u = (s >> 11) as f64 / (1u64 << 53) as f64;
+            Duration::from_secs_f64((lo_ms + u * (hi_ms - lo_ms)) / 1e3)
+        })
+        .collect()
+}
+
+/// Cancellation latency of the phases before and after the search: reading the shipped
+/// set, preparing a planner on the island map, and sailing the bundled crossing.
+fn report_phases(set_path: &std::path::Path, map: &OccupancyMap) {
+    println!(
+        "\n== cancellation per phase: flag raised by another thread at a seeded offset → call returned, {SAMPLES} calls each =="
+    );
+    let reading: Vec<f64> = offsets(1, 0.0, 30.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                read_file_cancellable(set_path, None, Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "reading gunnerus.usvp (offset 0-30 ms): {}",
+        summary(reading)
+    );
+    let set = read_file(set_path, None).expect("shipped set");
+    let preparing: Vec<f64> = offsets(2, 0.0, 200.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            let (map, set) = (map.clone(), set.clone());
+            phase_latency_ms(after, |flag| {
+                Planner::new_cancellable(map, set, &PlannerOptions::default(), Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "Planner::new on the {SIDE} × {SIDE} map (offset 0-200 ms): {}",
+        summary(preparing)
+    );
+    let s = usv_engine::bundled::crossing().expect("bundled crossing");
+    let plain = s.map.clone();
+    let planner = Planner::new(s.map, s.primitives, &PlannerOptions::default()).expect("planner");
+    let plan = planner
+        .plan(&s.start, &s.goal, &PlanOptions::default())
+        .expect("crossing plan");
+    let model = Model::new(Vessel::gunnerus()).expect("model");
+    let sailing: Vec<f64> = offsets(3, 0.0, 50.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                let options = FollowOptions {
+                    cancel: Some(flag.clone()),
+                    ..FollowOptions::default()
+                };
+                follow::sail_planned(
+                    &model,
+                    &planner,
+                    &PlannerOptions::default(),
+                    &PlanOptions::default(),
+                    &plan,
+                    s.goal,
+                    &plain,
+                    &options,
+                )
+                .is_err()
+            })
+        })
+        .collect();
+    println!(
+        "sailing the crossing, closed loop (offset 0-50 ms): {}",
+        summary(sailing)
+    );
+}
+
 fn main() {
     let set = read_file(
         &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("primitives/gunnerus.usvp"),
         None,
     )
     .expect("shipped set");
+    let map = island_map(2026);
+    report_phases(
+        &std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("primitives/gunnerus.usvp"),
+        &map,
+    );
     let t0 = Instant::now();
-    let planner = Planner::new(island_map(2026), set, &PlannerOptions::default()).expect("planner");
+    let planner = Planner::new(map, set, &PlannerOptions::default()).expect("planner");
     println!(
         "planner on the {SIDE} × {SIDE} map ready in {:.2} s",
         t0.elapsed().as_secs_f64()

@@ -339,3 +339,49 @@ fn a_map_too_large_or_truncated_is_refused_at_load_with_a_typed_error() {
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+#[test]
+fn sbpl_env_honours_the_memory_limit_at_load() {
+    // sbpl_env1's settings on a 400 × 400 free grid (1.2 MiB decoded): refused under
+    // --max-memory-mib 1 with the budget's exit code and message, before any output.
+    use usv_engine::lattice::format::{read_sbpl_env_file, sbpl_env_to_string};
+    let lattice_data = data("crates/usv-lattice/tests/data");
+    let mut env = read_sbpl_env_file(&lattice_data.join("sbpl_env1.cfg")).unwrap();
+    env.width = 400;
+    env.height = 400;
+    env.cells = vec![0; 400 * 400];
+    let dir = std::env::temp_dir().join(format!("usv-sbpl-env-memory-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("big.cfg");
+    std::fs::write(&cfg, sbpl_env_to_string(&env)).unwrap();
+    let json = dir.join("plan.json");
+    let run = |mib: &str| {
+        Command::new(env!("CARGO_BIN_EXE_usv"))
+            .arg("plan")
+            .arg("--sbpl-env")
+            .arg(&cfg)
+            .arg("--primitives")
+            .arg(lattice_data.join("sbpl_pr2.mprim"))
+            .args(["--max-memory-mib", mib, "--force", "--json"])
+            .arg(&json)
+            .output()
+            .unwrap()
+    };
+    let refused = run("1");
+    let stderr = String::from_utf8_lossy(&refused.stderr);
+    assert_eq!(refused.status.code(), Some(3), "{stderr}");
+    assert!(
+        stderr.contains("memory limit") && stderr.contains("big.cfg"),
+        "{stderr}"
+    );
+    assert!(!json.exists(), "nothing is written when the map is refused");
+    let room = run("64");
+    assert_eq!(
+        room.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&room.stderr)
+    );
+    assert!(json.exists());
+    std::fs::remove_dir_all(&dir).unwrap();
+}

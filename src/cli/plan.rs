@@ -249,7 +249,8 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             None => SbplFootprint::Point,
             Some(text) => SbplFootprint::Polygon(parse_polygon(text)?),
         };
-        let problem = SbplProblem::load(cfg, &args.primitives, footprint)?;
+        let problem =
+            SbplProblem::load_with(cfg, &args.primitives, footprint, args.max_memory_mib)?;
         options.goal_tolerance_m = Some(args.goal_tolerance.unwrap_or(0.0));
         options.validate()?;
         let poses = (problem.start, problem.goal);

@@ -148,6 +148,33 @@ pub fn check_primitive_set(
     Ok(())
 }
 
+/// Refuses a `width × height` map read from `path` (e.g. an SBPL environment's grid,
+/// before it is turned into a map) whose decoded size is over `max_memory_mib`.
+///
+/// ```
+/// use usv_engine::memory_limit::check_map_size;
+/// let path = std::path::Path::new("env.cfg");
+/// assert!(check_map_size(path, 1000, 1000, Some(64)).is_ok());
+/// assert!(check_map_size(path, 1000, 1000, Some(1)).is_err());
+/// assert!(check_map_size(path, 100_000, 100_000, None).is_ok());
+/// ```
+pub fn check_map_size(
+    path: &Path,
+    width: u64,
+    height: u64,
+    max_memory_mib: Option<u64>,
+) -> Result<()> {
+    let Some(mib) = max_memory_mib else {
+        return Ok(());
+    };
+    let limit = limit_bytes(mib)? as u64;
+    let needed = map_bytes(width, height);
+    if needed > limit {
+        return Err(over(path, "map", needed, mib));
+    }
+    Ok(())
+}
+
 fn over(path: &Path, what: &str, needed_bytes: u64, limit_mib: u64) -> Error {
     Error::OverMemoryLimit {
         path: path.to_path_buf(),

@@ -4,7 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use usv_engine::files::{load_map, load_map_with, read_file};
+use usv_engine::files::{SbplProblem, load_map, load_map_with, read_file};
+use usv_engine::lattice::format::{SbplFootprint, read_sbpl_env_file, sbpl_env_to_string};
 use usv_engine::lattice::search::{Budget, SearchError};
 use usv_engine::memory_limit::{MIB, check_primitive_set, map_bytes, primitive_set_bytes};
 use usv_engine::{Error, ErrorKind, Field, MapPose, PlanOptions, Planner, PlannerOptions};
@@ -138,4 +139,41 @@ fn the_search_stops_with_the_budget_error_before_holding_more() {
     let same = planner.plan(&start, &goal, &roomy).unwrap();
     assert_eq!(same.poses, full.poses);
     assert!(same.search_memory_bytes as u64 <= (4 * mib + 16) * MIB);
+}
+
+#[test]
+fn an_sbpl_environment_whose_grid_is_over_the_budget_is_refused_before_its_map_is_made() {
+    // sbpl_env1's settings on a 400 × 400 free grid: 1.2 MiB decoded, over a 1 MiB limit.
+    let lattice_data = Path::new(env!("CARGO_MANIFEST_DIR")).join("../usv-lattice/tests/data");
+    let mut env = read_sbpl_env_file(&lattice_data.join("sbpl_env1.cfg")).unwrap();
+    env.width = 400;
+    env.height = 400;
+    env.cells = vec![0; 400 * 400];
+    let dir = std::env::temp_dir().join(format!("usv-sbpl-memory-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let cfg = dir.join("big.cfg");
+    std::fs::write(&cfg, sbpl_env_to_string(&env)).unwrap();
+    let mprim = lattice_data.join("sbpl_pr2.mprim");
+    let needed = map_bytes(400, 400);
+    assert!(needed > MIB && needed < 64 * MIB);
+    match SbplProblem::load_with(&cfg, &mprim, SbplFootprint::Point, Some(1)) {
+        Err(Error::OverMemoryLimit {
+            path,
+            needed_bytes,
+            limit_mib: 1,
+            ..
+        }) => assert_eq!((path, needed_bytes), (cfg.clone(), needed)),
+        other => panic!(
+            "expected OverMemoryLimit, got {:?}",
+            other.map(|p| p.env.width)
+        ),
+    }
+    // Room for it: the same problem as without a limit.
+    let within = SbplProblem::load_with(&cfg, &mprim, SbplFootprint::Point, Some(64)).unwrap();
+    let plain = SbplProblem::load(&cfg, &mprim, SbplFootprint::Point).unwrap();
+    assert_eq!(
+        (within.map.width(), within.set),
+        (plain.map.width(), plain.set)
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
 }

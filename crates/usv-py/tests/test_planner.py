@@ -542,3 +542,27 @@ def test_ctrl_c_interrupts_a_long_plan(mode, tmp_path):
 def test_a_bad_sbpl_turn_time_is_refused(crossing_map, gunnerus_set, t45):
     with pytest.raises(usv.InvalidInputError, match="45°"):
         usv.Planner(crossing_map, gunnerus_set, sbpl_cost_t45_s=t45)
+
+
+def test_ctrl_c_interrupts_planner_construction():
+    # The interrupt comes 20 ms into preparing a planner on a 3000 × 3000 map (its distance
+    # field alone takes far longer): the constructor raises KeyboardInterrupt rather than
+    # finish. `finished` tells an interrupt inside the call from one after it returned.
+    import _thread
+
+    prims = usv.PrimitiveSet.load(str(GUNNERUS_USVP))
+    grid = usv.Map.from_array(np.zeros((3000, 3000), dtype=bool), 1.0)
+    finished = False
+    timer = threading.Timer(0.02, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            usv.Planner(grid, prims)
+            finished = True
+            time.sleep(5.0)  # a late interrupt lands here, not in another test
+    finally:
+        timer.cancel()
+    assert not finished, "Planner(...) returned before the interrupt"
+    # Nothing is left broken: a planner is made afterwards.
+    assert usv.Planner(usv.Map.from_array(np.zeros((50, 50), dtype=bool), 1.0), prims)
+

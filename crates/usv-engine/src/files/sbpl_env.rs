@@ -60,15 +60,34 @@ impl SbplProblem {
     /// assert_eq!(p.planner_options.sbpl_time_to_turn_45_deg_s, Some(p.env.time_to_turn_45_deg_s));
     /// ```
     pub fn load(cfg: &Path, mprim: &Path, footprint: SbplFootprint) -> Result<Self> {
+        Self::load_with(cfg, mprim, footprint, None)
+    }
+
+    /// As [`Self::load`], refusing (with [`crate::Error::OverMemoryLimit`]) a grid whose map
+    /// would be over `max_memory_mib` before the map is made, and a primitive set over it.
+    pub fn load_with(
+        cfg: &Path,
+        mprim: &Path,
+        footprint: SbplFootprint,
+        max_memory_mib: Option<u64>,
+    ) -> Result<Self> {
         let env = format::read_sbpl_env_file(cfg)?;
+        crate::memory_limit::check_map_size(
+            cfg,
+            u64::from(env.width),
+            u64::from(env.height),
+            max_memory_mib,
+        )?;
         let file = format::read_mprim_file(mprim)?;
-        Self::new(env, &file, footprint).map_err(|e| match e {
+        let problem = Self::new(env, &file, footprint).map_err(|e| match e {
             crate::Error::Format(f) => crate::Error::Format(FormatError::InFile {
                 path: format!("{} with {}", cfg.display(), mprim.display()),
                 source: Box::new(f),
             }),
             other => other,
-        })
+        })?;
+        crate::memory_limit::check_primitive_set(mprim, &problem.set, max_memory_mib)?;
+        Ok(problem)
     }
 
     /// Sets up an environment and a parsed `.mprim` (see [`Self::load`]).

@@ -193,7 +193,8 @@ class PrimitiveSet:
         path: _StrPath, spec: LatticeSpec | None = None, max_memory_mib: int | None = None
     ) -> PrimitiveSet:
         """Reads .usvp, SBPL .mprim or Nav2 .json by extension (foreign files borrow `spec`'s
-        footprint); `max_memory_mib` refuses a set larger decoded (`BudgetExhaustedError`)."""
+        footprint); `max_memory_mib` refuses a set larger decoded (`BudgetExhaustedError`).
+        Runs without the GIL; Ctrl-C stops it with `KeyboardInterrupt`."""
     @staticmethod
     def from_mprim(path: _StrPath, spec: LatticeSpec | None = None) -> PrimitiveSet:
         """Reads an SBPL .mprim file."""
@@ -351,7 +352,9 @@ class Planner:
         sbpl_cost_t45_s: float | None = None,
         cost_weight: float = 2.0,
         cost_shape: Literal["linear", "quadratic"] = "linear",
-    ) -> Planner: ...
+    ) -> Planner:
+        """Prepares planning (distance field, lattice index) without the GIL; Ctrl-C stops
+        it with `KeyboardInterrupt`."""
     @property
     def map(self) -> Map:
         """The (inflated) map planned on."""
