@@ -91,14 +91,14 @@ fn a_planner_is_cancelled_when_raised_and_plans_as_before_when_not() {
             safety_margin_m: margin_m,
             ..PlannerOptions::default()
         };
-        let e = Planner::new_cancellable(
+        let Err(e) = Planner::new_cancellable(
             s.map.clone(),
             s.primitives.clone(),
             &options,
             Some(&raised()),
-        )
-        .err()
-        .expect("cancelled");
+        ) else {
+            panic!("a raised flag did not cancel the planner")
+        };
         assert!(
             matches!(
                 e,
@@ -190,7 +190,9 @@ fn a_sail_is_cancelled_when_raised_and_arrives_when_not() {
             &options,
         )
     };
-    let e = sail(true).err().expect("cancelled");
+    let Err(e) = sail(true) else {
+        panic!("a raised flag did not cancel the sail")
+    };
     assert!(matches!(e, Error::Cancelled { during: "sailing" }), "{e}");
     assert_eq!(e.kind(), ErrorKind::Cancelled);
     assert!(sail(false).unwrap().metrics.arrived);
