@@ -1,15 +1,15 @@
 //! `usv plan`: plan on a map with a primitive set and write the path.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, OnceLock};
 
 use clap::Args;
 
 use usv_engine::cost::cell_cost_shape;
 use usv_engine::dynamics::Model;
 use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
-use usv_engine::files::{SbplProblem, load_map_with, read_file};
+use usv_engine::files::{SbplProblem, load_map_with, read_file_cancellable};
 use usv_engine::follow;
 use usv_engine::follow::FollowOptions;
 use usv_engine::lattice::format::SbplFootprint;
@@ -239,6 +239,11 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     // Every value is checked before the (slow) loading of the map and the set.
     planner_options.validate()?;
     options.validate()?;
+    // Ctrl-C from here on ends with the cancelled exit code: a map being read is finished
+    // (a few ms), the set, the planner, the search and the sail stop at their next poll,
+    // and no output is written after a cancel before the search.
+    let cancel = ctrl_c_flag();
+    options.cancel = Some(cancel.clone());
     let traffic = match &args.traffic {
         Some(path) => {
             check_plan_options(&options)?;
@@ -251,7 +256,8 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             None => SbplFootprint::Point,
             Some(text) => SbplFootprint::Polygon(parse_polygon(text)?),
         };
-        let problem = SbplProblem::load(cfg, &args.primitives, footprint)?;
+        let problem =
+            SbplProblem::load_with(cfg, &args.primitives, footprint, args.max_memory_mib)?;
         options.goal_tolerance_m = Some(args.goal_tolerance.unwrap_or(0.0));
         options.validate()?;
         let poses = (problem.start, problem.goal);
@@ -273,7 +279,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let start = parse_pose(start, "start")?;
     let goal = parse_pose(goal, "goal")?;
     let map = load_map_with(map_path, args.resolution, args.max_memory_mib)?;
-    let set = read_file(&args.primitives, None)?;
+    let set = read_file_cancellable(&args.primitives, None, Some(&cancel))?;
     check_primitive_set(&args.primitives, &set, args.max_memory_mib)?;
     if let Some(traffic) = traffic {
         let among = Among {
@@ -292,9 +298,10 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             &among,
             outputs,
         )?;
-        let (Some((model, follow)), Some(plain_map)) = (sail, plain_map) else {
+        let (Some((model, mut follow)), Some(plain_map)) = (sail, plain_map) else {
             return Ok(exit::OK);
         };
+        follow.cancel = Some(cancel);
         let sail_among = SailAmong {
             model: &model,
             follow,
@@ -311,7 +318,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             follow_outputs,
         );
     }
-    let Some((model, follow_options)) = sail else {
+    let Some((model, mut follow_options)) = sail else {
         return plan_and_write(map, set, &planner_options, (start, goal), options, outputs);
     };
     // the run is measured on the map as given, not the planner's inflated one
@@ -324,6 +331,7 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         options.clone(),
         outputs,
     )?;
+    follow_options.cancel = Some(cancel);
     let run = follow::sail_planned(
         &model,
         &planner,
@@ -370,8 +378,8 @@ fn plan_among_and_write(
     outputs: PlanOutputs<'_>,
 ) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
-    let planner = Planner::new(map, set, planner_options)?;
-    options.cancel = Some(cancel_on_ctrl_c());
+    let cancel = options.cancel.get_or_insert_with(ctrl_c_flag).clone();
+    let planner = Planner::new_cancellable(map, set, planner_options, Some(&cancel))?;
     let result = planner.plan_in_traffic(
         &start,
         &goal,
@@ -483,12 +491,16 @@ impl SailAmong<'_> {
     }
 }
 
-/// A flag Ctrl-C raises (a second Ctrl-C while the first is handled ends the process).
-fn cancel_on_ctrl_c() -> Arc<AtomicBool> {
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
-    cancel
+/// The flag Ctrl-C raises; its handler is installed on the first call (once a process).
+pub(crate) fn ctrl_c_flag() -> Arc<AtomicBool> {
+    static FLAG: OnceLock<Arc<AtomicBool>> = OnceLock::new();
+    FLAG.get_or_init(|| {
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = cancel.clone();
+        let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
+        cancel
+    })
+    .clone()
 }
 
 /// [`plan_and_write`], giving back the planner and the path.
@@ -501,8 +513,8 @@ fn plan_write(
     outputs: PlanOutputs<'_>,
 ) -> Result<(Planner, PlannedPath), CliError> {
     let footprint = set.spec.footprint.clone();
-    let planner = Planner::new(map, set, planner_options)?;
-    options.cancel = Some(cancel_on_ctrl_c());
+    let cancel = options.cancel.get_or_insert_with(ctrl_c_flag).clone();
+    let planner = Planner::new_cancellable(map, set, planner_options, Some(&cancel))?;
     let result = planner.plan(&start, &goal, &options);
     let report = PlanReport::new(&result, start, goal);
     write_plan_outputs(&report, planner.map(), &footprint, outputs)?;

@@ -353,7 +353,6 @@ impl PyPlanner {
         start_time_s: f64,
     ) -> PyResult<PyPath> {
         check_plan_options(&options).map_err(|e| engine_error(py, &e))?;
-        let traffic_options = TrafficOptions::default();
         let planner = self.planner.clone();
         let among = traffic.clone();
         let result = interruptible(py, move |cancel| {
@@ -430,8 +429,14 @@ impl PyPlanner {
         options.validate().map_err(to_py)?;
         let set = primitives.get().set.clone();
         let occupancy = map.map.clone();
-        let planner = crate::run::without_gil(py, || {
-            Planner::new((*occupancy).clone(), (*set).clone(), &options)
+        // Ctrl-C stops the preparation (distance field, lattice index) as it stops a plan.
+        let planner = interruptible(py, |cancel| {
+            Planner::new_cancellable(
+                (*occupancy).clone(),
+                (*set).clone(),
+                &options,
+                Some(&cancel),
+            )
         })?
         .map_err(|e| engine_error(py, &e))?;
         Ok(Self {

@@ -4,6 +4,7 @@
 //! (intersections compared by cross-multiplication), so the result is exact.
 
 use super::{OccupancyMap, Origin};
+use crate::cancel::{Cancel, Cancelled};
 
 /// Squared distance of a cell with no obstacle anywhere.
 pub(crate) const INF_SQ: u64 = u64::MAX;
@@ -36,12 +37,32 @@ pub struct DistanceField {
 impl DistanceField {
     /// The distance field of `map`'s blocked cells ([`OccupancyMap::blocked_cells`]).
     pub fn new(map: &OccupancyMap, outside: Outside) -> Self {
+        crate::cancel::never(Self::new_cancellable(map, outside, Cancel::NEVER))
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised (polled once
+    /// per row of each pass).
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_lattice::cancel::{Cancel, Cancelled};
+    /// use usv_lattice::map::{DistanceField, Occupancy, OccupancyMap, Origin, Outside};
+    /// let map = OccupancyMap::from_cells(2, 2, 1.0, Origin::new(0.0, 0.0), vec![Occupancy::Free; 4]).unwrap();
+    /// let raised = AtomicBool::new(true);
+    /// let cancelled = DistanceField::new_cancellable(&map, Outside::Free, Cancel::new(Some(&raised)));
+    /// assert_eq!(cancelled, Err(Cancelled));
+    /// ```
+    pub fn new_cancellable(
+        map: &OccupancyMap,
+        outside: Outside,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, Cancelled> {
         let (w, h) = (map.width() as usize, map.height() as usize);
         let res = map.resolution();
         // Row by row into the field: the whole map's squared distances as u64 (8 bytes a
         // cell, 512 MB on an 8 km chart at 1 m) are never held at once.
         let mut dist_m = Vec::with_capacity(w * h);
-        squared_distance_rows(map.blocked_cells(), w, h, |row, d2| {
+        squared_distance_rows(map.blocked_cells(), w, h, cancel, |row, d2| {
             dist_m.extend(d2.iter().enumerate().map(|(col, &d)| {
                 let d = if outside == Outside::Occupied {
                     let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
@@ -55,8 +76,8 @@ impl DistanceField {
                     ((d as f64).sqrt() * res) as f32
                 }
             }));
-        });
-        DistanceField {
+        })?;
+        Ok(DistanceField {
             width: map.width(),
             height: map.height(),
             resolution: res,
@@ -65,7 +86,7 @@ impl DistanceField {
             dist_m,
             cos_yaw: map.cos_yaw,
             sin_yaw: map.sin_yaw,
-        }
+        })
     }
 
     /// Cells across (east).
@@ -130,7 +151,24 @@ pub(crate) fn squared_distance_cells_with(
     h: usize,
     outside: Outside,
 ) -> Vec<u64> {
-    let mut d2 = squared_distance_cells(blocked, w, h);
+    crate::cancel::never(squared_distance_cells_cancellable(
+        blocked,
+        w,
+        h,
+        outside,
+        Cancel::NEVER,
+    ))
+}
+
+/// As [`squared_distance_cells_with`], polling `cancel` once per row of each pass.
+pub(crate) fn squared_distance_cells_cancellable(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    outside: Outside,
+    cancel: Cancel<'_>,
+) -> Result<Vec<u64>, Cancelled> {
+    let mut d2 = squared_cells(blocked, w, h, cancel)?;
     if outside == Outside::Occupied {
         for row in 0..h {
             for col in 0..w {
@@ -140,21 +178,32 @@ pub(crate) fn squared_distance_cells_with(
             }
         }
     }
-    d2
+    Ok(d2)
 }
 
 /// Squared distances, in cells², from each cell centre to the nearest cell with
 /// `blocked != 0`; [`INF_SQ`] if there is none.
 pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<u64> {
+    crate::cancel::never(squared_cells(blocked, w, h, Cancel::NEVER))
+}
+
+/// [`squared_distance_cells`], polling `cancel` once per row of each of its three passes.
+pub(crate) fn squared_cells(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    cancel: Cancel<'_>,
+) -> Result<Vec<u64>, Cancelled> {
     let n = w * h;
     let mut g = vec![INF_SQ; n];
     if n == 0 {
-        return g;
+        return Ok(g);
     }
     // Columns: 1D distance to the nearest blocked cell above or below (the input is 0 / ∞),
     // by a sweep up and a sweep down, row by row so that memory is read in order.
     let mut seen = vec![usize::MAX; w];
     for row in 0..h {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -169,6 +218,7 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
     }
     seen.fill(usize::MAX);
     for row in (0..h).rev() {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -185,30 +235,34 @@ pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<
     let mut out = vec![0u64; w];
     let mut scratch = Envelope::with_capacity(w);
     for row in g.chunks_exact_mut(w) {
+        cancel.check()?;
         scratch.transform(row, &mut out);
         row.copy_from_slice(&out);
     }
-    g
+    Ok(g)
 }
 
 /// The squared distances of [`squared_distance_cells`], handed over one row at a time
 /// (`each_row(row, d2)`, rows in order): the column pass keeps a 1D distance per cell as
-/// `u32` (half the bytes of the whole map's `u64`s) and one row of output.
+/// `u32` (half the bytes of the whole map's `u64`s) and one row of output. Polls `cancel`
+/// once per row of each pass.
 pub(crate) fn squared_distance_rows(
     blocked: &[u8],
     w: usize,
     h: usize,
+    cancel: Cancel<'_>,
     mut each_row: impl FnMut(usize, &[u64]),
-) {
+) -> Result<(), Cancelled> {
     const NONE: u32 = u32::MAX;
     if w == 0 || h == 0 {
-        return;
+        return Ok(());
     }
     // Columns: as in `squared_distance_cells`, the distance to the nearest blocked cell
     // above or below (rows fit in u32: a map has at most u32::MAX cells a side).
     let mut g = vec![NONE; w * h];
     let mut seen = vec![usize::MAX; w];
     for row in 0..h {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -222,6 +276,7 @@ pub(crate) fn squared_distance_rows(
     }
     seen.fill(usize::MAX);
     for row in (0..h).rev() {
+        cancel.check()?;
         let b = &blocked[row * w..(row + 1) * w];
         let out = &mut g[row * w..(row + 1) * w];
         for col in 0..w {
@@ -237,6 +292,7 @@ pub(crate) fn squared_distance_rows(
     let mut out = vec![0u64; w];
     let mut scratch = Envelope::with_capacity(w);
     for (row, g_row) in g.chunks_exact(w).enumerate() {
+        cancel.check()?;
         for (x, &d) in f.iter_mut().zip(g_row) {
             *x = if d == NONE {
                 INF_SQ
@@ -247,6 +303,7 @@ pub(crate) fn squared_distance_rows(
         scratch.transform(&f, &mut out);
         each_row(row, &out);
     }
+    Ok(())
 }
 
 /// The feature transform: for every cell (row-major from the south-west corner), the index
@@ -497,11 +554,12 @@ mod tests {
             let (w, h, blocked) = random_grid(&mut s, 17, 13);
             let mut rows = Vec::new();
             let mut next_row = 0;
-            squared_distance_rows(&blocked, w, h, |row, d2| {
+            squared_distance_rows(&blocked, w, h, Cancel::NEVER, |row, d2| {
                 assert_eq!(row, next_row, "case {case}: rows in order");
                 next_row += 1;
                 rows.extend_from_slice(d2);
-            });
+            })
+            .unwrap();
             assert_eq!(next_row, h, "case {case}");
             assert_eq!(rows, brute(&blocked, w, h), "case {case} {w}x{h}");
         }
