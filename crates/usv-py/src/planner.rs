@@ -10,7 +10,7 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
-use usv_engine::follow;
+use usv_engine::follow::{self, FollowOptions};
 use usv_engine::lattice::lattice::spec::FootprintSpec;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
@@ -26,7 +26,7 @@ use crate::errors::{engine_error, invalid, to_py};
 use crate::follow::{PyFollowRun, RunSettings, VesselArg, replan_options};
 use crate::map::PyMap;
 use crate::primitives::{PyPrimitiveSet, check_overwrite};
-use crate::run::{interruptible, without_gil};
+use crate::run::interruptible;
 use crate::traffic::{PyTraffic, PyTrafficSummary};
 
 /// A planned path in the map frame.
@@ -713,7 +713,11 @@ impl PyPlanner {
         let map = self.original_map.clone();
         let planner_options = self.options.clone();
         let Some((traffic, t0)) = among else {
-            let run = without_gil(py, move || {
+            let run = interruptible(py, move |cancel| {
+                let options = FollowOptions {
+                    cancel: Some(cancel),
+                    ..options
+                };
                 follow::sail_planned(
                     &model,
                     &planner,
@@ -749,7 +753,10 @@ impl PyPlanner {
             options: plan_options,
             traffic: TrafficOptions::default(),
         };
-        let sailed = without_gil(py, move || {
+        let sailed = interruptible(py, move |cancel| {
+            let (mut suite, mut case_planner) = (suite, case_planner);
+            suite.follow.cancel = Some(cancel.clone());
+            case_planner.options.cancel = Some(cancel);
             sail_among(&case, &planner, &case_planner, &model, &map, &suite, &plan)
                 .map(|s| (s, case))
         })?
