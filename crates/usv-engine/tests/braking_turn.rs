@@ -5,20 +5,15 @@
 //! path, one contact). The allocation now keeps the pods within ±135° of ahead and meets a
 //! force that swings aft with reverse thrust.
 
-use usv_engine::dynamics::{Model, Vessel};
-use usv_engine::follow::{self, FollowOptions};
-use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions, bundled};
+use usv_engine::follow::FollowOptions;
+use usv_engine::{MapPose, PlanOptions};
+
+mod support;
 
 #[test]
 fn the_braking_turn_of_the_crossing_is_sailed_without_contact() {
-    let scenario = bundled::crossing().unwrap();
-    let map = scenario.map.clone();
-    let planner = Planner::new(
-        scenario.map,
-        scenario.primitives,
-        &PlannerOptions::default(),
-    )
-    .unwrap();
+    let crossing = support::crossing();
+    let planner = &crossing.planner;
     // `usv plan --start 263.5,609.5,-105 --goal 169.5,265.5,-105` on the bundled crossing
     let heading = (-105f64).to_radians();
     let start = MapPose::at_rest(263.5, 609.5, heading);
@@ -33,15 +28,11 @@ fn the_braking_turn_of_the_crossing_is_sailed_without_contact() {
         plan.duration_s,
         plan.length_m
     );
-    let model = Model::new(Vessel::gunnerus()).unwrap();
-    let run = follow::sail_planned(
-        &model,
-        &planner,
-        &PlannerOptions::default(),
-        &PlanOptions::default(),
+    let run = support::sail(
+        planner,
+        &crossing.map,
         &plan,
         goal,
-        &map,
         &FollowOptions::default(),
     )
     .unwrap();

@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use usv_engine::dynamics::{Model, Vessel};
 use usv_engine::files::{read_file, read_file_cancellable};
-use usv_engine::follow::{self, FollowOptions};
+use usv_engine::follow::FollowOptions;
 use usv_engine::lattice::cancel::{Cancel, Cancelled};
 use usv_engine::lattice::map::{DistanceField, Outside};
 use usv_engine::lattice::search::{LatticeGraph, MapObstacles, SearchError};
 use usv_engine::{Error, ErrorKind, PlanOptions, Planner, PlannerOptions, bundled};
+
+mod support;
 
 fn data(rel: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -167,28 +168,17 @@ fn a_flag_raised_by_another_thread_gives_the_cancelled_error_or_the_full_answer(
 
 #[test]
 fn a_sail_is_cancelled_when_raised_and_arrives_when_not() {
-    let s = bundled::crossing().unwrap();
-    let map = s.map.clone();
-    let planner = Planner::new(s.map, s.primitives, &PlannerOptions::default()).unwrap();
-    let plan = planner
-        .plan(&s.start, &s.goal, &PlanOptions::default())
+    let c = support::crossing();
+    let plan = c
+        .planner
+        .plan(&c.start, &c.goal, &PlanOptions::default())
         .unwrap();
-    let model = Model::new(Vessel::gunnerus()).unwrap();
     let sail = |cancel: bool| {
         let options = FollowOptions {
             cancel: Some(Arc::new(AtomicBool::new(cancel))),
             ..FollowOptions::default()
         };
-        follow::sail_planned(
-            &model,
-            &planner,
-            &PlannerOptions::default(),
-            &PlanOptions::default(),
-            &plan,
-            s.goal,
-            &map,
-            &options,
-        )
+        support::sail(&c.planner, &c.map, &plan, c.goal, &options)
     };
     let Err(e) = sail(true) else {
         panic!("a raised flag did not cancel the sail")

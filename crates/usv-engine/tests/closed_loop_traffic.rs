@@ -8,7 +8,9 @@ use std::f64::consts::FRAC_PI_2;
 use usv_engine::bundled::gunnerus_primitives;
 use usv_engine::dynamics::{Model, Vessel};
 use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
-use usv_engine::follow::{FollowOptions, ReplanOptions, ReplanReason, sail_planned};
+use usv_engine::follow::{FollowOptions, ReplanOptions, ReplanReason};
+
+mod support;
 use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
 
@@ -59,17 +61,7 @@ fn periodic_replans_from_rest_are_stitched_and_the_vessel_arrives_on_time() {
         }),
         ..FollowOptions::default()
     };
-    let run = sail_planned(
-        &model(),
-        &planner,
-        &PlannerOptions::default(),
-        &PlanOptions::default(),
-        &plan,
-        goal,
-        &map,
-        &options,
-    )
-    .unwrap();
+    let run = support::sail(&planner, &map, &plan, goal, &options).unwrap();
     let m = &run.metrics;
     assert!(m.arrived, "{m:?}");
     assert_eq!(m.collisions, 0);

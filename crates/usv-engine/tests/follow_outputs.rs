@@ -7,40 +7,24 @@ use std::io::Cursor;
 
 use serde_json::Value;
 
-use usv_engine::dynamics::{Model, Vessel};
-use usv_engine::follow::{self, FollowOptions, FollowRun};
+use usv_engine::PlanOptions;
+use usv_engine::follow::{FollowOptions, FollowRun};
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::output::follow::follow_csv;
 use usv_engine::output::follow_mcap::write_follow_mcap;
 use usv_engine::output::mcap::{GridLayer, occupancy_cells};
 use usv_engine::output::{FollowOutputs, FollowReport, write_follow_outputs};
-use usv_engine::{PlanOptions, Planner, PlannerOptions, bundled};
+
+mod support;
 
 fn crossing_run() -> (FollowRun, OccupancyMap) {
-    let scenario = bundled::crossing().unwrap();
-    let map = scenario.map.clone();
-    let planner = Planner::new(
-        scenario.map,
-        scenario.primitives,
-        &PlannerOptions::default(),
-    )
-    .unwrap();
-    let plan = planner
-        .plan(&scenario.start, &scenario.goal, &PlanOptions::default())
+    let c = support::crossing();
+    let plan = c
+        .planner
+        .plan(&c.start, &c.goal, &PlanOptions::default())
         .unwrap();
-    let model = Model::new(Vessel::gunnerus()).unwrap();
-    let run = follow::sail_planned(
-        &model,
-        &planner,
-        &PlannerOptions::default(),
-        &PlanOptions::default(),
-        &plan,
-        scenario.goal,
-        &map,
-        &FollowOptions::default(),
-    )
-    .unwrap();
-    (run, map)
+    let run = support::sail(&c.planner, &c.map, &plan, c.goal, &FollowOptions::default()).unwrap();
+    (run, c.map)
 }
 
 #[test]
