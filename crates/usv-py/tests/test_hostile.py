@@ -212,6 +212,7 @@ FOLLOW_ARGUMENTS: dict[str, set[str]] = {
     "clearance_range_m": {"zero", "huge", "zero_int", "huge_int"},
     "replan_cross_track_m": {"zero", "huge", "zero_int", "huge_int"},
     "replan_time_limit": {"zero", "zero_int"},
+    "replan_period_s": set(),
 }
 
 

@@ -19,7 +19,7 @@ use usv_lattice::map::OccupancyMap;
 use crate::encounters::case::{Case, Deviation};
 use crate::encounters::metrics::{EncounterMetrics, evaluate};
 use crate::encounters::track::Track;
-use crate::error::{Error, Field, Result};
+use crate::error::{Error, Result};
 use crate::follow::{FollowOptions, FollowRun, PlannedVoyage, ReplanOptions};
 use crate::options::{PlanOptions, PlannerOptions};
 use crate::output::traffic::TrafficLayer;
@@ -168,14 +168,7 @@ impl SuiteOptions {
     /// assert!(bad.validate().unwrap_err().to_string().contains("replanning period"));
     /// ```
     pub fn validate(&self) -> Result<()> {
-        let p = self.replan_period_s;
-        if !(p.is_finite() && p > 0.0 && p <= 3600.0) {
-            return Err(Error::InvalidValue {
-                field: Field::ReplanPeriod,
-                value: p.to_string(),
-                reason: "must be a number of seconds > 0 and ≤ 3600",
-            });
-        }
+        crate::follow::check_replan_period(self.replan_period_s)?;
         self.follow.validate()?;
         self.plan_options.validate()?;
         self.planner_options.validate()

@@ -34,6 +34,7 @@ pub use metrics::{FollowMetrics, Verdict};
 pub use options::{CANCEL_CHECK_STEPS, FollowOptions, MAX_RUN_S, MAX_TIME_LIMIT_FACTOR, MIN_DT_S};
 pub(crate) use options::{check_environment, check_step};
 pub use reference::{MAX_POSE_GAP_M, reference_path as reference_path_of, to_map, to_ned};
+pub(crate) use replan::check_period as check_replan_period;
 pub use replan::{MapChange, PlanFn, ReplanEvent, ReplanOptions, ReplanReason};
 pub use run::{FollowRun, FollowSample, FollowedPlan};
 

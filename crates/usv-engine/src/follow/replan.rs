@@ -88,19 +88,25 @@ impl ReplanOptions {
         non_negative(Field::ReplanThreshold, self.min_interval_s)?;
         non_negative(Field::ReplanThreshold, self.stitch_cross_track_m)?;
         if let Some(p) = self.period_s {
-            non_negative(Field::ReplanThreshold, p)?;
-            if p <= 0.0 {
-                return Err(crate::error::Error::InvalidValue {
-                    field: Field::ReplanThreshold,
-                    value: p.to_string(),
-                    reason: "a replanning period must be > 0 s",
-                });
-            }
+            check_period(p)?;
         }
         for c in &self.map_changes {
             non_negative(Field::FollowTimeLimit, c.t_s)?;
         }
         Ok(())
+    }
+}
+
+/// Checks a replanning period: finite, > 0 and at most an hour.
+pub(crate) fn check_period(period_s: f64) -> Result<()> {
+    if period_s.is_finite() && period_s > 0.0 && period_s <= 3600.0 {
+        Ok(())
+    } else {
+        Err(crate::error::Error::InvalidValue {
+            field: Field::ReplanPeriod,
+            value: period_s.to_string(),
+            reason: "must be a number of seconds > 0 and ≤ 3600",
+        })
     }
 }
 
