@@ -444,7 +444,7 @@ impl SailAmong<'_> {
             map_path: self.map_path,
             start,
             goal,
-            truth: among.traffic.from_clock(among.start_time_s),
+            truth: among.traffic.from_clock(among.start_time_s)?,
         };
         let case_planner = AmongTraffic {
             options: self.plan_options.clone(),

@@ -738,7 +738,7 @@ impl PyPlanner {
             map_path: Default::default(),
             start,
             goal,
-            truth: traffic.from_clock(t0),
+            truth: traffic.from_clock(t0).map_err(to_py)?,
         };
         let suite = SuiteOptions {
             closed_loop: true,

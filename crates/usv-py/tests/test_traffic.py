@@ -232,3 +232,11 @@ def test_plan_many_among_traffic_gives_each_query_its_own_plan(sea):
     assert isinstance(results[2], usv.InvalidInputError)
     with pytest.raises(usv.InvalidInputError, match="time"):
         planner.plan_many([(START, GOAL)], traffic=[PASSING], time_limit=5.0)
+
+
+@pytest.mark.parametrize("t0", [float("nan"), float("inf"), 1e300])
+def test_a_bad_traffic_clock_for_a_sail_is_refused(sea, t0):
+    _, _, planner = sea
+    path = planner.plan(START, GOAL, traffic=[PASSING])
+    with pytest.raises(usv.InvalidInputError, match="traffic_start_time_s"):
+        planner.follow(path, traffic=[PASSING], traffic_start_time_s=t0)

@@ -11,8 +11,8 @@
 //! at or after the lead time, exactly (position, heading and speed level), and the path
 //! handed to the follower is the plan in force up to there followed by the new plan. A
 //! vessel snapped from its measured speed to the nearest speed level would instead restart
-//! every acceleration each period, and one at rest would never leave. When the map changes, the planner
-//! is rebuilt on the new map (inflated as the first was) and a replan runs at once; the
+//! every acceleration each period, and one at rest would never leave. When the map changes,
+//! the planner is rebuilt on the new map (inflated as the first was) and a replan runs at once; the
 //! run's clearances are measured on the new map from then on. A replan that fails (no
 //! path, start blocked, budget) keeps the old path and is recorded; it is retried after the
 //! minimum interval.

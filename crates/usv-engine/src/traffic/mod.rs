@@ -307,18 +307,27 @@ impl Traffic {
     }
 
     /// The same motion on a clock that reads 0 at `t0_s` of this one (a run that starts at
-    /// `t0_s` on the traffic file's clock sees the targets there at its time 0).
+    /// `t0_s` on the traffic file's clock sees the targets there at its time 0). A `t0_s`
+    /// that is not finite, or beyond the coordinates' range, is an invalid value.
     ///
     /// ```
     /// use usv_engine::traffic::Traffic;
     /// let text = r#"{"targets": [{"id": "T1", "x_m": 0, "y_m": 0, "course_deg": 90,
     ///     "speed_m_s": 2, "length_m": 30, "beam_m": 10}]}"#;
     /// let traffic = Traffic::parse(text, "t.json".as_ref()).unwrap();
-    /// let later = traffic.from_clock(10.0);
+    /// let later = traffic.from_clock(10.0).unwrap();
+    /// assert!(traffic.from_clock(f64::NAN).is_err());
     /// assert!((later.targets[0].state_at(0.0).x_m - 20.0).abs() < 1e-9);
     /// assert!((later.targets[0].state_at(5.0).x_m - traffic.targets[0].state_at(15.0).x_m).abs() < 1e-9);
     /// ```
-    pub fn from_clock(&self, t0_s: f64) -> Traffic {
+    pub fn from_clock(&self, t0_s: f64) -> Result<Traffic> {
+        if !(t0_s.is_finite() && t0_s.abs() <= MAX_ABS_COORDINATE) {
+            return Err(crate::Error::InvalidValue {
+                field: crate::Field::TrafficStartTime,
+                value: t0_s.to_string(),
+                reason: "must be a finite time on the traffic's clock",
+            });
+        }
         let shifted = |t: &Target| {
             let motion = match &t.motion {
                 TargetMotion::ConstantVelocity {
@@ -349,9 +358,9 @@ impl Traffic {
                 ..t.clone()
             }
         };
-        Traffic {
+        Ok(Traffic {
             targets: self.targets.iter().map(shifted).collect(),
-        }
+        })
     }
 }
 
