@@ -475,7 +475,9 @@ import usv
 
 mode = sys.argv[1]
 prims = usv.PrimitiveSet.load(sys.argv[2])
-planner = usv.Planner(usv.Map.from_array(np.zeros((3000, 3000), dtype=bool), 1.0), prims)
+# 6 km of open water: the diagonal plan takes seconds, even on an idle machine with the
+# aimed heuristic (3 km took under the 0.3 s before the signal)
+planner = usv.Planner(usv.Map.from_array(np.zeros((6000, 6000), dtype=bool), 1.0), prims)
 out = {}
 
 def interrupter():
@@ -491,7 +493,7 @@ if mode != "process":
 print("READY", flush=True)
 out["started"] = time.monotonic()
 try:
-    planner.plan((100.0, 100.0, 0.0), (2900.0, 2900.0, math.pi / 2), time_limit=30.0)
+    planner.plan((100.0, 100.0, 0.0), (5900.0, 5900.0, math.pi / 2), time_limit=30.0)
     out["result"] = "finished"
 except KeyboardInterrupt:
     out["result"] = "KeyboardInterrupt"
