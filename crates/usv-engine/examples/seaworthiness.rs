@@ -4,6 +4,7 @@
 //!
 //! ```sh
 //! cargo run --release -p usv-engine --example seaworthiness [-- --controller trolley-pid]
+//! cargo run --release -p usv-engine --example seaworthiness -- --primitives SET.usvp
 //! ```
 
 use std::path::Path;
@@ -16,7 +17,13 @@ use usv_engine::seaworthiness::{SuiteOptions, draw_cases, sail_cases};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let set = read_file(&root.join("primitives/gunnerus.usvp"), None)?;
+    let args: Vec<String> = std::env::args().collect();
+    let set_path = args
+        .iter()
+        .position(|a| a == "--primitives")
+        .and_then(|i| args.get(i + 1))
+        .map_or_else(|| root.join("primitives/gunnerus.usvp"), Into::into);
+    let set = read_file(&set_path, None)?;
     let mut maps = Vec::new();
     for name in [
         "limfjord_crossing",
@@ -32,7 +39,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let model = Model::new(Vessel::gunnerus())?;
     let mut options = SuiteOptions::default();
-    if std::env::args().any(|a| a == "trolley-pid") {
+    if args.iter().any(|a| a == "trolley-pid") {
         options.follower =
             FollowerConfig::TrolleyPid(TrolleyConfig::scaled(model.vessel().hull.length_overall_m));
     }

@@ -3,7 +3,12 @@
 //! force crossed astern the allocation's nearest allowed direction was a 2.6 rad swing
 //! away, with the thrust nil for 4 s while the hull drifted onto the shore (3.7 m off the
 //! path, one contact). The allocation now keeps the pods within ±135° of ahead and meets a
-//! force that swings aft with reverse thrust.
+//! force that swings aft with reverse thrust (checked against the old allocation on the
+//! plan of that time, 274.8 s and 398.6 m, which then sailed 2.40 m off at most).
+//!
+//! The shipped set now turns at 35 % of the model's sustained curvature at 2 m/s (50 %
+//! before), so the crossing's plan is 321.2 s and 400.0 m, with the same braking port turn
+//! into the pivot; sailed, it must now stay inside the 2 m planning margin as well.
 
 use usv_engine::follow::FollowOptions;
 use usv_engine::{MapPose, PlanOptions};
@@ -21,9 +26,9 @@ fn the_braking_turn_of_the_crossing_is_sailed_without_contact() {
     let plan = planner
         .plan(&start, &goal, &PlanOptions::default())
         .unwrap();
-    // the plan that collided: 274.8 s, 398.6 m
+    // the plan this test sails (the gentler set's): 321.2 s, 400.0 m
     assert!(
-        (plan.duration_s - 274.77).abs() < 0.01 && (plan.length_m - 398.6).abs() < 0.1,
+        (plan.duration_s - 321.24).abs() < 0.01 && (plan.length_m - 400.0).abs() < 0.1,
         "{} s, {} m",
         plan.duration_s,
         plan.length_m
@@ -39,9 +44,9 @@ fn the_braking_turn_of_the_crossing_is_sailed_without_contact() {
     let m = &run.metrics;
     assert!(m.arrived, "{m:?}");
     assert_eq!(m.collisions, 0, "{m:?}");
-    // the hull kept clear of the shore by more than a metre (it touched it before), and the
-    // largest excursion is the S-bend's at about 80 s (2.4 m), not the braking turn's 3.7 m
+    // the hull kept clear of the shore by more than a metre (it touched it once), and the
+    // vessel stayed inside the margin its plan was checked with (1.49 m off at most)
     assert!(m.min_clearance_m > 1.0, "{m:?}");
-    assert!(m.cross_track_max_m < 3.0, "{m:?}");
-    assert!(m.cross_track_rms_m < 1.5, "{m:?}");
+    assert!(!m.left_margin && m.cross_track_max_m <= m.margin_m, "{m:?}");
+    assert!(m.cross_track_rms_m < 1.0, "{m:?}");
 }

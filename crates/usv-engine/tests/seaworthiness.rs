@@ -1,9 +1,10 @@
 //! A sample of the seaworthiness suite (the full suite: `cargo run --release -p usv-engine
 //! --example seaworthiness`): two seeded cases on the bundled crossing, calm and in wind
-//! plus current. The suite's requirements (no contact, inside the margin, RMS < 1 m,
-//! arrival within 10 %) are not met yet by the default follower (issue #10 stays open: the
-//! follower loses some paths even in calm water); this sample checks the draw and the
-//! consistency of the measures the suite's judgement rests on.
+//! plus current. In calm water the suite's requirements (no contact, inside the margin,
+//! RMS < 1 m, arrival within 10 %) hold for 44 of its 60 cases with the shipped set, and
+//! for both of this sample's: the test asserts that. In wind plus current they do not hold
+//! yet (issue #10 stays open); there the sample checks the draw and the consistency of the
+//! measures the suite's judgement rests on.
 
 use usv_engine::bundled;
 use usv_engine::dynamics::{Model, Vessel};
@@ -35,6 +36,9 @@ fn sample_of_the_suite_is_drawn_deterministically_and_measured_consistently() {
         assert_eq!(m.left_margin, m.cross_track_max_m > m.margin_m);
         if r.passed {
             assert!(m.arrived && m.collisions == 0 && m.cross_track_rms_m < 1.0);
+        }
+        if r.condition == "calm" {
+            assert!(r.passed, "a calm case of the sample fails the suite: {r:?}");
         }
     }
 }

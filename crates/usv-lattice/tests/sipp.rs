@@ -172,11 +172,11 @@ fn brute_force(
 fn sipp_is_the_time_expanded_optimum_on_small_cases() {
     let set = set();
     let l = LatticeGraph::with_swath_resolution(&set, &CostModel::default(), 1.0).unwrap();
-    let (w, h) = (130, 70);
+    let (w, h) = (130, 110);
     let grid = GridObstacles::new(w, h, 1.0, vec![false; (w * h) as usize]);
     let query = Query {
-        start: PoseQuery::new(20.0, 35.0, 0.0, 0.0),
-        goal: GoalQuery::exact(PoseQuery::new(100.0, 35.0, 0.0, 0.0)),
+        start: PoseQuery::new(20.0, 55.0, 0.0, 0.0),
+        goal: GoalQuery::exact(PoseQuery::new(100.0, 55.0, 0.0, 0.0)),
     };
     let cfg = SippConfig {
         wait_step_s: 5.0,
@@ -204,11 +204,11 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
     let mut slowed = 0;
     // A disc crossing our track northwards at x = 60, at several speeds and phases.
     for (y0, v, known_gap) in [
-        (-40.0, 1.0, false),
-        (-20.0, 1.5, false),
-        (0.0, 0.8, false),
-        (-60.0, 2.0, true),
-        (10.0, 0.5, false),
+        (-20.0, 1.0, false),
+        (0.0, 1.5, false),
+        (20.0, 0.8, false),
+        (-40.0, 2.0, true),
+        (30.0, 0.5, false),
     ] {
         let disc = Disc {
             set: &set,
@@ -220,13 +220,13 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
         let sipp = SippSearch::new(&l, &grid, None)
             .plan(&query, &cfg, &disc, &mut cache)
             .unwrap();
-        let start = StateKey::pack(20, 35, l.local_index(motion(sipp.plan.start)).unwrap());
+        let start = StateKey::pack(20, 55, l.local_index(motion(sipp.plan.start)).unwrap());
         let goal_local = l.local_index(motion(sipp.plan.goal)).unwrap();
         let brute = brute_force(
             &l,
             &disc,
             start,
-            (100, 35, goal_local),
+            (100, 55, goal_local),
             5.0,
             MAX_WAIT_S,
             (w, h),
