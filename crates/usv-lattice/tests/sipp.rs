@@ -24,6 +24,9 @@ struct Disc<'a> {
     velocity: (f64, f64),
     radius: f64,
     reach: f64,
+    /// Soft cost per second of a move spent within `3 · radius + reach` of the disc's
+    /// centre (at the primitive's poses), growing as the move closes in: 0 for none.
+    penalty_per_s: f64,
 }
 
 impl Disc<'_> {
@@ -60,8 +63,20 @@ impl TimeObstacles for Disc<'_> {
         (rx + vx * t).hypot(ry + vy * t) > self.radius + self.reach
     }
 
-    fn edge_penalty(&self, _: i32, _: i32, _: &Edge, _: f64) -> f64 {
-        0.0
+    fn edge_penalty(&self, col: i32, row: i32, edge: &Edge, depart_s: f64) -> f64 {
+        if self.penalty_per_s == 0.0 {
+            return 0.0;
+        }
+        let p = &self.set.primitives[edge.primitive as usize];
+        let band = 3.0 * self.radius + self.reach;
+        let mut cost = 0.0;
+        for w in p.poses.windows(2) {
+            let q = &w[1];
+            let c = self.at(depart_s + q.t_s);
+            let d = (f64::from(col) + q.x_m - c.0).hypot(f64::from(row) + q.y_m - c.1);
+            cost += self.penalty_per_s * (q.t_s - w[0].t_s) * (1.0 - d / band).max(0.0);
+        }
+        cost
     }
 }
 
@@ -155,7 +170,7 @@ fn brute_force(
             }
             for &d in &departures {
                 if moving.edge_clear(c, r, e, d) {
-                    let ng = g + (d - t) + e.cost;
+                    let ng = g + (d - t) + e.cost + moving.edge_penalty(c, r, e, d);
                     let nt = d + e.duration_s;
                     let nk = StateKey::pack(nc, nr, e.end_local);
                     if !closed.contains(&(nk.0, nt.to_bits())) {
@@ -216,6 +231,7 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
             velocity: (0.0, v),
             radius: 6.0,
             reach: 17.0,
+            penalty_per_s: 0.0,
         };
         let sipp = SippSearch::new(&l, &grid, None)
             .plan(&query, &cfg, &disc, &mut cache)
@@ -281,4 +297,73 @@ fn sipp_is_the_time_expanded_optimum_on_small_cases() {
     }
     // The disc is in the way in most cases (the comparison is not only of static plans).
     assert!(slowed >= 3, "{slowed}");
+}
+
+/// With soft costs (a time-dependent penalty near the disc, as the rules and the ship
+/// domain add near a target), SIPP keyed by exact arrival under way is still the
+/// time-expanded optimum, and the default is never below it. The search skips the soft
+/// cost (and the space-time test) of a move that cannot beat the `g` a node holds; were
+/// that unsound (a skipped move that would have been cheaper), a plan here would cost
+/// more than the brute force.
+#[test]
+fn sipp_with_soft_costs_is_the_time_expanded_optimum() {
+    let set = set();
+    let l = LatticeGraph::with_swath_resolution(&set, &CostModel::default(), 1.0).unwrap();
+    let (w, h) = (130, 70);
+    let grid = GridObstacles::new(w, h, 1.0, vec![false; (w * h) as usize]);
+    let query = Query {
+        start: PoseQuery::new(20.0, 35.0, 0.0, 0.0),
+        goal: GoalQuery::exact(PoseQuery::new(100.0, 35.0, 0.0, 0.0)),
+    };
+    let cfg = SippConfig {
+        wait_step_s: 5.0,
+        max_wait_s: MAX_WAIT_S,
+        use_table: false,
+        ..SippConfig::default()
+    };
+    let exact_cfg = SippConfig {
+        exact_under_way: true,
+        ..cfg.clone()
+    };
+    let mut cache = HeuristicCache::new(2);
+    let mut priced = 0;
+    for (y0, v, weight) in [(-40.0, 1.0, 2.0), (-20.0, 1.5, 5.0), (10.0, 0.5, 3.0)] {
+        let disc = |penalty_per_s| Disc {
+            set: &set,
+            start: (60.0, y0),
+            velocity: (0.0, v),
+            radius: 6.0,
+            reach: 17.0,
+            penalty_per_s,
+        };
+        let (free, soft) = (disc(0.0), disc(weight));
+        let exact = SippSearch::new(&l, &grid, None)
+            .plan(&query, &exact_cfg, &soft, &mut cache)
+            .unwrap();
+        let sipp = SippSearch::new(&l, &grid, None)
+            .plan(&query, &cfg, &soft, &mut cache)
+            .unwrap();
+        let start = StateKey::pack(20, 35, l.local_index(motion(exact.plan.start)).unwrap());
+        let goal_local = l.local_index(motion(exact.plan.goal)).unwrap();
+        let brute = |d: &Disc<'_>| {
+            brute_force(&l, d, start, (100, 35, goal_local), 5.0, MAX_WAIT_S, (w, h))
+                .expect("the brute force finds a path")
+        };
+        let (optimum, unpriced) = (brute(&soft), brute(&free));
+        assert!(
+            (exact.plan.cost - optimum).abs() < 1e-9,
+            "disc from {y0} at {v} m/s, {weight}/s: exact SIPP {} vs brute force {optimum}",
+            exact.plan.cost
+        );
+        assert!(
+            sipp.plan.cost >= optimum - 1e-9,
+            "SIPP {} below the optimum {optimum}",
+            sipp.plan.cost
+        );
+        // The soft cost is felt: the optimum pays it or goes round it.
+        if optimum > unpriced + 1e-6 {
+            priced += 1;
+        }
+    }
+    assert!(priced >= 2, "{priced}");
 }

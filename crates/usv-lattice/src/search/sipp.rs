@@ -428,6 +428,17 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                 {
                     continue;
                 }
+                let (nc, nr) = (col + e.dx, row + e.dy);
+                let nkey = StateKey::pack(nc, nr, e.end_local);
+                // A successor under way has one node, known before any test: when it is
+                // closed, or when it holds a `g` no departure can beat (see `bound`
+                // below), the move changes nothing, and its tests are not made.
+                let single = !cfg.exact_under_way && !self.at_rest(e.end_local);
+                let bound = match single.then(|| index.get(&(nkey.0, UNDER_WAY))).flatten() {
+                    Some(&m) if nodes[m as usize].closed => continue,
+                    Some(&m) => nodes[m as usize].g,
+                    None => f64::INFINITY,
+                };
                 // As the static search does: a swath within the state's cost clearance
                 // holds no costly cell, so it is not read (the same answer).
                 let cc = if cost_clearance > e.reach {
@@ -439,50 +450,72 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                     continue;
                 }
                 let base = e.cost * l.edge_cell_multiplier(e, cc);
-                let (nc, nr) = (col + e.dx, row + e.dy);
                 let hn = h(nc, nr, e.end_local);
                 if hn.is_infinite() {
                     continue;
                 }
-                let nkey = StateKey::pack(nc, nr, e.end_local);
                 seen_tags.clear();
                 for &d in &departures {
+                    // The new `g` is this plus the move's soft cost, which is ≥ 0: if this
+                    // is no less than the `g` held, neither is the new one (in floating
+                    // point too: adding a number ≥ 0 never rounds below). Departures are in
+                    // increasing order, so no later one beats it either.
+                    let wait_and_move = g + (d - t) + base;
+                    if wait_and_move >= bound {
+                        break;
+                    }
                     generated += 1;
                     if !moving.edge_clear(col, row, e, d) {
                         continue;
                     }
                     let arrival = d + e.duration_s;
-                    let tag = tag_of(&mut blocks, nkey, arrival);
+                    let tag = if single {
+                        UNDER_WAY
+                    } else {
+                        tag_of(&mut blocks, nkey, arrival)
+                    };
                     if seen_tags.contains(&tag) {
                         continue;
                     }
                     seen_tags.push(tag);
-                    let ng = g + (d - t) + base + moving.edge_penalty(col, row, e, d);
-                    let reached = Node {
-                        key: nkey,
-                        t: arrival,
-                        g: ng,
-                        parent: node,
-                        primitive: e.primitive,
-                        depart: d,
-                        closed: false,
-                    };
                     let ni = match index.entry((nkey.0, tag)) {
                         std::collections::hash_map::Entry::Occupied(o) => {
                             let m = &mut nodes[*o.get() as usize];
-                            (!m.closed && ng < m.g).then(|| {
-                                *m = reached;
-                                *o.get()
-                            })
+                            if m.closed || wait_and_move >= m.g {
+                                None
+                            } else {
+                                let ng = wait_and_move + moving.edge_penalty(col, row, e, d);
+                                (ng < m.g).then(|| {
+                                    *m = Node {
+                                        key: nkey,
+                                        t: arrival,
+                                        g: ng,
+                                        parent: node,
+                                        primitive: e.primitive,
+                                        depart: d,
+                                        closed: false,
+                                    };
+                                    (*o.get(), ng)
+                                })
+                            }
                         }
                         std::collections::hash_map::Entry::Vacant(v) => {
+                            let ng = wait_and_move + moving.edge_penalty(col, row, e, d);
                             let ni = nodes.len() as u32;
                             v.insert(ni);
-                            nodes.push(reached);
-                            Some(ni)
+                            nodes.push(Node {
+                                key: nkey,
+                                t: arrival,
+                                g: ng,
+                                parent: node,
+                                primitive: e.primitive,
+                                depart: d,
+                                closed: false,
+                            });
+                            Some((ni, ng))
                         }
                     };
-                    if let Some(ni) = ni {
+                    if let Some((ni, ng)) = ni {
                         open.push(Open {
                             f: ng + hn,
                             g: ng,
