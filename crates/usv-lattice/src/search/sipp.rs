@@ -28,6 +28,18 @@
 //! The heuristic is the static one (2D Dijkstra, free-space table, Euclidean): waits and
 //! soft costs only add cost, so it stays admissible. Edges are checked against the map as
 //! the static search does and against the moving obstacles at their departure time.
+//!
+//! A move is tested against the moving obstacles and priced by their soft cost only when
+//! it can change its successor's node. Its new `g` is `w + p`, with `w` the node's `g`
+//! plus the wait plus the move's cost and `p ≥ 0` the soft cost
+//! ([`TimeObstacles::edge_penalty`]); a node is updated only when the new `g` is below the
+//! one it holds, and never once closed. So a move whose node is closed, or holds a `g ≤ w`,
+//! changes nothing (in floating point too: `w + p ≥ w` when `p ≥ 0`), and is skipped.
+//! Under way the successor's node is known before any test (one interval), and departures
+//! come in increasing order, so `w` only grows: the first departure with `g ≤ w` ends the
+//! move's departures. The plans, costs and expansions are those of testing every move;
+//! `crates/usv-lattice/tests/sipp.rs` checks the search with soft costs against a
+//! brute-force time-expanded search.
 
 use std::cmp::Ordering;
 use std::collections::BinaryHeap;
