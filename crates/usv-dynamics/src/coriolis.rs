@@ -37,7 +37,13 @@ pub fn coriolis_matrix(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Matrix6<f64> {
 /// C(ν) ν = [ν2 × p1; ν1 × p1 + ν2 × p2]. This is what the simulation evaluates.
 #[inline]
 pub fn coriolis_force(m: &Matrix6<f64>, nu: &Vector6<f64>) -> Vector6<f64> {
-    let p = m * nu;
+    coriolis_force_of_momentum(nu, &(m * nu))
+}
+
+/// [`coriolis_force`] from the momentum p = M ν, worked out by the caller (the model
+/// multiplies its decoupled blocks, see [`crate::decoupled`]).
+#[inline]
+pub(crate) fn coriolis_force_of_momentum(nu: &Vector6<f64>, p: &Vector6<f64>) -> Vector6<f64> {
     let p1 = Vector3::new(p[0], p[1], p[2]);
     let p2 = Vector3::new(p[3], p[4], p[5]);
     let v1 = Vector3::new(nu[0], nu[1], nu[2]);

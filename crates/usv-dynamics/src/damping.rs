@@ -37,7 +37,18 @@ impl Damping {
     /// D(ν_r) ν_r, the damping force (acts against the motion on the left-hand side).
     #[inline]
     pub fn force(&self, nu_r: &Vector6<f64>) -> Vector6<f64> {
-        let mut f = self.linear * nu_r;
+        self.force_of_linear(nu_r, self.linear * nu_r)
+    }
+
+    /// [`Self::force`] from its linear part D_L ν_r, worked out by the caller (the model
+    /// multiplies its decoupled blocks, see [`crate::decoupled`]).
+    #[inline]
+    pub(crate) fn force_of_linear(
+        &self,
+        nu_r: &Vector6<f64>,
+        linear: Vector6<f64>,
+    ) -> Vector6<f64> {
+        let mut f = linear;
         for i in 0..6 {
             f[i] += self.quadratic[i] * nu_r[i].abs() * nu_r[i];
         }

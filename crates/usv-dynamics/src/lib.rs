@@ -17,6 +17,7 @@ pub mod ballast;
 pub mod control;
 pub mod coriolis;
 pub mod damping;
+mod decoupled;
 pub mod environment;
 pub mod follower;
 pub mod frames;

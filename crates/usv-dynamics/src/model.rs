@@ -12,8 +12,9 @@
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 use crate::ballast::{BallastLoad, ballast_force};
-use crate::coriolis::coriolis_force;
+use crate::coriolis::coriolis_force_of_momentum;
 use crate::damping::Damping;
+use crate::decoupled::Matrix6Product;
 use crate::environment::{Environment, EnvironmentVelocities};
 use crate::frames::{EulerTrig, rotation_zyx, rotation_zyx_trig, sin_cos_advanced, t_theta_trig};
 use crate::restoring::Restoring;
@@ -136,13 +137,19 @@ impl StateTrig {
             [stage.eta[3], stage.eta[4], stage.eta[5]],
         );
         let mut azimuth = self.azimuth;
-        for ((sc, rate), at_stage) in azimuth
-            .iter_mut()
-            .zip(&d.thrusters)
-            .zip(&stage.thrusters)
-            .take(n)
-        {
-            *sc = sin_cos_advanced(*sc, rate.angle_rad * h, at_stage.angle_rad);
+        for i in 0..n {
+            let (rate, at_stage) = (d.thrusters[i].angle_rad, stage.thrusters[i].angle_rad);
+            // thrusters commanded alike sit at the same azimuth and turn at the same rate:
+            // the same numbers as the previous one's (as in `new`)
+            azimuth[i] = if i > 0
+                && at_stage == stage.thrusters[i - 1].angle_rad
+                && rate == d.thrusters[i - 1].angle_rad
+                && self.azimuth[i] == self.azimuth[i - 1]
+            {
+                azimuth[i - 1]
+            } else {
+                sin_cos_advanced(self.azimuth[i], rate * h, at_stage)
+            };
         }
         Self { euler, azimuth }
     }
@@ -199,6 +206,15 @@ impl Forces {
     }
 }
 
+/// The matrices of the model as its evaluation multiplies them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Products {
+    m_rb: Matrix6Product,
+    m_a: Matrix6Product,
+    d_l: Matrix6Product,
+    m_inv: Matrix6Product,
+}
+
 /// A vessel ready to simulate: validated parameters and precomputed matrices.
 ///
 /// ```
@@ -213,6 +229,9 @@ pub struct Model {
     m_rb: Matrix6<f64>,
     m_a: Matrix6<f64>,
     m_inv: Matrix6<f64>,
+    /// M_RB, M_A, D_L and M⁻¹ as evaluated: two 3×3 blocks each on a hull symmetric port
+    /// and starboard (see [`crate::decoupled`]).
+    products: Products,
     damping: Damping,
     restoring: Restoring,
     wind: WindLoad,
@@ -238,8 +257,15 @@ impl Model {
         let ballast = (!vessel.ballast_tanks.is_empty()).then(|| {
             BallastLoad::new(&vessel.ballast_tanks, h.water_density_kg_m3, h.gravity_m_s2)
         });
+        let damping = vessel.damping();
         Ok(Self {
-            damping: vessel.damping(),
+            products: Products {
+                m_rb: Matrix6Product::new(&m_rb),
+                m_a: Matrix6Product::new(&m_a),
+                d_l: Matrix6Product::new(&damping.linear),
+                m_inv: Matrix6Product::new(&m_inv),
+            },
+            damping,
             restoring: vessel.restoring(),
             wind: WindLoad::new(&vessel.wind, vessel.hull.length_overall_m),
             ballast,
@@ -325,7 +351,7 @@ impl Model {
                 let vc_dot = -omega.cross(&vc);
                 let nu_c = Vector6::new(vc.x, vc.y, vc.z, 0.0, 0.0, 0.0);
                 // M_A ν_c' with ν_c' = [v_c'; 0]: only the first three columns of M_A act
-                (nu - nu_c, self.m_a.fixed_columns::<3>(0) * vc_dot)
+                (nu - nu_c, self.products.m_a.mul_linear(&vc_dot))
             }
             None => (*nu, Vector6::zeros()),
         };
@@ -350,9 +376,11 @@ impl Model {
             thrust,
             wind,
             current_inertia,
-            coriolis_rigid_body: coriolis_force(&self.m_rb, nu),
-            coriolis_added_mass: coriolis_force(&self.m_a, &nu_r),
-            damping: self.damping.force(&nu_r),
+            coriolis_rigid_body: coriolis_force_of_momentum(nu, &self.products.m_rb.mul(nu)),
+            coriolis_added_mass: coriolis_force_of_momentum(&nu_r, &self.products.m_a.mul(&nu_r)),
+            damping: self
+                .damping
+                .force_of_linear(&nu_r, self.products.d_l.mul(&nu_r)),
             restoring: self.restoring.force_trig(
                 s.eta[2],
                 trig.euler.sphi,
@@ -389,7 +417,7 @@ impl Model {
         let forces = self.forces_with_rotation(s, env, trig, &r);
         let mut d = State {
             eta: Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z),
-            nu: self.m_inv * forces.total(),
+            nu: self.products.m_inv.mul(&forces.total()),
             thrusters: [ThrusterState::default(); MAX_THRUSTERS],
         };
         for (i, p) in self.vessel.thrusters.iter().enumerate() {

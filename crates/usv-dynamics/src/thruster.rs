@@ -8,7 +8,7 @@
 //! α = 0 pushes the vessel ahead; α > 0 turns the thrust towards starboard (with the thruster
 //! aft of CO that yaws the bow to port).
 
-use nalgebra::{Vector3, Vector6};
+use nalgebra::Vector6;
 use serde::{Deserialize, Serialize};
 
 /// The parameters of one azimuth thruster.
@@ -82,9 +82,10 @@ impl ThrusterParams {
     /// and cosine between thrusters at the same azimuth.
     #[inline]
     pub fn force_trig(&self, thrust_n: f64, (sa, ca): (f64, f64)) -> Vector6<f64> {
-        let f = Vector3::new(thrust_n * ca, thrust_n * sa, 0.0);
-        let m = Vector3::from(self.position_m).cross(&f);
-        Vector6::new(f.x, f.y, 0.0, m.x, m.y, m.z)
+        // r × F with F_z = 0, written out (the products with F_z are zeros)
+        let (fx, fy) = (thrust_n * ca, thrust_n * sa);
+        let [x, y, z] = self.position_m;
+        Vector6::new(fx, fy, 0.0, -(z * fy), z * fx, x * fy - y * fx)
     }
 }
 

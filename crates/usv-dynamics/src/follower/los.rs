@@ -235,7 +235,8 @@ impl LosFollower {
     }
 
     fn sail(&mut self, t_path: f64, state: &State) -> Command {
-        let path = Arc::clone(&self.path);
+        // borrowed, not cloned: an `Arc` clone is two atomic operations a step
+        let path = &*self.path;
         let leg = path.legs()[self.leg];
         let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
         let p = path.project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
