@@ -100,22 +100,51 @@ impl Environment {
 /// assert_eq!(s.at(90.0).current.speed_m_s, 1.0);
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(from = "ScheduleSegments")]
 pub struct EnvironmentSchedule {
     segments: Vec<(f64, Environment)>,
+    /// Each segment's velocities, worked out once (their sines and cosines were two of the
+    /// seven `sin_cos` calls of a closed-loop step).
+    #[serde(skip)]
+    velocities: Vec<EnvironmentVelocities>,
+}
+
+/// What a schedule is written as: its segments.
+#[derive(Deserialize)]
+struct ScheduleSegments {
+    segments: Vec<(f64, Environment)>,
+}
+
+impl From<ScheduleSegments> for EnvironmentSchedule {
+    fn from(s: ScheduleSegments) -> Self {
+        Self::new(s.segments)
+    }
 }
 
 impl EnvironmentSchedule {
     /// A schedule; segments are sorted by start time (an empty list means calm).
     pub fn new(mut segments: Vec<(f64, Environment)>) -> Self {
         segments.sort_by(|a, b| a.0.total_cmp(&b.0));
-        Self { segments }
+        let velocities = segments.iter().map(|(_, e)| e.velocities()).collect();
+        Self {
+            segments,
+            velocities,
+        }
     }
 
     /// The same environment all the time.
     pub fn constant(env: Environment) -> Self {
-        Self {
-            segments: vec![(0.0, env)],
+        Self::new(vec![(0.0, env)])
+    }
+
+    /// The velocities of [`Self::at`]`(t_s)`, worked out when the schedule was made.
+    #[inline]
+    pub(crate) fn velocities_at(&self, t_s: f64) -> EnvironmentVelocities {
+        if self.segments.is_empty() {
+            return Environment::CALM.velocities();
         }
+        let i = self.segments.partition_point(|s| s.0 <= t_s);
+        self.velocities[i.saturating_sub(1)]
     }
 
     /// The environment at time `t_s` (no allocation: a binary search).
@@ -149,6 +178,27 @@ mod tests {
         let r = rotation_zyx(0.0, 0.0, std::f64::consts::FRAC_PI_2); // heading east
         let b = c.velocity_body(&r);
         assert!((b.x - 1.0).abs() < 1e-12 && b.y.abs() < 1e-12);
+    }
+
+    #[test]
+    fn velocities_are_those_of_the_environment_at_each_time() {
+        let gust = Environment {
+            wind: Wind {
+                speed_m_s: 12.0,
+                direction_from_rad: 2.0,
+            },
+            ..Environment::CALM
+        };
+        let s = EnvironmentSchedule::new(vec![(60.0, gust), (0.0, Environment::CALM)]);
+        for t in [-1.0, 0.0, 30.0, 60.0, 90.0] {
+            assert_eq!(s.velocities_at(t), s.at(t).velocities(), "t {t}");
+        }
+        assert!(s.velocities_at(90.0).wind_ned.is_some());
+        // written and read back, the schedule works its velocities out again
+        let back: EnvironmentSchedule = toml::from_str(&toml::to_string(&s).unwrap()).unwrap();
+        assert_eq!(back, s);
+        let empty = EnvironmentSchedule::new(Vec::new());
+        assert_eq!(empty.velocities_at(5.0), Environment::CALM.velocities());
     }
 
     #[test]

@@ -122,8 +122,18 @@ impl StateTrig {
                 a.sin_cos()
             };
         }
+        let (sphi, cphi) = small_sin_cos(s.eta[3]);
+        let (sth, cth) = small_sin_cos(s.eta[4]);
+        let (spsi, cpsi) = s.eta[5].sin_cos();
         Self {
-            euler: EulerTrig::new(s.eta[3], s.eta[4], s.eta[5]),
+            euler: EulerTrig {
+                sphi,
+                cphi,
+                sth,
+                cth,
+                spsi,
+                cpsi,
+            },
             azimuth,
         }
     }
@@ -153,6 +163,14 @@ impl StateTrig {
         }
         Self { euler, azimuth }
     }
+}
+
+/// (sin a, cos a) of an angle that is mostly small, as roll and pitch are: within ±1/64 rad
+/// from the Taylor series of [`sin_cos_advanced`] about 0 (sin and cos to rounding, at a
+/// fraction of the cost of `sin_cos`), `sin_cos` beyond.
+#[inline]
+fn small_sin_cos(a: f64) -> (f64, f64) {
+    sin_cos_advanced((0.0, 1.0), a, a)
 }
 
 /// The commanded thrust and azimuth of every thruster.

@@ -31,14 +31,10 @@ pub fn rk4_step(
 ) -> State {
     let n = model.thruster_count();
     let h2 = 0.5 * dt_s;
-    let e0 = env.at(t_s);
-    let e1 = env.at(t_s + h2);
-    let e2 = env.at(t_s + dt_s);
-    // the environment's velocities (their sines and cosines) once per distinct environment,
-    // not once per stage: within a step the environment rarely changes
-    let v0 = e0.velocities();
-    let v1 = if e1 == e0 { v0 } else { e1.velocities() };
-    let v2 = if e2 == e1 { v1 } else { e2.velocities() };
+    // the environment's velocities (their sines and cosines) as the schedule worked them out
+    let v0 = env.velocities_at(t_s);
+    let v1 = env.velocities_at(t_s + h2);
+    let v2 = env.velocities_at(t_s + dt_s);
     // the sines and cosines of the state's angles once per step, carried to the stages by the
     // angle-sum formulas (the stages are only h·rate ≈ 10⁻³ rad away)
     let t1 = StateTrig::new(s, n);

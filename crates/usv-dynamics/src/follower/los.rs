@@ -271,9 +271,12 @@ impl LosFollower {
         } else {
             0.0
         };
-        let psi_d =
-            self.los
-                .desired_heading(p.tangent_rad - crab - drift, p.cross_track_m, u, self.dt_s);
+        let (psi_d, los_angle) = self.los.desired_heading_and_angle(
+            p.tangent_rad - crab - drift,
+            p.cross_track_m,
+            u,
+            self.dt_s,
+        );
         self.autopilot.retune(
             response.inertia_kg_m2,
             response.damping_n_m_s,
@@ -286,7 +289,6 @@ impl LosFollower {
         let out = self
             .allocation
             .allocate([surge, 0.0, moment], Dofs::SurgeYaw, state);
-        let d = self.los.lookahead_m(u);
         self.signals = FollowerSignals {
             mode: FollowerMode::Sailing,
             leg: self.leg,
@@ -294,7 +296,7 @@ impl LosFollower {
             cross_track_m: p.cross_track_m,
             along_track_m: lead,
             heading_error_rad: wrap_angle(psi - p.tangent_rad),
-            guidance_error_rad: (p.cross_track_m / d).atan(),
+            guidance_error_rad: los_angle,
             desired_heading_rad: psi_d,
             desired_speed_m_s: u_ref,
             speed_m_s: along,

@@ -87,6 +87,28 @@ impl LineOfSight {
         speed_m_s: f64,
         dt_s: f64,
     ) -> f64 {
+        self.desired_heading_and_angle(path_rad, cross_track_m, speed_m_s, dt_s)
+            .0
+    }
+
+    /// [`Self::desired_heading`] and the line-of-sight angle atan(y_e/Δ) (rad), which a
+    /// follower reports: under ALOS the desired heading is made of it, so it is worked out
+    /// once.
+    ///
+    /// ```
+    /// use usv_dynamics::guidance::los::{DriftCompensation, LineOfSight};
+    /// let mut los = LineOfSight::new(40.0, 8.0, DriftCompensation::Adaptive { gain: 5e-4 });
+    /// let (psi_d, angle) = los.desired_heading_and_angle(0.0, 5.0, 3.0, 0.01);
+    /// assert_eq!(angle, (5.0_f64 / 40.0).atan());
+    /// assert_eq!(psi_d, -los.estimate - angle);
+    /// ```
+    pub fn desired_heading_and_angle(
+        &mut self,
+        path_rad: f64,
+        cross_track_m: f64,
+        speed_m_s: f64,
+        dt_s: f64,
+    ) -> (f64, f64) {
         let d = self.lookahead_m(speed_m_s);
         let y = cross_track_m;
         match self.drift {
@@ -94,13 +116,14 @@ impl LineOfSight {
                 let rate = gain * d / (d * d + y * y).sqrt() * y;
                 self.estimate =
                     (self.estimate + rate * dt_s).clamp(-self.max_crab_rad, self.max_crab_rad);
-                path_rad - self.estimate - (y / d).atan()
+                let angle = (y / d).atan();
+                (path_rad - self.estimate - angle, angle)
             }
             DriftCompensation::Integral { gain } => {
                 let e = y + gain * self.estimate;
                 self.estimate += dt_s * d * y / (d * d + e * e);
                 let e = y + gain * self.estimate;
-                path_rad - (e / d).atan()
+                (path_rad - (e / d).atan(), (y / d).atan())
             }
         }
     }
