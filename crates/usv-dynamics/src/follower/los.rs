@@ -243,7 +243,7 @@ impl LosFollower {
         self.hint = p.segment;
         let along = speed_along(state, &p);
         let c = &self.config;
-        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(path, &leg, t_path, &p);
         let a_ref = p.acceleration_m_s2;
         let u = along.max(0.0);
         if let CrabAngle::Measured { filter_time_s } = c.crab {

@@ -392,7 +392,7 @@ impl TrolleyPidFollower {
         // steering: β → filter → PID → filter → azimuth
         let beta = self
             .steering
-            .steer(&path, self.leg, n, e, psi)
+            .steer(path, self.leg, n, e, psi)
             .map_or(0.0, |t| t.beta_rad);
         if self.fresh_leg {
             // as if β had always been there: a filter starting from 0 would ramp, and the
@@ -404,7 +404,7 @@ impl TrolleyPidFollower {
         let delta = self.output_filter.update(pid_out);
         let along = speed_along(state, &p);
         let c = &self.config;
-        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(path, &leg, t_path, &p);
         let surge = self
             .speed
             .force(along, u_ref, p.acceleration_m_s2, self.dt_s);
