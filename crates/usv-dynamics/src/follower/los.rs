@@ -235,14 +235,15 @@ impl LosFollower {
     }
 
     fn sail(&mut self, t_path: f64, state: &State) -> Command {
-        let path = Arc::clone(&self.path);
+        // borrowed, not cloned: an `Arc` clone is two atomic operations a step
+        let path = &*self.path;
         let leg = path.legs()[self.leg];
         let (n, e, psi, r) = (state.eta[0], state.eta[1], state.eta[5], state.nu[5]);
         let p = path.project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
         self.hint = p.segment;
         let along = speed_along(state, &p);
         let c = &self.config;
-        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(path, &leg, t_path, &p);
         let a_ref = p.acceleration_m_s2;
         let u = along.max(0.0);
         if let CrabAngle::Measured { filter_time_s } = c.crab {
@@ -270,9 +271,12 @@ impl LosFollower {
         } else {
             0.0
         };
-        let psi_d =
-            self.los
-                .desired_heading(p.tangent_rad - crab - drift, p.cross_track_m, u, self.dt_s);
+        let (psi_d, los_angle) = self.los.desired_heading_and_angle(
+            p.tangent_rad - crab - drift,
+            p.cross_track_m,
+            u,
+            self.dt_s,
+        );
         self.autopilot.retune(
             response.inertia_kg_m2,
             response.damping_n_m_s,
@@ -285,7 +289,6 @@ impl LosFollower {
         let out = self
             .allocation
             .allocate([surge, 0.0, moment], Dofs::SurgeYaw, state);
-        let d = self.los.lookahead_m(u);
         self.signals = FollowerSignals {
             mode: FollowerMode::Sailing,
             leg: self.leg,
@@ -293,7 +296,7 @@ impl LosFollower {
             cross_track_m: p.cross_track_m,
             along_track_m: lead,
             heading_error_rad: wrap_angle(psi - p.tangent_rad),
-            guidance_error_rad: (p.cross_track_m / d).atan(),
+            guidance_error_rad: los_angle,
             desired_heading_rad: psi_d,
             desired_speed_m_s: u_ref,
             speed_m_s: along,

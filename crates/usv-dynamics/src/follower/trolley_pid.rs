@@ -383,7 +383,8 @@ impl TrolleyPidFollower {
     }
 
     fn sail(&mut self, t_path: f64, state: &State) -> Command {
-        let path = Arc::clone(&self.path);
+        // borrowed, not cloned: an `Arc` clone is two atomic operations a step
+        let path = &*self.path;
         let leg = path.legs()[self.leg];
         let (n, e, psi) = (state.eta[0], state.eta[1], state.eta[5]);
         let p = path.project_near(self.leg, n, e, self.hint, PROJECTION_WINDOW_M);
@@ -391,7 +392,7 @@ impl TrolleyPidFollower {
         // steering: β → filter → PID → filter → azimuth
         let beta = self
             .steering
-            .steer(&path, self.leg, n, e, psi)
+            .steer(path, self.leg, n, e, psi)
             .map_or(0.0, |t| t.beta_rad);
         if self.fresh_leg {
             // as if β had always been there: a filter starting from 0 would ramp, and the
@@ -403,7 +404,7 @@ impl TrolleyPidFollower {
         let delta = self.output_filter.update(pid_out);
         let along = speed_along(state, &p);
         let c = &self.config;
-        let (u_ref, lead) = self.schedule.speed_reference(&path, &leg, t_path, &p);
+        let (u_ref, lead) = self.schedule.speed_reference(path, &leg, t_path, &p);
         let surge = self
             .speed
             .force(along, u_ref, p.acceleration_m_s2, self.dt_s);
