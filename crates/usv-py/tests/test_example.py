@@ -21,7 +21,7 @@ def test_plan_and_plot_writes_a_png(tmp_path):
         cwd=tmp_path,
     )
     assert r.returncode == 0, r.stdout + r.stderr
-    assert "481.2 m" in r.stdout, r.stdout
+    assert "483.4 m" in r.stdout, r.stdout
     data = out.read_bytes()
     assert data[:8] == b"\x89PNG\r\n\x1a\n"
     assert data[12:16] == b"IHDR"

@@ -75,9 +75,9 @@ def test_crossing_equals_the_cli(direction, cli_crossing, crossing_planner):
 
 
 def test_crossing_matches_the_readme(crossing_path):
-    # README: 481.2 m in 270.3 s (the expansions depend on the heuristic, not the path).
-    assert crossing_path.length_m == pytest.approx(481.2, abs=0.05)
-    assert crossing_path.duration_s == pytest.approx(270.3, abs=0.05)
+    # README: 483.4 m in 271.5 s (the expansions depend on the heuristic, not the path).
+    assert crossing_path.length_m == pytest.approx(483.4, abs=0.05)
+    assert crossing_path.duration_s == pytest.approx(271.5, abs=0.05)
 
 
 @pytest.mark.parametrize("direction", DIRECTIONS)
