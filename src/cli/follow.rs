@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use usv_engine::dynamics::Model;
-use usv_engine::files::{load_map, load_plan, read_file_cancellable};
+use usv_engine::files::{load_map_cancellable, load_plan, read_file_cancellable};
 use usv_engine::follow::{
     self, FollowOptions, FollowRun, FollowerChoice, ReplanOptions, Verdict,
     environment_from_compass,
@@ -210,7 +210,7 @@ pub fn run(args: &FollowArgs) -> Result<u8, CliError> {
     let cancel = super::plan::ctrl_c_flag();
     options.cancel = Some(cancel.clone());
     let (report, plan) = load_plan(&args.path)?;
-    let map = load_map(&args.map, args.resolution)?;
+    let map = load_map_cancellable(&args.map, args.resolution, None, Some(&cancel))?;
     let set = match &args.primitives {
         Some(p) => read_file_cancellable(p, None, Some(&cancel))?,
         None => usv_engine::bundled::gunnerus_primitives()?,

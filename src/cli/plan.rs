@@ -9,7 +9,7 @@ use clap::Args;
 use usv_engine::cost::{cell_cost_shape, nav2_options};
 use usv_engine::dynamics::Model;
 use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
-use usv_engine::files::{SbplProblem, load_map_with, read_file_cancellable};
+use usv_engine::files::{SbplProblem, load_map_cancellable, read_file_cancellable};
 use usv_engine::follow;
 use usv_engine::follow::FollowOptions;
 use usv_engine::geo::GeoPose;
@@ -352,9 +352,9 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     // Every value is checked before the (slow) loading of the map and the set.
     planner_options.validate()?;
     options.validate()?;
-    // Ctrl-C from here on ends with the cancelled exit code: a map being read is finished
-    // (a few ms), the set, the planner, the search and the sail stop at their next poll,
-    // and no output is written after a cancel before the search.
+    // Ctrl-C from here on ends with the cancelled exit code: the map, the set, the
+    // planner, the search and the sail stop at their next poll, and no output is written
+    // after a cancel before the search.
     let cancel = ctrl_c_flag();
     options.cancel = Some(cancel.clone());
     let traffic = match &args.traffic {
@@ -389,7 +389,12 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     };
     let start = EndPose::parse(&args.start, &args.start_geo, "start")?;
     let goal = EndPose::parse(&args.goal, &args.goal_geo, "goal")?;
-    let map = load_map_with(map_path, args.resolution, args.max_memory_mib)?;
+    let map = load_map_cancellable(
+        map_path,
+        args.resolution,
+        args.max_memory_mib,
+        Some(&cancel),
+    )?;
     let start = start.on(&map)?;
     let goal = goal.on(&map)?;
     let set = read_file_cancellable(&args.primitives, None, Some(&cancel))?;

@@ -261,11 +261,13 @@ pub enum Error {
         /// The extensions understood.
         expected: &'static str,
     },
-    /// A phase other than the search (reading a set, preparing a planner, sailing) was
-    /// cancelled from another thread (exit 3, `KeyboardInterrupt`).
+    /// A phase other than the search (reading a map or a set, preparing a planner,
+    /// sailing, a suite or a sweep between its runs) was cancelled from another thread
+    /// (exit 3, `KeyboardInterrupt`).
     #[error("cancelled while {during}")]
     Cancelled {
-        /// The phase (`reading the primitive set`, `preparing the planner`, `sailing`).
+        /// The phase (`reading the map`, `reading the primitive set`, `preparing the
+        /// planner`, `sailing`, `running the encounter suite`, ...).
         during: &'static str,
     },
     /// A map or primitive set whose decoded size is over the memory budget.
@@ -322,9 +324,9 @@ pub enum Error {
     /// A primitive file could not be read or written.
     #[error(transparent)]
     Format(#[from] FormatError),
-    /// A map could not be read or built.
+    /// A map could not be read or built (a cancelled reading becomes [`Error::Cancelled`]).
     #[error(transparent)]
-    Map(#[from] MapError),
+    Map(MapError),
     /// A lattice spec could not be read or is inconsistent.
     #[error(transparent)]
     Spec(#[from] SpecError),
@@ -411,6 +413,20 @@ pub enum Error {
         /// What is wrong.
         message: String,
     },
+}
+
+/// The phase named when reading a map is cancelled.
+pub(crate) const READING_THE_MAP: &str = "reading the map";
+
+impl From<MapError> for Error {
+    fn from(e: MapError) -> Self {
+        match e {
+            MapError::Cancelled { .. } => Error::Cancelled {
+                during: READING_THE_MAP,
+            },
+            e => Error::Map(e),
+        }
+    }
 }
 
 impl Error {

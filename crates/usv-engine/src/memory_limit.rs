@@ -6,7 +6,9 @@
 //! image header, before its cells are allocated.
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
+use usv_lattice::cancel::Cancel;
 use usv_lattice::map::{LoadOptions, MapError, OccupancyMap};
 use usv_lattice::primitive::{Pose, Primitive, PrimitiveSet};
 
@@ -84,7 +86,32 @@ pub fn map_within(
     max_memory_mib: Option<u64>,
     read: impl FnOnce(&LoadOptions) -> std::result::Result<OccupancyMap, MapError>,
 ) -> Result<OccupancyMap> {
-    let defaults = LoadOptions::default();
+    map_within_cancellable(path, max_memory_mib, None, read)
+}
+
+/// As [`map_within`], the load options carrying `cancel`: raised by another thread, the
+/// reading stops with [`Error::Cancelled`] (`reading the map`).
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_engine::memory_limit::map_within_cancellable;
+/// use usv_engine::lattice::map::OccupancyMap;
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../maps/canal.yaml");
+/// let read = |o: &_| OccupancyMap::load_ros_yaml_with(path, o);
+/// let raised = AtomicBool::new(true);
+/// let err = map_within_cancellable(path.as_ref(), None, Some(&raised), read).unwrap_err();
+/// assert_eq!(err.kind(), usv_engine::ErrorKind::Cancelled);
+/// ```
+pub fn map_within_cancellable(
+    path: &Path,
+    max_memory_mib: Option<u64>,
+    cancel: Option<&AtomicBool>,
+    read: impl FnOnce(&LoadOptions) -> std::result::Result<OccupancyMap, MapError>,
+) -> Result<OccupancyMap> {
+    let defaults = LoadOptions {
+        cancel: Cancel::new(cancel),
+        ..LoadOptions::default()
+    };
     let Some(mib) = max_memory_mib else {
         return Ok(read(&defaults)?);
     };

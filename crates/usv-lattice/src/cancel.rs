@@ -3,7 +3,7 @@
 //! once per row or per primitive, never per cell, so the check costs nothing measurable and
 //! the wait after raising it stays well under a millisecond on the bundled maps and sets.
 
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 /// The flag was raised before the phase finished.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -20,7 +20,13 @@ pub struct Cancelled;
 /// assert_eq!(Cancel::NEVER.check(), Ok(()));
 /// ```
 #[derive(Debug, Clone, Copy, Default)]
-pub struct Cancel<'a>(Option<&'a AtomicBool>);
+pub struct Cancel<'a>(Option<Source<'a>>);
+
+#[derive(Debug, Clone, Copy)]
+enum Source<'a> {
+    Flag(&'a AtomicBool),
+    AfterPolls(&'a AtomicU64),
+}
 
 impl<'a> Cancel<'a> {
     /// No flag: never cancelled.
@@ -28,13 +34,36 @@ impl<'a> Cancel<'a> {
 
     /// Polls `flag`, if any.
     pub fn new(flag: Option<&'a AtomicBool>) -> Self {
-        Self(flag)
+        Self(flag.map(Source::Flag))
+    }
+
+    /// Raised from the poll after the first `polls` (the counter counts them down): a
+    /// phase cancelled mid-way at a chosen poll, whatever the machine's load, for tests
+    /// (and, read afterwards, how often a phase polled).
+    ///
+    /// ```
+    /// use std::sync::atomic::{AtomicU64, Ordering};
+    /// use usv_lattice::cancel::{Cancel, Cancelled};
+    /// let polls = AtomicU64::new(2);
+    /// let cancel = Cancel::after_polls(&polls);
+    /// assert_eq!((cancel.check(), cancel.check()), (Ok(()), Ok(())));
+    /// assert_eq!(cancel.check(), Err(Cancelled));
+    /// assert_eq!(polls.load(Ordering::Relaxed), 0);
+    /// ```
+    pub fn after_polls(polls: &'a AtomicU64) -> Self {
+        Self(Some(Source::AfterPolls(polls)))
     }
 
     /// Whether the flag is raised (one relaxed load).
     #[inline]
     pub fn raised(&self) -> bool {
-        self.0.is_some_and(|f| f.load(Ordering::Relaxed))
+        match self.0 {
+            None => false,
+            Some(Source::Flag(f)) => f.load(Ordering::Relaxed),
+            Some(Source::AfterPolls(left)) => left
+                .fetch_update(Ordering::Relaxed, Ordering::Relaxed, |n| n.checked_sub(1))
+                .is_err(),
+        }
     }
 
     /// `Err(Cancelled)` if the flag is raised.

@@ -15,13 +15,16 @@ use pyo3::types::PyBytes;
 use crate::args::count;
 use usv_engine::Field;
 use usv_engine::geo::{GeoPose, lat_lon, map_xy};
+use usv_engine::lattice::cancel::Cancel;
 use usv_engine::lattice::map::{
-    Georeference, Interpretation, Occupancy, OccupancyMap, Origin, Outside,
+    Georeference, Interpretation, MapError, Occupancy, OccupancyMap, Origin, Outside,
+    south_first_rows,
 };
-use usv_engine::memory_limit::map_within;
+use usv_engine::memory_limit::map_within_cancellable;
 
 use crate::errors::{invalid, to_py};
 use crate::primitives::check_overwrite;
+use crate::run::interruptible;
 
 /// An occupancy map: x east, y north, origin at the lower-left corner (as ROS).
 ///
@@ -74,6 +77,17 @@ fn flip_rows<T: Copy>(values: &[T], width: usize) -> Vec<T> {
         .collect()
 }
 
+/// How [`PyMap::from_array`] reads its array's values.
+#[derive(Clone, Copy)]
+enum ArrayKind {
+    /// Nav2 costs (uint8, semantics "costs").
+    Costs,
+    /// True (1) occupied, False (0) free.
+    Occupied,
+    /// uint8 occupancy codes (0 free, 255 unknown, else occupied).
+    Codes,
+}
+
 fn with_unknown(mut map: OccupancyMap, unknown_is_occupied: bool) -> PyMap {
     map.set_unknown_is_occupied(unknown_is_occupied);
     PyMap::new(map)
@@ -82,25 +96,33 @@ fn with_unknown(mut map: OccupancyMap, unknown_is_occupied: bool) -> PyMap {
 #[pymethods]
 impl PyMap {
     /// Reads a ROS map_server YAML and its PGM/PNG image; `max_memory_mib` refuses a map
-    /// larger decoded (from the image header, `BudgetExhaustedError`).
+    /// larger decoded (from the image header, `BudgetExhaustedError`). The GIL is released
+    /// and Ctrl-C stops the reading (`KeyboardInterrupt`).
     #[staticmethod]
     #[pyo3(signature = (path, unknown_is_occupied = true, max_memory_mib = None))]
     fn from_yaml(
+        py: Python<'_>,
         path: PathBuf,
         unknown_is_occupied: bool,
         max_memory_mib: Option<i128>,
     ) -> PyResult<Self> {
         let mib = count(Field::MaxMemory, max_memory_mib)?;
-        let map = map_within(&path, mib, |o| OccupancyMap::load_ros_yaml_with(&path, o))
-            .map_err(to_py)?;
+        let map = interruptible(py, |cancel| {
+            map_within_cancellable(&path, mib, Some(&cancel), |o| {
+                OccupancyMap::load_ros_yaml_with(&path, o)
+            })
+        })?
+        .map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
     /// Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw).
+    /// The GIL is released and Ctrl-C stops the reading (`KeyboardInterrupt`).
     #[staticmethod]
     #[pyo3(signature = (path, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true,
         max_memory_mib = None))]
     fn from_image(
+        py: Python<'_>,
         path: PathBuf,
         resolution: f64,
         origin: Vec<f64>,
@@ -110,17 +132,23 @@ impl PyMap {
         let mib = count(Field::MaxMemory, max_memory_mib)?;
         let origin = origin_of(origin)?;
         let plain = Interpretation::default();
-        let read = |o: &_| OccupancyMap::from_image_with(&path, resolution, origin, &plain, o);
-        let map = map_within(&path, mib, read).map_err(to_py)?;
+        let map = interruptible(py, |cancel| {
+            map_within_cancellable(&path, mib, Some(&cancel), |o| {
+                OccupancyMap::from_image_with(&path, resolution, origin, &plain, o)
+            })
+        })?
+        .map_err(to_py)?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 
     /// From a 2D array: bool (True = occupied), or uint8 read as `semantics` says:
     /// "occupancy" (0 free, 255 unknown, else occupied) or "costs" (Nav2 costs: 0..252
-    /// traversable at that cost, 253 inscribed, 254 lethal, 255 unknown).
+    /// traversable at that cost, 253 inscribed, 254 lethal, 255 unknown). Built without
+    /// the GIL once copied, interruptible by Ctrl-C.
     #[staticmethod]
     #[pyo3(signature = (cells, resolution, origin = vec![0.0, 0.0, 0.0], unknown_is_occupied = true, semantics = "occupancy"))]
     fn from_array(
+        py: Python<'_>,
         cells: &Bound<'_, PyUntypedArray>,
         resolution: f64,
         origin: Vec<f64>,
@@ -153,53 +181,61 @@ impl PyMap {
             u32::try_from(width).map_err(|_| invalid("cells: too many columns"))?,
             u32::try_from(height).map_err(|_| invalid("cells: too many rows"))?,
         );
-        if as_costs {
+        let origin = origin_of(origin)?;
+        // Copied under the GIL (numpy's buffer needs it); flipped and built without it,
+        // interruptible by Ctrl-C.
+        let (bytes, kind) = if as_costs {
             let Ok(a) = cells.cast::<PyArray2<u8>>() else {
                 return Err(PyTypeError::new_err(format!(
                     "cells: semantics \"costs\" expects dtype uint8, got {}",
                     cells.dtype()
                 )));
             };
-            let image_rows: Vec<u8> = a.readonly().as_array().iter().copied().collect();
-            let map = OccupancyMap::from_costs(
-                w,
-                h,
-                resolution,
-                origin_of(origin)?,
-                flip_rows(&image_rows, width),
-            )
-            .map_err(invalid)?;
-            return Ok(with_unknown(map, unknown_is_occupied));
-        }
-        let image_rows: Vec<Occupancy> = if let Ok(a) = cells.cast::<PyArray2<bool>>() {
-            let a = a.readonly();
-            a.as_array()
+            let bytes: Vec<u8> = a.readonly().as_array().iter().copied().collect();
+            (bytes, ArrayKind::Costs)
+        } else if let Ok(a) = cells.cast::<PyArray2<bool>>() {
+            let bytes: Vec<u8> = a
+                .readonly()
+                .as_array()
                 .iter()
-                .map(|&b| {
-                    if b {
-                        Occupancy::Occupied
-                    } else {
-                        Occupancy::Free
-                    }
-                })
-                .collect()
+                .map(|&b| u8::from(b))
+                .collect();
+            (bytes, ArrayKind::Occupied)
         } else if let Ok(a) = cells.cast::<PyArray2<u8>>() {
-            let a = a.readonly();
-            a.as_array().iter().map(|&v| occupancy_of_code(v)).collect()
+            let bytes: Vec<u8> = a.readonly().as_array().iter().copied().collect();
+            (bytes, ArrayKind::Codes)
         } else {
             return Err(PyTypeError::new_err(format!(
                 "cells: expected dtype bool or uint8, got {}",
                 cells.dtype()
             )));
         };
-        let map = OccupancyMap::from_cells(
-            w,
-            h,
-            resolution,
-            origin_of(origin)?,
-            flip_rows(&image_rows, width),
-        )
-        .map_err(invalid)?;
+        let map = interruptible(py, |cancel| {
+            let cancel = Cancel::new(Some(&cancel));
+            let cancelled = |_| MapError::Cancelled {
+                path: "<array>".into(),
+            };
+            match kind {
+                ArrayKind::Costs => {
+                    let costs =
+                        south_first_rows(&bytes, width, |&c| c, cancel).map_err(cancelled)?;
+                    OccupancyMap::from_costs(w, h, resolution, origin, costs)
+                }
+                ArrayKind::Occupied | ArrayKind::Codes => {
+                    let cell = |&v: &u8| match kind {
+                        ArrayKind::Occupied if v != 0 => Occupancy::Occupied,
+                        ArrayKind::Occupied => Occupancy::Free,
+                        _ => occupancy_of_code(v),
+                    };
+                    let cells = south_first_rows(&bytes, width, cell, cancel).map_err(cancelled)?;
+                    OccupancyMap::from_cells(w, h, resolution, origin, cells)
+                }
+            }
+        })?
+        .map_err(|e| match e {
+            MapError::Cancelled { .. } => to_py(e),
+            e => invalid(e),
+        })?;
         Ok(with_unknown(map, unknown_is_occupied))
     }
 

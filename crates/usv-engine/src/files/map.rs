@@ -2,6 +2,7 @@
 //! and origin; a plain PNG/PGM needs its cell size (origin at (0, 0)).
 
 use std::path::Path;
+use std::sync::atomic::AtomicBool;
 
 use usv_lattice::map::{Interpretation, LoadOptions, MapError, OccupancyMap, Origin};
 
@@ -31,14 +32,37 @@ pub fn load_map_with(
     resolution_m: Option<f64>,
     max_memory_mib: Option<u64>,
 ) -> Result<OccupancyMap> {
+    load_map_cancellable(path, resolution_m, max_memory_mib, None)
+}
+
+/// As [`load_map_with`], stopping with [`Error::Cancelled`] (`reading the map`) once
+/// `cancel` is raised by another thread: polled per MiB of the files read, per image row
+/// decoded (the occupancy image and the cost image) and between the passes over the cells.
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_engine::{Error, files::load_map_cancellable};
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../maps/canal.yaml");
+/// let raised = AtomicBool::new(true);
+/// let e = load_map_cancellable(path.as_ref(), None, None, Some(&raised)).unwrap_err();
+/// assert!(matches!(e, Error::Cancelled { during: "reading the map" }), "{e}");
+/// ```
+pub fn load_map_cancellable(
+    path: &Path,
+    resolution_m: Option<f64>,
+    max_memory_mib: Option<u64>,
+    cancel: Option<&AtomicBool>,
+) -> Result<OccupancyMap> {
     let is_yaml = matches!(
         crate::files::extension(path).as_deref(),
         Some("yaml" | "yml")
     );
     match (is_yaml, resolution_m) {
-        (true, _) => crate::memory_limit::map_within(path, max_memory_mib, |o| {
-            OccupancyMap::load_ros_yaml_with(path, o)
-        }),
+        (true, _) => {
+            crate::memory_limit::map_within_cancellable(path, max_memory_mib, cancel, |o| {
+                OccupancyMap::load_ros_yaml_with(path, o)
+            })
+        }
         (false, Some(r)) => {
             if !(r.is_finite() && r > 0.0) {
                 return Err(Error::InvalidValue {
@@ -51,7 +75,7 @@ pub fn load_map_with(
                 let plain = Interpretation::default();
                 OccupancyMap::from_image_with(path, r, Origin::new(0.0, 0.0), &plain, o)
             };
-            crate::memory_limit::map_within(path, max_memory_mib, read)
+            crate::memory_limit::map_within_cancellable(path, max_memory_mib, cancel, read)
         }
         (false, None) => Err(Error::MissingResolution {
             path: path.to_path_buf(),

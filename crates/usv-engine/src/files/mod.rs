@@ -9,7 +9,7 @@ pub mod primitives;
 pub mod sbpl_env;
 pub mod scenario;
 
-pub use map::{load_map, load_map_with};
+pub use map::{load_map, load_map_cancellable, load_map_with};
 pub use plan::load_plan;
 pub use primitives::{
     PrimitiveFileKind, read_file, read_file_as, read_file_cancellable, write_file, write_file_as,

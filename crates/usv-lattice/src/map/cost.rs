@@ -191,6 +191,7 @@ impl OccupancyMap {
             mode: MapMode::Raw,
         };
         let decoded = image::decode(bytes, name, &raw, options)?;
+        super::cancelled_in(name, options.cancel)?;
         if decoded.width != self.width || decoded.height != self.height {
             return Err(MapError::CostImageSize {
                 path: name.to_path_buf(),
@@ -212,7 +213,9 @@ impl OccupancyMap {
                 (Occupancy::Unknown, _) => UNKNOWN_COST,
             })
             .collect();
+        super::cancelled_in(name, options.cancel)?;
         self.set_cost_layer(costs);
+        super::cancelled_in(name, options.cancel)?;
         Ok(self)
     }
 
@@ -223,7 +226,8 @@ impl OccupancyMap {
         options: &LoadOptions,
     ) -> Result<Self, MapError> {
         let path = path.as_ref();
-        let bytes = super::read_capped(path, super::MAX_IMAGE_FILE_BYTES)?;
+        let bytes =
+            super::read_capped_cancellable(path, super::MAX_IMAGE_FILE_BYTES, options.cancel)?;
         self.with_cost_image_bytes(&bytes, path, options)
     }
 

@@ -244,6 +244,12 @@ pub enum MapError {
         /// Its value.
         value: f64,
     },
+    /// Reading was cancelled from another thread ([`LoadOptions::cancel`](super::LoadOptions)).
+    #[error("{path}: reading cancelled")]
+    Cancelled {
+        /// The file being read.
+        path: PathBuf,
+    },
     /// A clearance query's range is NaN or negative.
     #[error("clearance range {value} m must be >= 0 (or infinite)")]
     BadClearanceRange {
@@ -276,7 +282,8 @@ impl MapError {
             | BadSample { path, .. }
             | BadImageSize { path, .. }
             | Png { path, .. }
-            | PngEncode { path, .. } => Some(path),
+            | PngEncode { path, .. }
+            | Cancelled { path } => Some(path),
             MissingImage { yaml, .. } => Some(yaml),
             CellCount { .. }
             | OutlineTooShort { .. }

@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
-use super::{Interpretation, LoadOptions, MapError, MapMode, Occupancy, OccupancyMap};
+use super::{
+    Interpretation, LoadOptions, MapError, MapMode, Occupancy, OccupancyMap, cancelled_in,
+};
+use crate::cancel::Cancel;
 
 /// A decoded map image, rows already flipped (row 0 = south).
 pub(crate) struct Decoded {
@@ -144,30 +147,41 @@ fn check_size(path: &Path, w: u64, h: u64, options: &LoadOptions) -> Result<(), 
     Ok(())
 }
 
-/// Collects classified rows in image order, then flips them.
+/// Collects classified rows in image order, then flips them; polls the cancel flag once
+/// a row.
 struct Sink<'a> {
     classifier: Classifier,
     width: usize,
     cells: Vec<Occupancy>,
     values: Option<Vec<i8>>,
     rows: usize,
-    _path: &'a Path,
+    path: &'a Path,
+    cancel: Cancel<'a>,
 }
 
 impl<'a> Sink<'a> {
-    fn new(kind: PixelKind, interp: &Interpretation, width: usize, path: &'a Path) -> Self {
+    fn new(
+        kind: PixelKind,
+        interp: &Interpretation,
+        width: usize,
+        path: &'a Path,
+        cancel: Cancel<'a>,
+    ) -> Self {
         Sink {
             classifier: Classifier::new(kind, interp),
             width,
             cells: Vec::new(),
             values: (interp.mode != MapMode::Trinary).then(Vec::new),
             rows: 0,
-            _path: path,
+            path,
+            cancel,
         }
     }
 
-    /// One image row of 8-bit samples, `channels × width` bytes.
-    fn row(&mut self, data: &[u8]) {
+    /// One image row of 8-bit samples, `channels × width` bytes; `Cancelled` if the flag
+    /// is raised.
+    fn row(&mut self, data: &[u8]) -> Result<(), MapError> {
+        cancelled_in(self.path, self.cancel)?;
         let ch = self.classifier.kind.channels();
         self.cells.reserve(self.width);
         if let Some(v) = &mut self.values {
@@ -181,20 +195,22 @@ impl<'a> Sink<'a> {
             }
         }
         self.rows += 1;
+        Ok(())
     }
 
-    fn finish(mut self, width: u32, height: u32) -> Decoded {
+    fn finish(mut self, width: u32, height: u32) -> Result<Decoded, MapError> {
+        cancelled_in(self.path, self.cancel)?;
         let w = self.width;
         flip_rows(&mut self.cells, w);
         if let Some(v) = &mut self.values {
             flip_rows(v, w);
         }
-        Decoded {
+        Ok(Decoded {
             width,
             height,
             cells: self.cells,
             values: self.values,
-        }
+        })
     }
 }
 
@@ -272,7 +288,7 @@ fn decode_png(
     };
     let width = w as usize;
     let line = width * kind.channels();
-    let mut sink = Sink::new(kind, interp, width, path);
+    let mut sink = Sink::new(kind, interp, width, path, options.cancel);
     if interlaced {
         // Adam7 needs the whole frame; bound the buffer.
         let size = reader.output_buffer_size().unwrap_or(usize::MAX);
@@ -282,6 +298,8 @@ fn decode_png(
                 reason: format!("interlaced PNG of {size} bytes is above the 256 MiB limit"),
             });
         }
+        // the png crate decodes an interlaced frame in one call: polled before and after
+        cancelled_in(path, options.cancel)?;
         let mut buf = vec![0u8; size];
         let info = reader.next_frame(&mut buf).map_err(png_err)?;
         for r in 0..h as usize {
@@ -291,7 +309,7 @@ fn decode_png(
                 expected: line * h as usize,
                 actual: buf.len(),
             })?;
-            sink.row(row);
+            sink.row(row)?;
         }
     } else {
         while sink.rows < h as usize {
@@ -305,7 +323,7 @@ fn decode_png(
                             actual: data.len(),
                         });
                     }
-                    sink.row(data);
+                    sink.row(data)?;
                 }
                 None => {
                     return Err(MapError::Truncated {
@@ -317,7 +335,7 @@ fn decode_png(
             }
         }
     }
-    Ok(sink.finish(w, h))
+    sink.finish(w, h)
 }
 
 /// A cursor over PGM text: whitespace and `#` comments between tokens.
@@ -413,7 +431,7 @@ fn decode_pgm(
         value,
         maxval,
     };
-    let mut sink = Sink::new(PixelKind::Gray, interp, w, path);
+    let mut sink = Sink::new(PixelKind::Gray, interp, w, path, options.cancel);
     let mut row = Vec::with_capacity(w);
     if plain {
         let mut count = 0usize;
@@ -435,7 +453,7 @@ fn decode_pgm(
             row.push(scale(v as u32));
             count += 1;
             if row.len() == w {
-                sink.row(&row);
+                sink.row(&row)?;
                 row.clear();
             }
         }
@@ -479,10 +497,10 @@ fn decode_pgm(
                 }
                 row.push(scale(v));
             }
-            sink.row(&row);
+            sink.row(&row)?;
         }
     }
-    Ok(sink.finish(w as u32, h as u32))
+    sink.finish(w as u32, h as u32)
 }
 
 /// The map as 8-bit grey PNG in map_saver levels, north row first.

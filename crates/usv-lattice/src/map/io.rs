@@ -4,7 +4,8 @@ use std::path::{Path, PathBuf};
 
 use super::{
     Interpretation, LoadOptions, MAX_IMAGE_FILE_BYTES, MapError, OccupancyMap, Origin, RosMapYaml,
-    check_interpretation, check_origin, check_resolution, image, read_capped,
+    cancelled_in, check_interpretation, check_origin, check_resolution, image,
+    read_capped_cancellable,
 };
 
 impl OccupancyMap {
@@ -14,12 +15,14 @@ impl OccupancyMap {
         Self::load_ros_yaml_with(path, &LoadOptions::default())
     }
 
-    /// As [`Self::load_ros_yaml`], with explicit options.
+    /// As [`Self::load_ros_yaml`], with explicit options (among them the cancel flag,
+    /// polled through the image and the cost image).
     pub fn load_ros_yaml_with(
         path: impl AsRef<Path>,
         options: &LoadOptions,
     ) -> Result<Self, MapError> {
         let path = path.as_ref();
+        cancelled_in(path, options.cancel)?;
         let meta = RosMapYaml::load(path)?;
         let image = meta.image_path(path);
         if !image.exists() {
@@ -74,7 +77,7 @@ impl OccupancyMap {
         check_resolution(path, resolution_m)?;
         check_origin(path, origin)?;
         check_interpretation(path, interpretation)?;
-        let bytes = read_capped(path, MAX_IMAGE_FILE_BYTES)?;
+        let bytes = read_capped_cancellable(path, MAX_IMAGE_FILE_BYTES, options.cancel)?;
         Self::from_image_bytes(&bytes, path, resolution_m, origin, interpretation, options)
     }
 
@@ -92,6 +95,7 @@ impl OccupancyMap {
         check_origin(name, origin)?;
         check_interpretation(name, interpretation)?;
         let decoded = image::decode(bytes, name, interpretation, options)?;
+        // each pass over the cells below is one linear sweep: polled between them
         let mut map = Self::build(
             decoded.width,
             decoded.height,
@@ -101,8 +105,10 @@ impl OccupancyMap {
             decoded.values,
             options.unknown_is_occupied,
         );
+        cancelled_in(name, options.cancel)?;
         // Scale and raw maps are graded: their values become Nav2 costs.
         map.costs_from_ros_values();
+        cancelled_in(name, options.cancel)?;
         Ok(map)
     }
 

@@ -81,6 +81,8 @@ pub mod scenes;
 
 use std::path::Path;
 
+use crate::cancel::Cancel;
+
 pub use cost::{
     INSCRIBED_COST, LETHAL_COST, MAX_TRAVERSABLE_COST, UNKNOWN_COST, cost_of_ros_value,
     inflation_cost,
@@ -209,22 +211,38 @@ impl Default for Interpretation {
 }
 
 /// Limits and policies of the readers.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LoadOptions {
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_lattice::cancel::Cancel;
+/// use usv_lattice::map::{LoadOptions, MapError, OccupancyMap};
+/// let raised = AtomicBool::new(true);
+/// let options = LoadOptions { cancel: Cancel::new(Some(&raised)), ..LoadOptions::default() };
+/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../maps/canal.yaml");
+/// let e = OccupancyMap::load_ros_yaml_with(path, &options).unwrap_err();
+/// assert!(matches!(e, MapError::Cancelled { .. }), "{e}");
+/// ```
+#[derive(Debug, Clone, Copy)]
+pub struct LoadOptions<'a> {
     /// Count unknown cells as obstacles (default true).
     pub unknown_is_occupied: bool,
     /// Largest width or height accepted, checked before any allocation (default 20 000).
     pub max_side: u32,
     /// Largest number of cells accepted (default 100 M, i.e. 10 000 × 10 000).
     pub max_cells: usize,
+    /// Raised by another thread to stop reading with [`MapError::Cancelled`]: polled per
+    /// MiB read, per image row decoded and between the passes over the cells (default:
+    /// never).
+    pub cancel: Cancel<'a>,
 }
 
-impl Default for LoadOptions {
+impl Default for LoadOptions<'_> {
     fn default() -> Self {
         LoadOptions {
             unknown_is_occupied: true,
             max_side: 20_000,
             max_cells: 100_000_000,
+            cancel: Cancel::NEVER,
         }
     }
 }
@@ -303,7 +321,20 @@ pub(crate) fn check_interpretation(path: &Path, i: &Interpretation) -> Result<()
 }
 
 pub(crate) fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, MapError> {
+    read_capped_cancellable(path, limit, Cancel::NEVER)
+}
+
+/// Bytes read per poll of the flag (about a millisecond from the page cache).
+const READ_CHUNK_BYTES: u64 = 1 << 20;
+
+/// As [`read_capped`], polling `cancel` once per MiB read.
+pub(crate) fn read_capped_cancellable(
+    path: &Path,
+    limit: u64,
+    cancel: Cancel<'_>,
+) -> Result<Vec<u8>, MapError> {
     use std::io::Read;
+    cancelled_in(path, cancel)?;
     let io = |source| MapError::Io {
         path: path.to_path_buf(),
         source,
@@ -319,7 +350,18 @@ pub(crate) fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, MapError> 
     }
     let mut data = Vec::with_capacity(bytes as usize);
     // `take` guards against a file that grows while it is read.
-    file.take(limit + 1).read_to_end(&mut data).map_err(io)?;
+    let mut file = file.take(limit + 1);
+    loop {
+        let before = data.len();
+        (&mut file)
+            .take(READ_CHUNK_BYTES)
+            .read_to_end(&mut data)
+            .map_err(io)?;
+        cancelled_in(path, cancel)?;
+        if data.len() == before {
+            break;
+        }
+    }
     if data.len() as u64 > limit {
         return Err(MapError::FileTooLarge {
             path: path.to_path_buf(),
@@ -328,6 +370,39 @@ pub(crate) fn read_capped(path: &Path, limit: u64) -> Result<Vec<u8>, MapError> 
         });
     }
     Ok(data)
+}
+
+/// Values of an image or array held north row first (rows of `width`), as the map holds
+/// them (south row first), each through `cell`; `Cancelled` once `cancel` is raised
+/// (polled once a row).
+///
+/// ```
+/// use usv_lattice::cancel::Cancel;
+/// use usv_lattice::map::south_first_rows;
+/// let rows = south_first_rows(&[1, 2, 3, 4], 2, |&v| v * 10, Cancel::NEVER).unwrap();
+/// assert_eq!(rows, vec![30, 40, 10, 20]);
+/// ```
+pub fn south_first_rows<T, U>(
+    values: &[T],
+    width: usize,
+    cell: impl Fn(&T) -> U,
+    cancel: Cancel<'_>,
+) -> Result<Vec<U>, crate::cancel::Cancelled> {
+    let mut out = Vec::with_capacity(values.len());
+    for row in values.chunks(width.max(1)).rev() {
+        cancel.check()?;
+        out.extend(row.iter().map(&cell));
+    }
+    cancel.check()?;
+    Ok(out)
+}
+
+/// `Err(MapError::Cancelled)` about `path` if `cancel` is raised.
+#[inline]
+pub(crate) fn cancelled_in(path: &Path, cancel: Cancel<'_>) -> Result<(), MapError> {
+    cancel.check().map_err(|_| MapError::Cancelled {
+        path: path.to_path_buf(),
+    })
 }
 
 impl OccupancyMap {

@@ -10,6 +10,7 @@
 use thiserror::Error;
 
 use super::symmetry::GridSymmetry;
+use crate::cancel::Cancel;
 
 /// A free-space table could not be read, or does not belong to a lattice.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -44,6 +45,9 @@ pub enum TableError {
     /// A header field or the symmetry data is inconsistent (the field is named).
     #[error("table field `{0}` is out of range")]
     Invalid(&'static str),
+    /// Reading was cancelled from another thread ([`FreeSpaceTable::parse_cancellable`]).
+    #[error("reading the table cancelled")]
+    Cancelled,
 }
 
 const MAGIC: &[u8; 8] = b"USVHTAB\0";
@@ -53,14 +57,24 @@ const HEADER: usize = 48;
 /// Largest window radius (lattice cells) a table may have.
 pub(crate) const MAX_RADIUS: u32 = 1 << 12;
 
+const FNV_OFFSET: u64 = 0xcbf2_9ce4_8422_2325;
+
 fn fnv(bytes: &[u8]) -> u64 {
-    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    fnv_more(FNV_OFFSET, bytes)
+}
+
+/// FNV-1a continued over `bytes` from the hash `h` of what came before.
+fn fnv_more(mut h: u64, bytes: &[u8]) -> u64 {
     for &b in bytes {
         h ^= u64::from(b);
         h = h.wrapping_mul(0x0100_0000_01b3);
     }
     h
 }
+
+/// Bytes of a table checksummed or decoded per poll of the cancel flag (about a
+/// millisecond).
+const POLL_BYTES: usize = 1 << 20;
 
 /// The grid symmetries by index (the order of [`GridSymmetry::all`]; 0 is the identity).
 pub(crate) const SYMMETRIES: [GridSymmetry; 8] = {
@@ -249,6 +263,23 @@ impl FreeSpaceTable {
     /// the consistency of its symmetry data, but not which lattice it belongs to (use
     /// [`Self::check`] before planning with it).
     pub fn parse(bytes: &[u8]) -> Result<Self, TableError> {
+        Self::parse_cancellable(bytes, Cancel::NEVER)
+    }
+
+    /// As [`Self::parse`], stopping with [`TableError::Cancelled`] once `cancel` is raised
+    /// (polled once per MiB checksummed and per MiB of values decoded).
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_lattice::cancel::Cancel;
+    /// use usv_lattice::search::{FreeSpaceTable, TableError};
+    /// let raised = AtomicBool::new(true);
+    /// let e = FreeSpaceTable::parse_cancellable(b"USVHTAB\0", Cancel::new(Some(&raised)));
+    /// assert_eq!(e.unwrap_err(), TableError::Cancelled);
+    /// ```
+    pub fn parse_cancellable(bytes: &[u8], cancel: Cancel<'_>) -> Result<Self, TableError> {
+        let poll = || cancel.check().map_err(|_| TableError::Cancelled);
+        poll()?;
         if bytes.len() < 12 {
             return Err(TableError::Truncated {
                 expected: HEADER + 8,
@@ -312,7 +343,12 @@ impl FreeSpaceTable {
         }
         let body = &bytes[..expected - 8];
         let sum = u64::from_le_bytes(bytes[expected - 8..].try_into().expect("8 bytes"));
-        if fnv(body) != sum {
+        let mut h = FNV_OFFSET;
+        for chunk in body.chunks(POLL_BYTES) {
+            poll()?;
+            h = fnv_more(h, chunk);
+        }
+        if h != sum {
             return Err(TableError::Checksum);
         }
         let mut at = HEADER;
@@ -368,9 +404,15 @@ impl FreeSpaceTable {
             }
         }
         let mut values = Vec::with_capacity(count);
-        for c in body[at..].chunks_exact(2) {
-            values.push(u16::from_le_bytes([c[0], c[1]]));
+        for chunk in body[at..].chunks(POLL_BYTES) {
+            poll()?;
+            values.extend(
+                chunk
+                    .chunks_exact(2)
+                    .map(|c| u16::from_le_bytes([c[0], c[1]])),
+            );
         }
+        poll()?;
         Ok(Self {
             radius: radius as i32,
             cells: cells as i32,

@@ -126,7 +126,7 @@ pub fn read_usvp_contents(bytes: &[u8]) -> Result<UsvpContents, FormatError> {
 }
 
 /// As [`read_usvp_contents`], stopping with [`FormatError::Cancelled`] once `cancel` is
-/// raised (polled per section, per primitive and before the free-space table).
+/// raised (polled per section, per primitive and per MiB of the free-space table).
 ///
 /// ```
 /// use std::sync::atomic::AtomicBool;
@@ -380,8 +380,9 @@ pub fn read_usvp_contents_cancellable(
     if let Some((b, base)) = heur
         && b.starts_with(b"USVHTAB\0")
     {
-        match FreeSpaceTable::parse(b) {
+        match FreeSpaceTable::parse_cancellable(b, cancel) {
             Ok(t) => free_space = Some(Arc::new(t)),
+            Err(TableError::Cancelled) => return Err(FormatError::Cancelled),
             // A table version this reader does not know: kept as bytes only.
             Err(TableError::Version(_)) => {}
             Err(e) => {
