@@ -7,7 +7,7 @@ use clap::Args;
 
 use usv_engine::bundled;
 use usv_engine::compare::{self, CompareOptions};
-use usv_engine::files::read_file;
+use usv_engine::files::read_file_cancellable;
 use usv_engine::output::apf::write_text;
 use usv_engine::output::refuse_existing;
 
@@ -57,8 +57,10 @@ pub fn run(args: &CompareArgs) -> Result<u8, CliError> {
     let options = CompareOptions {
         pairs_per_map: args.pairs,
         seed: args.seed,
+        // Ctrl-C stops the comparison with the cancelled exit code, writing nothing
         lattice: usv_engine::PlanOptions {
             time_limit_s: Some(args.time_limit),
+            cancel: Some(super::plan::ctrl_c_flag()),
             ..usv_engine::PlanOptions::default()
         },
         follow: !args.no_follow,
@@ -80,7 +82,7 @@ pub fn run(args: &CompareArgs) -> Result<u8, CliError> {
         maps.retain(|m| args.maps.iter().any(|n| n == m.name));
     }
     let set = match &args.primitives {
-        Some(p) => read_file(p, None)?,
+        Some(p) => read_file_cancellable(p, None, options.lattice.cancel.as_deref())?,
         None => bundled::gunnerus_primitives()?,
     };
     let result = compare::compare(&maps, &set, &options, |name| {
@@ -96,7 +98,10 @@ pub fn run(args: &CompareArgs) -> Result<u8, CliError> {
         write_text(p, &table)?;
     }
     if let Some(p) = &args.svg {
-        let mut panels: Vec<_> = compare::thesis_panel(&maps, &set)?.into_iter().collect();
+        let mut panels: Vec<_> =
+            compare::thesis_panel_cancellable(&maps, &set, options.lattice.cancel.as_ref())?
+                .into_iter()
+                .collect();
         panels.extend(result.stuck_panels(2));
         write_text(p, &compare::figure_svg(&panels, &maps)?)?;
     }

@@ -6,11 +6,11 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use usv_engine::bundled;
 use usv_engine::encounters::{self, AmongTraffic, CasePlanner, IgnoreTraffic, SuiteOptions};
-use usv_engine::files::read_file;
+use usv_engine::files::read_file_cancellable;
 use usv_engine::output::apf::write_text;
 use usv_engine::output::refuse_existing;
+use usv_engine::{PlanOptions, bundled};
 
 use super::{CliError, exit};
 
@@ -57,7 +57,10 @@ pub fn run(args: &EncountersArgs) -> Result<u8, CliError> {
     {
         refuse_existing(path, args.force)?;
     }
+    // Ctrl-C from here on stops the suite with the cancelled exit code, writing no table
+    let cancel = super::plan::ctrl_c_flag();
     let options = SuiteOptions {
+        cancel: Some(cancel.clone()),
         closed_loop: args.closed_loop,
         replan_period_s: args.replan_period,
         mcap_dir: args.mcap_dir.clone(),
@@ -67,10 +70,18 @@ pub fn run(args: &EncountersArgs) -> Result<u8, CliError> {
     // checked before the primitives load and the cases run
     options.validate()?;
     let set = match &args.primitives {
-        Some(p) => read_file(p, None)?,
+        Some(p) => read_file_cancellable(p, None, Some(&cancel))?,
         None => bundled::gunnerus_primitives()?,
     };
-    let (among, blind) = (AmongTraffic::default(), IgnoreTraffic::default());
+    let plan = PlanOptions {
+        cancel: Some(cancel),
+        ..PlanOptions::default()
+    };
+    let among = AmongTraffic {
+        options: plan.clone(),
+        ..AmongTraffic::default()
+    };
+    let blind = IgnoreTraffic { options: plan };
     let case_planner: &dyn CasePlanner = if args.baseline { &blind } else { &among };
     let rows = encounters::run_dir(&args.cases, &set, case_planner, &options)?;
     let table = encounters::markdown(&rows);

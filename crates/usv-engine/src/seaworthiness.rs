@@ -22,6 +22,8 @@
 //! ```
 
 use std::f64::consts::TAU;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 use rayon::prelude::*;
 use serde::Serialize;
@@ -61,6 +63,29 @@ pub struct SuiteOptions {
     pub wind_m_s: f64,
     /// Current speed of the windy condition (m/s).
     pub current_m_s: f64,
+    /// Raised by another thread to stop the draw or the sails with the cancelled error
+    /// ([`crate::Error::Cancelled`]): passed to the planners' preparation, the searches
+    /// and the sails.
+    pub cancel: Option<Arc<AtomicBool>>,
+}
+
+impl SuiteOptions {
+    fn plan_options(&self) -> PlanOptions {
+        PlanOptions {
+            max_expansions: Some(self.plan_max_expansions),
+            cancel: self.cancel.clone(),
+            ..PlanOptions::default()
+        }
+    }
+
+    fn planner(&self, map: &OccupancyMap, set: &PrimitiveSet) -> Result<Planner> {
+        Planner::new_cancellable(
+            map.clone(),
+            set.clone(),
+            &self.planner,
+            self.cancel.as_deref(),
+        )
+    }
 }
 
 impl Default for SuiteOptions {
@@ -75,6 +100,7 @@ impl Default for SuiteOptions {
             follower: FollowerConfig::default(),
             wind_m_s: 10.0,
             current_m_s: 0.5,
+            cancel: None,
         }
     }
 }
@@ -138,13 +164,10 @@ pub fn draw_cases(
     let mut rng = SplitMix64::new(options.seed);
     let mut cases = Vec::new();
     let mut unplannable = 0;
-    let plan_options = PlanOptions {
-        max_expansions: Some(options.plan_max_expansions),
-        ..PlanOptions::default()
-    };
+    let plan_options = options.plan_options();
     for (index, (_, map)) in maps.iter().enumerate() {
         let field = map.distance_field(Outside::Occupied);
-        let planner = Planner::new(map.clone(), set.clone(), &options.planner)?;
+        let planner = options.planner(map, set)?;
         let (w, h) = (map.width() as usize, map.height() as usize);
         // a map without such clearance anywhere (a narrow canal) gives up after 10 000 draws
         let pose = |rng: &mut SplitMix64| {
@@ -169,9 +192,14 @@ pub fn draw_cases(
             if (start.x_m - goal.x_m).hypot(start.y_m - goal.y_m) < options.min_distance_m {
                 continue;
             }
-            if planner.plan(&start, &goal, &plan_options).is_err() {
-                unplannable += 1;
-                continue;
+            match planner.plan(&start, &goal, &plan_options) {
+                // not unplannable: the draw stops
+                Err(e) if e.kind() == crate::ErrorKind::Cancelled => return Err(e),
+                Err(_) => {
+                    unplannable += 1;
+                    continue;
+                }
+                Ok(_) => {}
             }
             cases.push(SuiteCase {
                 map: index,
@@ -197,12 +225,9 @@ pub fn sail_cases(
 ) -> Result<Vec<SuiteRow>> {
     let planners = maps
         .iter()
-        .map(|(_, m)| Planner::new(m.clone(), set.clone(), &options.planner))
+        .map(|(_, m)| options.planner(m, set))
         .collect::<Result<Vec<_>>>()?;
-    let plan_options = PlanOptions {
-        max_expansions: Some(options.plan_max_expansions),
-        ..PlanOptions::default()
-    };
+    let plan_options = options.plan_options();
     let rows: Vec<Result<Vec<SuiteRow>>> = cases
         .cases
         .par_iter()
@@ -226,6 +251,7 @@ pub fn sail_cases(
                     let follow = FollowOptions {
                         follower: options.follower.clone(),
                         environment,
+                        cancel: options.cancel.clone(),
                         ..FollowOptions::default()
                     };
                     let run = sail_planned(

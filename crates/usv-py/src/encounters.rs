@@ -4,14 +4,14 @@ use std::path::PathBuf;
 
 use pyo3::prelude::*;
 
-use usv_engine::bundled;
 use usv_engine::encounters::{
     self as suite, AmongTraffic, CasePlanner, IgnoreTraffic, SuiteOptions,
 };
+use usv_engine::{PlanOptions, bundled};
 
 use crate::errors::to_py;
 use crate::primitives::PyPrimitiveSet;
-use crate::run::without_gil;
+use crate::run::interruptible;
 
 /// Runs the encounter suite of a folder of case files; one dict per case (the CLI's
 /// `usv encounters --json` rows: collisions, min_cpa_m, time_to_cpa_s, compliance_score,
@@ -44,9 +44,22 @@ pub fn encounters(
         Some(p) => (*p.set).clone(),
         None => bundled::gunnerus_primitives().map_err(to_py)?,
     };
-    let rows = without_gil(py, move || {
-        let (among, blind) = (AmongTraffic::default(), IgnoreTraffic::default());
+    // Without the GIL, and Ctrl-C stops the suite (its maps, planners, plans and sails).
+    let rows = interruptible(py, move |cancel| {
+        let plan = PlanOptions {
+            cancel: Some(cancel.clone()),
+            ..PlanOptions::default()
+        };
+        let among = AmongTraffic {
+            options: plan.clone(),
+            ..AmongTraffic::default()
+        };
+        let blind = IgnoreTraffic { options: plan };
         let planner: &dyn CasePlanner = if baseline { &blind } else { &among };
+        let options = SuiteOptions {
+            cancel: Some(cancel),
+            ..options
+        };
         suite::run_dir(&cases, &set, planner, &options)
     })?
     .map_err(to_py)?;

@@ -160,7 +160,10 @@ impl PySweep {
     /// this is what draws a run on its map. The GIL is released while it runs.
     fn run_track<'py>(&self, py: Python<'py>, run_id: String) -> PyResult<PyTrack<'py>> {
         let sweep = self.sweep.clone();
-        let track = interruptible(py, move |_cancel| sweep.run_track(&run_id))?.map_err(to_py)?;
+        let track = interruptible(py, move |cancel| {
+            sweep.run_track_cancellable(&run_id, Some(&cancel))
+        })?
+        .map_err(to_py)?;
         let sailed = track
             .sailed
             .as_deref()

@@ -42,6 +42,16 @@ pub struct Panel {
 /// same start (heading north) to the scene's suggested goal (310, 460): the thesis' goal
 /// is 16 m from an obstacle, closer than the hull allows.
 pub fn thesis_panel(maps: &[BundledMap], set: &PrimitiveSet) -> Result<Option<Panel>> {
+    thesis_panel_cancellable(maps, set, None)
+}
+
+/// As [`thesis_panel`], stopping with the cancelled error once `cancel` is raised (in the
+/// planner's preparation and its search).
+pub fn thesis_panel_cancellable(
+    maps: &[BundledMap],
+    set: &PrimitiveSet,
+    cancel: Option<&std::sync::Arc<std::sync::atomic::AtomicBool>>,
+) -> Result<Option<Panel>> {
     let Some(m) = maps.iter().find(|m| m.name == "thesis_scene") else {
         return Ok(None);
     };
@@ -53,11 +63,21 @@ pub fn thesis_panel(maps: &[BundledMap], set: &PrimitiveSet) -> Result<Option<Pa
         &MapPose::at_rest(g[0], g[1], 0.0),
         &ApfOptions::default(),
     )?;
-    let planner = Planner::new(m.map.clone(), set.clone(), &PlannerOptions::default())?;
-    let lattice = planner
-        .plan(&start, &m.scenario.goal, &PlanOptions::default())
-        .map(|p| p.poses.iter().map(|q| [q.x_m, q.y_m]).collect())
-        .unwrap_or_default();
+    let planner = Planner::new_cancellable(
+        m.map.clone(),
+        set.clone(),
+        &PlannerOptions::default(),
+        cancel.map(|c| &**c),
+    )?;
+    let options = PlanOptions {
+        cancel: cancel.cloned(),
+        ..PlanOptions::default()
+    };
+    let lattice = match planner.plan(&start, &m.scenario.goal, &options) {
+        Ok(p) => p.poses.iter().map(|q| [q.x_m, q.y_m]).collect(),
+        Err(e) if e.kind() == crate::ErrorKind::Cancelled => return Err(e),
+        Err(_) => Vec::new(),
+    };
     let stuck_at = match field.outcome {
         ApfOutcome::Stuck { x_m, y_m, .. } => Some([x_m, y_m]),
         _ => None,

@@ -18,7 +18,7 @@ mod pairs;
 mod table;
 pub use table::{Summary, summarise};
 
-pub use figure::{Panel, figure_svg, thesis_panel};
+pub use figure::{Panel, figure_svg, thesis_panel, thesis_panel_cancellable};
 pub use pairs::{Pair, SplitMix64, map_seed, sample_pairs};
 
 use rayon::prelude::*;
@@ -54,7 +54,10 @@ pub struct CompareOptions {
     pub apf: ApfOptions,
     /// Also descend the field with the set's turning limit (its tightest curvature).
     pub kinematic: bool,
-    /// The lattice planner's search (the time limit keeps a hard pair from stalling).
+    /// The lattice planner's search (the time limit keeps a hard pair from stalling). Its
+    /// cancel flag stops the whole comparison with [`Error::Cancelled`]: checked before
+    /// each map and after its pairs, and passed to the planner's preparation, the
+    /// searches and the sails.
     pub lattice: PlanOptions,
     /// Sail the paths that reach their goal (with the shipped vessel, calm).
     pub follow: bool,
@@ -213,9 +216,18 @@ pub fn compare(
     let model = Model::new(Vessel::gunnerus())?;
     let footprint = set.spec.footprint.clone();
     let mut results = Vec::new();
+    let flag = options.lattice.cancel.as_deref();
+    let check_cancel = || match flag {
+        Some(c) if c.load(std::sync::atomic::Ordering::Relaxed) => Err(Error::Cancelled {
+            during: "comparing the planners",
+        }),
+        _ => Ok(()),
+    };
     for m in maps {
+        check_cancel()?;
         progress(m.name);
-        let planner = Planner::new(m.map.clone(), set.clone(), &PlannerOptions::default())?;
+        let planner =
+            Planner::new_cancellable(m.map.clone(), set.clone(), &PlannerOptions::default(), flag)?;
         let (w, h) = m.map.size_m();
         let pairs = sample_pairs(
             &m.map,
@@ -282,6 +294,8 @@ pub fn compare(
                 }
             })
             .collect();
+        // a cancelled search or sail made a row that is not the answer
+        check_cancel()?;
         results.extend(rows);
     }
     Ok(Comparison {
@@ -325,7 +339,10 @@ fn lattice_attempt(
                         &path,
                         pair.goal,
                         &m.map,
-                        &FollowOptions::default(),
+                        &FollowOptions {
+                            cancel: options.lattice.cancel.clone(),
+                            ..FollowOptions::default()
+                        },
                     )
                     .ok()
                     .map(|run| sailed(&run))

@@ -6,7 +6,8 @@ use std::sync::{Arc, Mutex};
 
 use usv_dynamics::model::Model;
 use usv_dynamics::vessel::Vessel;
-use usv_lattice::map::OccupancyMap;
+use usv_lattice::cancel::Cancel;
+use usv_lattice::map::{LoadOptions, OccupancyMap};
 use usv_lattice::primitive::PrimitiveSet;
 
 use crate::encounters::case::Case;
@@ -15,22 +16,30 @@ use crate::error::{Error, Result};
 use crate::planner::Planner;
 
 /// Runs every case of `dir` (`*.json`, by name) with `set` on each case's map (one planner
-/// per map), sailing the Gunnerus model in closed loop if `options` asks.
+/// per map), sailing the Gunnerus model in closed loop if `options` asks; its cancel flag
+/// stops the reading of a map and the preparation of a planner too.
 pub fn run_dir(
     dir: &Path,
     set: &PrimitiveSet,
     case_planner: &dyn CasePlanner,
     options: &SuiteOptions,
 ) -> Result<Vec<CaseResult>> {
+    options.check_cancel()?;
     let cases = Case::load_dir(dir)?;
+    let flag = options.cancel.as_deref();
     let planners: Mutex<BTreeMap<PathBuf, Arc<Planner>>> = Mutex::new(BTreeMap::new());
     let planner_for = |case: &Case| -> Result<Arc<Planner>> {
         let mut planners = planners.lock().unwrap_or_else(|p| p.into_inner());
         if let Some(p) = planners.get(&case.map_path) {
             return Ok(Arc::clone(p));
         }
-        let map = OccupancyMap::load_ros_yaml(&case.map_path)?;
-        let p = Arc::new(Planner::new(map, set.clone(), &options.planner_options)?);
+        let load = LoadOptions {
+            cancel: Cancel::new(flag),
+            ..LoadOptions::default()
+        };
+        let map = OccupancyMap::load_ros_yaml_with(&case.map_path, &load)?;
+        let p = Planner::new_cancellable(map, set.clone(), &options.planner_options, flag)?;
+        let p = Arc::new(p);
         planners.insert(case.map_path.clone(), Arc::clone(&p));
         Ok(p)
     };

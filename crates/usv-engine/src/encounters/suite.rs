@@ -9,6 +9,8 @@
 //! it does not see them).
 
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use serde::{Deserialize, Serialize};
@@ -141,7 +143,15 @@ pub struct SuiteOptions {
     pub mcap_dir: Option<PathBuf>,
     /// Replace logs that exist in `mcap_dir` (else they are refused before the suite runs).
     pub replace: bool,
+    /// Raised by another thread (Ctrl-C) to stop the suite with [`Error::Cancelled`]:
+    /// checked before each case, and passed to the maps' reading, the planners'
+    /// preparation, the static plans and the closed-loop sails. A [`CasePlanner`]'s own
+    /// searches stop if its options carry the same flag (the faces give them it).
+    pub cancel: Option<Arc<AtomicBool>>,
 }
+
+/// The phase named when the suite is cancelled.
+pub(crate) const RUNNING_THE_SUITE: &str = "running the encounter suite";
 
 impl Default for SuiteOptions {
     fn default() -> Self {
@@ -153,6 +163,7 @@ impl Default for SuiteOptions {
             planner_options: PlannerOptions::default(),
             mcap_dir: None,
             replace: false,
+            cancel: None,
         }
     }
 }
@@ -172,6 +183,27 @@ impl SuiteOptions {
         self.follow.validate()?;
         self.plan_options.validate()?;
         self.planner_options.validate()
+    }
+
+    /// [`Error::Cancelled`] if [`Self::cancel`] is raised.
+    pub fn check_cancel(&self) -> Result<()> {
+        match &self.cancel {
+            Some(c) if c.load(Ordering::Relaxed) => Err(Error::Cancelled {
+                during: RUNNING_THE_SUITE,
+            }),
+            _ => Ok(()),
+        }
+    }
+
+    /// The static plans' options, with the suite's cancel flag.
+    fn plan_options(&self) -> PlanOptions {
+        PlanOptions {
+            cancel: self
+                .cancel
+                .clone()
+                .or_else(|| self.plan_options.cancel.clone()),
+            ..self.plan_options.clone()
+        }
     }
 
     /// The logs of case `name` in [`SuiteOptions::mcap_dir`]: the plan's, the closed
@@ -274,7 +306,8 @@ pub fn run_case(
         .iter()
         .map(|d| d.short().to_string())
         .collect();
-    let static_plan = planner.plan(&case.start, &case.goal, &options.plan_options)?;
+    options.check_cancel()?;
+    let static_plan = planner.plan(&case.start, &case.goal, &options.plan_options())?;
     let mut row = CaseResult {
         case: case.name.clone(),
         planner: case_planner.name().to_string(),
@@ -302,6 +335,8 @@ pub fn run_case(
         0.0,
     ) {
         Ok(p) => p,
+        // a cancelled search is no row: the suite stops
+        Err(e) if e.kind() == crate::ErrorKind::Cancelled => return Err(e),
         Err(e) => {
             row.error = Some(e.to_string());
             row.planning_time_s = started.elapsed().as_secs_f64();
@@ -391,6 +426,10 @@ pub fn sail_among(
 ) -> Result<SailedAmong> {
     let own_hull = planner.primitive_set().spec.footprint.polygon_m.clone();
     let mut follow = options.follow.clone();
+    if options.cancel.is_some() {
+        follow.cancel = options.cancel.clone();
+    }
+    let plan_options = options.plan_options();
     follow.replan = Some(ReplanOptions {
         period_s: Some(options.replan_period_s),
         ..follow.replan.unwrap_or_default()
@@ -409,7 +448,7 @@ pub fn sail_among(
         model,
         planner,
         planner_options: &options.planner_options,
-        plan_options: &options.plan_options,
+        plan_options: &plan_options,
         plan,
         goal,
         map,
@@ -500,15 +539,18 @@ pub fn run_suite(
     options: &SuiteOptions,
 ) -> Result<Vec<CaseResult>> {
     options.validate()?;
+    options.check_cancel()?;
     refuse_existing_logs(cases, options)?;
     let mut rows = Vec::with_capacity(cases.len());
     for case in cases {
+        options.check_cancel()?;
         let planner = planner_for(case)?;
         rows.push(run_case(case, &planner, case_planner, model, options)?);
     }
     if options.closed_loop {
         for (name, d) in standard_deviations() {
             if let Some(case) = cases.iter().find(|c| c.name == name) {
+                options.check_cancel()?;
                 let deviating = case.with_deviation(&d)?;
                 let planner = planner_for(&deviating)?;
                 rows.push(run_case(

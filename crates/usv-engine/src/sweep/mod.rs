@@ -46,7 +46,7 @@ pub use traffic::TrafficCase;
 use std::collections::HashSet;
 use std::path::Path;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
 use rayon::prelude::*;
 
@@ -104,8 +104,11 @@ pub struct Sweep {
     plan_options: PlanOptions,
     follow_options: Option<FollowOptions>,
     models: Vec<std::result::Result<Model, String>>,
-    /// One planner per map × set, built by the first job that needs it.
+    /// One planner per map × set, built by the first job that needs it (a cancelled
+    /// build is not kept: the next run builds it again).
     planners: Vec<OnceLock<std::result::Result<Planner, (ErrorKind, String)>>>,
+    /// Held while a planner of [`Self::planners`] is built, so it is built once.
+    building: Vec<Mutex<()>>,
 }
 
 /// How to run a sweep.
@@ -247,6 +250,9 @@ impl Sweep {
         let planners = (0..inputs.maps.len() * inputs.sets.len())
             .map(|_| OnceLock::new())
             .collect();
+        let building = (0..inputs.maps.len() * inputs.sets.len())
+            .map(|_| Mutex::new(()))
+            .collect();
         Ok(Self {
             spec,
             inputs,
@@ -258,6 +264,7 @@ impl Sweep {
             follow_options,
             models,
             planners,
+            building,
         })
     }
 
@@ -366,15 +373,30 @@ impl Sweep {
             .collect()
     }
 
-    fn planner(&self, job: &Job) -> std::result::Result<&Planner, (ErrorKind, String)> {
+    fn planner(
+        &self,
+        job: &Job,
+        cancel: Option<&Arc<AtomicBool>>,
+    ) -> std::result::Result<&Planner, (ErrorKind, String)> {
         let (map, set) = (&self.inputs.maps[job.map].1, &self.inputs.sets[job.set].1);
-        self.planners[job.map * self.inputs.sets.len() + job.set]
-            .get_or_init(|| {
-                Planner::new(map.clone(), set.clone(), &self.planner_options)
-                    .map_err(|e| (e.kind(), e.to_string()))
-            })
-            .as_ref()
-            .map_err(Clone::clone)
+        let slot = job.map * self.inputs.sets.len() + job.set;
+        let cell = &self.planners[slot];
+        if let Some(built) = cell.get() {
+            return built.as_ref().map_err(Clone::clone);
+        }
+        let _building = self.building[slot]
+            .lock()
+            .unwrap_or_else(|p| p.into_inner());
+        if let Some(built) = cell.get() {
+            return built.as_ref().map_err(Clone::clone);
+        }
+        let flag = cancel.map(|c| &**c);
+        let built = Planner::new_cancellable(map.clone(), set.clone(), &self.planner_options, flag)
+            .map_err(|e| (e.kind(), e.to_string()));
+        if let Err(e @ (ErrorKind::Cancelled, _)) = built {
+            return Err(e);
+        }
+        cell.get_or_init(|| built).as_ref().map_err(Clone::clone)
     }
 
     /// Plans (and sails) job `job`: its full rows (every column of [`COLUMNS`]), or `None`
@@ -391,7 +413,7 @@ impl Sweep {
             row.push(Value::Str(message.into()));
         };
         let mut failed_expansions = None;
-        let planned = self.planner(j).and_then(|planner| {
+        let planned = self.planner(j, cancel).and_then(|planner| {
             planner
                 .plan(&j.start, &j.goal, &plan_options)
                 .map(|p| (planner, p))
@@ -408,6 +430,7 @@ impl Sweep {
         } else {
             self.sails.iter().map(Some).collect()
         };
+        let mut cancelled_sail = false;
         let rows = sails
             .into_iter()
             .zip(&ids)
@@ -440,6 +463,9 @@ impl Sweep {
                     return row;
                 };
                 let sailed = self.sail(j, sail, planner, plan, &plan_options);
+                if matches!(&sailed, Err((ErrorKind::Cancelled, _))) {
+                    cancelled_sail = true;
+                }
                 match sailed {
                     Err((kind, message)) => {
                         failed(&mut row, "sail", kind, &message);
@@ -465,7 +491,8 @@ impl Sweep {
                 row
             })
             .collect();
-        Some(rows)
+        // a job whose sail was cancelled is not finished: its rows are not kept
+        (!cancelled_sail).then_some(rows)
     }
 
     fn sail(
@@ -480,6 +507,7 @@ impl Sweep {
             .as_ref()
             .map_err(|m| (ErrorKind::InvalidInput, m.clone()))?;
         let mut options = self.follow_options.clone().unwrap_or_default();
+        options.cancel = plan_options.cancel.clone();
         options.follower = sail.controller.config(&self.inputs.vessels[sail.vessel].1);
         options.environment = environment_from_compass(Some(sail.wind), Some(sail.current));
         sail_planned(
