@@ -41,6 +41,7 @@ fn image(data: &[u8]) {
         unknown_is_occupied: how & 8 == 0,
         max_side: 4096,
         max_cells: 1 << 18,
+        ..LoadOptions::default()
     };
     let name = Path::new("fuzz-image");
     let Ok(map) = OccupancyMap::from_image_bytes(
