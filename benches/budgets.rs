@@ -8,8 +8,10 @@
 //! heuristic's Dijkstra over the map, the set-up phase) and *warm* with the goal heuristic
 //! kept (the limit ends in the search); then the latency from raising the cancellation flag
 //! (from another thread) to `plan` returning, in the set-up and in the search, and in the
-//! phases around it: reading the shipped set, `Planner::new` on this map, and sailing the
-//! bundled crossing (flag raised at seeded offsets into each phase). Criterion then
+//! phases around it: reading the shipped set, `Planner::new` on this map, sailing the
+//! bundled crossing, reading maps (this map as a ROS map with a cost image, and an
+//! 8000 × 8000 PGM), and the encounter suite (flag raised at seeded offsets into each
+//! phase). Criterion then
 //! times the overshoot of a 50 ms limit per mode (`iter_custom`: the time it reports is the
 //! overshoot alone).
 
@@ -20,7 +22,7 @@ use std::time::{Duration, Instant};
 use criterion::{Criterion, SamplingMode};
 
 use usv_engine::dynamics::{Model, Vessel};
-use usv_engine::files::{read_file, read_file_cancellable};
+use usv_engine::files::{load_map_cancellable, read_file, read_file_cancellable};
 use usv_engine::follow::{self, FollowOptions};
 use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_engine::lattice::search::HeuristicCache;
@@ -331,6 +333,87 @@ fn report_phases(set_path: &std::path::Path, map: &OccupancyMap) {
     println!(
         "sailing the crossing, closed loop (offset 0-50 ms): {}",
         summary(sailing)
+    );
+    report_reading_and_suite(map);
+}
+
+/// Cancellation latency of reading a map (the island map as a ROS map with a graded cost
+/// image, an 8000 × 8000 PGM) and of the encounter suite.
+fn report_reading_and_suite(map: &OccupancyMap) {
+    let dir = std::env::temp_dir().join(format!("usv-bench-budgets-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let costs: Vec<u8> = map
+        .costs()
+        .iter()
+        .enumerate()
+        .map(|(i, &c)| if c == 0 { (i % 97) as u8 } else { c })
+        .collect();
+    let graded = OccupancyMap::from_costs(map.width(), map.height(), 1.0, Origin::default(), costs)
+        .expect("graded map");
+    let yaml = dir.join("islands.yaml");
+    graded.save_ros_yaml(&yaml).expect("map written");
+    let ros: Vec<f64> = offsets(4, 0.0, 60.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                load_map_cancellable(&yaml, None, None, Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "reading the {SIDE} × {SIDE} map as ROS YAML + PNG + cost PNG (offset 0-60 ms): {}",
+        summary(ros)
+    );
+    let side = 8000usize;
+    let mut pgm = format!("P5\n{side} {side}\n255\n").into_bytes();
+    pgm.extend((0..side * side).map(|i| {
+        if (i / 131 + i / side) % 7 == 0 {
+            0u8
+        } else {
+            254
+        }
+    }));
+    let pgm_path = dir.join("large.pgm");
+    std::fs::write(&pgm_path, &pgm).expect("pgm written");
+    drop(pgm);
+    let large: Vec<f64> = offsets(5, 0.0, 200.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                load_map_cancellable(&pgm_path, Some(1.0), None, Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "reading an {side} × {side} PGM (offset 0-200 ms): {}",
+        summary(large)
+    );
+    std::fs::remove_dir_all(&dir).expect("temp dir removed");
+    let cases = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/encounters");
+    let set = usv_engine::bundled::gunnerus_primitives().expect("shipped set");
+    let suite: Vec<f64> = offsets(6, 0.0, 1000.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                let plan = PlanOptions {
+                    cancel: Some(flag.clone()),
+                    ..PlanOptions::default()
+                };
+                let among = usv_engine::encounters::AmongTraffic {
+                    options: plan,
+                    ..Default::default()
+                };
+                let options = usv_engine::encounters::SuiteOptions {
+                    cancel: Some(flag.clone()),
+                    ..Default::default()
+                };
+                usv_engine::encounters::run_dir(&cases, &set, &among, &options).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "the encounter suite, plans among traffic (offset 0-1000 ms): {}",
+        summary(suite)
     );
 }
 

@@ -237,3 +237,59 @@ def test_pickle_round_trip(crossing_map):
     back = pickle.loads(pickle.dumps(m))
     assert back == m and back.origin == m.origin and back.unknown_is_occupied is False
     assert back != crossing_map
+
+
+def _interrupted(call):
+    """Runs `call` with a Ctrl-C (`interrupt_main`) 20 ms in; whether it raised
+    KeyboardInterrupt before returning (`finished` tells an interrupt inside the call from
+    one after it returned)."""
+    import _thread
+    import threading
+    import time
+
+    finished = False
+    timer = threading.Timer(0.02, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+            finished = True
+            time.sleep(5.0)  # a late interrupt lands here, not in another test
+    finally:
+        timer.cancel()
+    return not finished
+
+
+@pytest.fixture(scope="module")
+def large_pgm(tmp_path_factory):
+    # 8000 × 8000 cells (64 MB): reading and decoding take far longer than 20 ms
+    side = 8000
+    cells = np.full((side, side), 254, dtype=np.uint8)
+    cells[::7, :] = 0
+    path = tmp_path_factory.mktemp("large") / "large.pgm"
+    with open(path, "wb") as f:
+        f.write(f"P5\n{side} {side}\n255\n".encode())
+        f.write(cells.tobytes())
+    yaml = path.with_suffix(".yaml")
+    yaml.write_text(
+        "image: large.pgm\nresolution: 1.0\norigin: [0, 0, 0]\nnegate: 0\n"
+        "occupied_thresh: 0.65\nfree_thresh: 0.196\n"
+    )
+    return path, yaml
+
+
+def test_ctrl_c_interrupts_reading_a_map(large_pgm):
+    pgm, yaml = large_pgm
+    assert _interrupted(lambda: usv.Map.from_image(str(pgm), 1.0)), "from_image returned first"
+    assert _interrupted(lambda: usv.Map.from_yaml(str(yaml))), "from_yaml returned first"
+    # Nothing is left broken: the map reads whole afterwards.
+    m = usv.Map.from_yaml(str(yaml))
+    assert (m.width, m.height) == (8000, 8000)
+    assert not m.is_free(0.5, 7999.5) and m.is_free(0.5, 7998.5)
+
+
+def test_ctrl_c_interrupts_building_a_map_from_an_array():
+    cells = np.zeros((12000, 12000), dtype=bool)
+    assert _interrupted(lambda: usv.Map.from_array(cells, 1.0)), "from_array returned first"
+    small = usv.Map.from_array(cells[:10, :10], 1.0)
+    assert (small.width, small.height) == (10, 10)

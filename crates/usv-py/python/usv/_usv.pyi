@@ -231,7 +231,8 @@ class Map:
         path: _StrPath, unknown_is_occupied: bool = True, max_memory_mib: int | None = None
     ) -> Map:
         """Reads a ROS map_server YAML and its PGM/PNG image; `max_memory_mib` refuses a map
-        larger decoded (from the image header, `BudgetExhaustedError`)."""
+        larger decoded (from the image header, `BudgetExhaustedError`). The GIL is released
+        and Ctrl-C stops the reading (`KeyboardInterrupt`)."""
     @staticmethod
     def from_image(
         path: _StrPath,
@@ -240,7 +241,8 @@ class Map:
         unknown_is_occupied: bool = True,
         max_memory_mib: int | None = None,
     ) -> Map:
-        """Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw)."""
+        """Reads a plain PNG/PGM (dark = occupied) with the given cell size and origin (x, y, yaw).
+        The GIL is released and Ctrl-C stops the reading (`KeyboardInterrupt`)."""
     @staticmethod
     def from_array(
         cells: npt.NDArray[np.bool_] | npt.NDArray[np.uint8],
@@ -251,7 +253,8 @@ class Map:
     ) -> Map:
         """From a 2D array: bool (True = occupied), or uint8 read as `semantics` says:
         "occupancy" (0 free, 255 unknown, else occupied) or "costs" (Nav2 costs: 0..252
-        traversable at that cost, 253 inscribed, 254 lethal, 255 unknown)."""
+        traversable at that cost, 253 inscribed, 254 lethal, 255 unknown). Built without
+        the GIL once copied, interruptible by Ctrl-C."""
     def to_array(self) -> npt.NDArray[np.uint8]:
         """(height, width) uint8: 0 free, 100 occupied, 255 unknown."""
     def costs(self) -> npt.NDArray[np.uint8]:
@@ -770,7 +773,8 @@ class Sweep:
         self, run_id: str
     ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64] | None]:
         """Plans the run `run_id` again (and sails it, for a sailed run), as the sweep did:
-        (planned (N, 2) [x_m, y_m], sailed (M, 2) or None), to draw it on its map."""
+        (planned (N, 2) [x_m, y_m], sailed (M, 2) or None), to draw it on its map. The GIL
+        is released and Ctrl-C stops it (`KeyboardInterrupt`)."""
     def run_to_file(
         self,
         output: PathLike[str] | str,
@@ -802,7 +806,8 @@ def encounters(
     plans with the static planner, blind to the targets. With `mcap_dir`, each case's
     Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
     `closed_loop` `<case>.closed_loop.mcap`; existing ones only with `overwrite`). The GIL
-    is released; bad input raises `InvalidInputError`."""
+    is released and Ctrl-C stops the suite (`KeyboardInterrupt`); bad input raises
+    `InvalidInputError`."""
 
 
 @final
