@@ -367,7 +367,7 @@ fn report_reading_and_suite(map: &OccupancyMap) {
     let side = 8000usize;
     let mut pgm = format!("P5\n{side} {side}\n255\n").into_bytes();
     pgm.extend((0..side * side).map(|i| {
-        if (i / 131 + i / side) % 7 == 0 {
+        if (i / 131 + i / side).is_multiple_of(7) {
             0u8
         } else {
             254

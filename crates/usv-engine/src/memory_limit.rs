@@ -74,9 +74,9 @@ pub fn primitive_set_bytes(set: &PrimitiveSet) -> u64 {
 ///
 /// ```
 /// use usv_engine::memory_limit::map_within;
-/// use usv_engine::lattice::map::OccupancyMap;
+/// use usv_engine::lattice::map::{LoadOptions, OccupancyMap};
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../maps/canal.yaml");
-/// let read = |o: &_| OccupancyMap::load_ros_yaml_with(path, o);
+/// let read = |o: &LoadOptions<'_>| OccupancyMap::load_ros_yaml_with(path, o);
 /// assert!(map_within(path.as_ref(), Some(64), read).is_ok());
 /// let err = map_within(path.as_ref(), Some(1), read).unwrap_err();
 /// assert!(err.to_string().contains("memory limit"), "{err}");
@@ -95,9 +95,9 @@ pub fn map_within(
 /// ```
 /// use std::sync::atomic::AtomicBool;
 /// use usv_engine::memory_limit::map_within_cancellable;
-/// use usv_engine::lattice::map::OccupancyMap;
+/// use usv_engine::lattice::map::{LoadOptions, OccupancyMap};
 /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../maps/canal.yaml");
-/// let read = |o: &_| OccupancyMap::load_ros_yaml_with(path, o);
+/// let read = |o: &LoadOptions<'_>| OccupancyMap::load_ros_yaml_with(path, o);
 /// let raised = AtomicBool::new(true);
 /// let err = map_within_cancellable(path.as_ref(), None, Some(&raised), read).unwrap_err();
 /// assert_eq!(err.kind(), usv_engine::ErrorKind::Cancelled);
