@@ -33,9 +33,16 @@ pub struct EulerTrig {
 impl EulerTrig {
     #[inline]
     pub fn new(phi: f64, theta: f64, psi: f64) -> Self {
-        let (sphi, cphi) = phi.sin_cos();
-        let (sth, cth) = theta.sin_cos();
-        let (spsi, cpsi) = psi.sin_cos();
+        Self::from_pairs(phi.sin_cos(), theta.sin_cos(), psi.sin_cos())
+    }
+
+    /// From the (sin, cos) pairs of roll, pitch and yaw, however they were worked out.
+    #[inline]
+    pub fn from_pairs(
+        (sphi, cphi): (f64, f64),
+        (sth, cth): (f64, f64),
+        (spsi, cpsi): (f64, f64),
+    ) -> Self {
         Self {
             sphi,
             cphi,

@@ -122,18 +122,12 @@ impl StateTrig {
                 a.sin_cos()
             };
         }
-        let (sphi, cphi) = small_sin_cos(s.eta[3]);
-        let (sth, cth) = small_sin_cos(s.eta[4]);
-        let (spsi, cpsi) = s.eta[5].sin_cos();
         Self {
-            euler: EulerTrig {
-                sphi,
-                cphi,
-                sth,
-                cth,
-                spsi,
-                cpsi,
-            },
+            euler: EulerTrig::from_pairs(
+                small_sin_cos(s.eta[3]),
+                small_sin_cos(s.eta[4]),
+                s.eta[5].sin_cos(),
+            ),
             azimuth,
         }
     }

@@ -490,40 +490,36 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                         continue;
                     }
                     seen_tags.push(tag);
+                    // the successor's node as this departure reaches it, soft cost priced
+                    // only when it may be kept
+                    let reached = || Node {
+                        key: nkey,
+                        t: arrival,
+                        g: wait_and_move + moving.edge_penalty(col, row, e, d),
+                        parent: node,
+                        primitive: e.primitive,
+                        depart: d,
+                        closed: false,
+                    };
                     let ni = match index.entry((nkey.0, tag)) {
                         std::collections::hash_map::Entry::Occupied(o) => {
                             let m = &mut nodes[*o.get() as usize];
                             if m.closed || wait_and_move >= m.g {
                                 None
                             } else {
-                                let ng = wait_and_move + moving.edge_penalty(col, row, e, d);
+                                let reached = reached();
+                                let ng = reached.g;
                                 (ng < m.g).then(|| {
-                                    *m = Node {
-                                        key: nkey,
-                                        t: arrival,
-                                        g: ng,
-                                        parent: node,
-                                        primitive: e.primitive,
-                                        depart: d,
-                                        closed: false,
-                                    };
+                                    *m = reached;
                                     (*o.get(), ng)
                                 })
                             }
                         }
                         std::collections::hash_map::Entry::Vacant(v) => {
-                            let ng = wait_and_move + moving.edge_penalty(col, row, e, d);
-                            let ni = nodes.len() as u32;
+                            let reached = reached();
+                            let (ni, ng) = (nodes.len() as u32, reached.g);
                             v.insert(ni);
-                            nodes.push(Node {
-                                key: nkey,
-                                t: arrival,
-                                g: ng,
-                                parent: node,
-                                primitive: e.primitive,
-                                depart: d,
-                                closed: false,
-                            });
+                            nodes.push(reached);
                             Some((ni, ng))
                         }
                     };
