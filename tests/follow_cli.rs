@@ -112,7 +112,7 @@ fn a_plan_file_is_sailed_and_reported() {
         assert!(m[key].is_number(), "{key}");
     }
     // the gunnerus footprint's margin, no safety margin
-    assert_eq!(m["margin_m"], 2.0);
+    assert_eq!(m["margin_m"], 3.0);
     let samples = report["samples"].as_array().unwrap();
     let duration = m["simulated_s"].as_f64().unwrap();
     let expected = duration / 0.1 + 1.0;

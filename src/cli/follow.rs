@@ -24,7 +24,7 @@ pub struct SailArgs {
     /// The vessel: a preset (gunnerus, gunnerus-2019) or a vessel TOML file.
     #[arg(long)]
     pub vessel: Option<String>,
-    /// The path follower: alos (default), ilos, trolley-pid, trolley-pid-thesis.
+    /// The path follower: alos (default), ilos, alos-current, trolley-pid, trolley-pid-thesis.
     #[arg(long)]
     pub controller: Option<String>,
     /// Wind: SPEED_M_S,FROM_DEG (compass degrees, clockwise from the map's north, where it

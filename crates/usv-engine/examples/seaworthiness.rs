@@ -5,6 +5,7 @@
 //! ```sh
 //! cargo run --release -p usv-engine --example seaworthiness [-- --controller trolley-pid]
 //! cargo run --release -p usv-engine --example seaworthiness -- --primitives SET.usvp
+//! cargo run --release -p usv-engine --example seaworthiness -- --wind 10 --current 0
 //! ```
 
 use std::path::Path;
@@ -39,6 +40,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let model = Model::new(Vessel::gunnerus())?;
     let mut options = SuiteOptions::default();
+    let number = |flag: &str| -> Result<Option<f64>, Box<dyn std::error::Error>> {
+        match args.iter().position(|a| a == flag) {
+            None => Ok(None),
+            Some(i) => Ok(Some(
+                args.get(i + 1)
+                    .ok_or(format!("{flag} needs a value"))?
+                    .parse()?,
+            )),
+        }
+    };
+    if let Some(w) = number("--wind")? {
+        options.wind_m_s = w;
+    }
+    if let Some(c) = number("--current")? {
+        options.current_m_s = c;
+    }
     if args.iter().any(|a| a == "trolley-pid") {
         options.follower =
             FollowerConfig::TrolleyPid(TrolleyConfig::scaled(model.vessel().hull.length_overall_m));

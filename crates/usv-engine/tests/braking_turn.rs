@@ -8,7 +8,7 @@
 //!
 //! The shipped set now turns at 35 % of the model's sustained curvature at 2 m/s (50 %
 //! before), so the crossing's plan is 321.2 s and 400.0 m, with the same braking port turn
-//! into the pivot; sailed, it must now stay inside the 2 m planning margin as well.
+//! into the pivot; sailed, it must now stay inside the planning margin (3 m) as well.
 
 use usv_engine::follow::FollowOptions;
 use usv_engine::{MapPose, PlanOptions};

@@ -53,7 +53,13 @@ pub enum CrabAngle {
 /// hull length where they are distances.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LosConfig {
-    /// ALOS (default, γ = 4e-4 1/(m·s)) or ILOS.
+    /// ALOS (default, γ = 4e-4 1/(m·s)), ILOS, or the current estimated in NED
+    /// ([`DriftCompensation::Current`], the `alos-current` follower, γ_c = 1e-3 1/s²).
+    /// The NED estimate keeps what it learnt through a turn, but over the seaworthiness
+    /// suite's calm cases it passed 42 of 60 against ALOS' 44 (worst cross-track 5.9 m
+    /// against 2.9 m): it takes the error a turn leaves for a current and carries it onto
+    /// the next leg. In 0.5 m/s current the two were alike (mean RMS 24.5 and 24.8 m),
+    /// both dominated by the hull's drift while slow or on the spot.
     pub drift: DriftCompensation,
     /// The crab angle only estimated (default) or measured from the course over ground.
     /// Measured, it destabilises turns: a hull steered by a side force aft slides at up to
@@ -104,9 +110,7 @@ impl Default for LosConfig {
 
 impl LosConfig {
     fn validate(&self) -> Result<(), FollowError> {
-        let gain = match self.drift {
-            DriftCompensation::Adaptive { gain } | DriftCompensation::Integral { gain } => gain,
-        };
+        let gain = self.drift.gain();
         let crab_filter = match self.crab {
             CrabAngle::Measured { filter_time_s } => filter_time_s,
             CrabAngle::Estimated => 0.0,

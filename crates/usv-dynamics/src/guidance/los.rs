@@ -9,8 +9,21 @@
 //!   wind and current push the vessel off its heading.
 //! - **ILOS** (integral): ψ_d = π_h − atan((y_e + κ y_int)/Δ), with
 //!   y_int' = Δ y_e / (Δ² + (y_e + κ y_int)²).
+//! - **Current** (adaptive, in NED): the drift is learnt as a velocity v̂_c fixed in NED,
+//!   a current, rather than as an angle off the path:
+//!   v̂_c' = γ_c Δ/√(Δ² + y_e²) · y_e · n(π_h), with n the path's normal to starboard,
+//!   and ψ_d = π_h − asin(v̂_c·n / U) − atan(y_e/Δ). On a straight leg it is ALOS with
+//!   γ = γ_c/U; after a turn the crab angle follows the new course at once, where ALOS'
+//!   angle, learnt across the old course, is wrong and must be learnt again (Fossen and
+//!   Lekkas, "Direct and indirect adaptive integral line-of-sight path-following
+//!   controllers for marine craft exposed to ocean currents", 2017, estimate the current
+//!   in NED for the same reason).
 //!
 //! Δ grows with speed and is never shorter than a hull length: Δ = max(Δ_min, T_Δ · U).
+
+/// The fastest current the NED estimate learns (m/s; 5 kn): faster than any tidal stream
+/// a coastal vessel plans in, so the bound only stops a wind-up while the vessel is slow.
+const MAX_CURRENT_M_S: f64 = 2.5;
 
 /// How the guidance learns the drift that wind and current cause.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -25,6 +38,20 @@ pub enum DriftCompensation {
         /// κ.
         gain: f64,
     },
+    /// An adaptive estimate of the current in NED with gain γ_c (1/s²).
+    Current {
+        /// γ_c.
+        gain: f64,
+    },
+}
+
+impl DriftCompensation {
+    /// The law's gain (γ, κ or γ_c).
+    pub fn gain(&self) -> f64 {
+        match *self {
+            Self::Adaptive { gain } | Self::Integral { gain } | Self::Current { gain } => gain,
+        }
+    }
 }
 
 /// Line-of-sight guidance and its drift estimate.
@@ -46,8 +73,12 @@ pub struct LineOfSight {
     pub drift: DriftCompensation,
     /// Largest crab angle the estimate may take (rad).
     pub max_crab_rad: f64,
-    /// β̂ (rad) under ALOS, y_int (m) under ILOS.
+    /// β̂ (rad) under ALOS, y_int (m) under ILOS, the last crab angle asin(v̂_c·n/U) (rad)
+    /// under the current law.
     pub estimate: f64,
+    /// v̂_c (north, east; m/s) under the current law, bounded at the speed whose crab
+    /// angle is the largest one.
+    pub current_ned_m_s: [f64; 2],
 }
 
 impl LineOfSight {
@@ -59,6 +90,7 @@ impl LineOfSight {
             drift,
             max_crab_rad: 30f64.to_radians(),
             estimate: 0.0,
+            current_ned_m_s: [0.0; 2],
         }
     }
 
@@ -71,7 +103,7 @@ impl LineOfSight {
     /// The crab angle the guidance holds now (rad): β̂, or its ILOS equivalent.
     pub fn crab_angle_rad(&self, speed_m_s: f64) -> f64 {
         match self.drift {
-            DriftCompensation::Adaptive { .. } => self.estimate,
+            DriftCompensation::Adaptive { .. } | DriftCompensation::Current { .. } => self.estimate,
             DriftCompensation::Integral { gain } => {
                 (gain * self.estimate / self.lookahead_m(speed_m_s)).atan()
             }
@@ -125,6 +157,26 @@ impl LineOfSight {
                 let e = y + gain * self.estimate;
                 (path_rad - (e / d).atan(), (y / d).atan())
             }
+            DriftCompensation::Current { gain } => {
+                let (s, c) = path_rad.sin_cos();
+                // the path's normal to starboard in NED (x north, y east)
+                let normal = [-s, c];
+                let rate = gain * d / (d * d + y * y).sqrt() * y;
+                let [n, e] = &mut self.current_ned_m_s;
+                *n += rate * normal[0] * dt_s;
+                *e += rate * normal[1] * dt_s;
+                let norm = n.hypot(*e);
+                if norm > MAX_CURRENT_M_S {
+                    (*n, *e) = (*n * MAX_CURRENT_M_S / norm, *e * MAX_CURRENT_M_S / norm);
+                }
+                let across = *n * normal[0] + *e * normal[1];
+                let sin_max = self.max_crab_rad.sin();
+                // below 0.1 m/s the bound holds the crab angle where the current is
+                let ratio = (across / speed_m_s.abs().max(0.1)).clamp(-sin_max, sin_max);
+                self.estimate = ratio.asin();
+                let angle = (y / d).atan();
+                (path_rad - self.estimate - angle, angle)
+            }
         }
     }
 }
@@ -136,10 +188,11 @@ mod tests {
     /// A kinematic vessel that sails exactly the desired heading, pushed sideways by a
     /// constant drift: both drift laws must bring the cross-track error to zero.
     #[test]
-    fn both_laws_cancel_a_steady_drift() {
+    fn every_law_cancels_a_steady_drift() {
         for drift in [
             DriftCompensation::Adaptive { gain: 5e-4 },
             DriftCompensation::Integral { gain: 0.5 },
+            DriftCompensation::Current { gain: 1.2e-3 },
         ] {
             let mut los = LineOfSight::new(40.0, 8.0, drift);
             let (u, drift_m_s) = (3.0, 0.6); // pushed to starboard at 0.6 m/s
@@ -160,5 +213,45 @@ mod tests {
             );
             assert!(peak < 40.0, "{drift:?}: peak {peak}");
         }
+    }
+
+    /// A kinematic vessel on a path north, then east, then north again, in a current from
+    /// neither ahead nor abeam: each leg shows the law the current's component across it.
+    /// On the third leg the NED estimate holds both components and the crab angle the leg
+    /// needs; ALOS' angle, learnt across the east leg, must be learnt again, and the error
+    /// it leaves is several times larger.
+    #[test]
+    fn the_current_law_keeps_its_estimate_through_turns() {
+        let current = [0.3, 0.4]; // north, east (m/s)
+        let u = 2.5;
+        let leg_steps = 120_000; // 1 200 s
+        let peak_on_third_leg = |drift| {
+            let mut los = LineOfSight::new(60.0, 12.0, drift);
+            let (mut n, mut e) = (0.0_f64, 0.0_f64);
+            let (mut line_n, mut line_e) = (0.0, 0.0);
+            let mut peak: f64 = 0.0;
+            for k in 0..3 * leg_steps {
+                // each leg starts where the vessel is
+                if k % leg_steps == 0 {
+                    (line_n, line_e) = (n, e);
+                }
+                let leg = k / leg_steps;
+                let (path_rad, y) = if leg == 1 {
+                    (std::f64::consts::FRAC_PI_2, -(n - line_n))
+                } else {
+                    (0.0, e - line_e)
+                };
+                let psi = los.desired_heading(path_rad, y, u, 0.01);
+                n += (u * psi.cos() + current[0]) * 0.01;
+                e += (u * psi.sin() + current[1]) * 0.01;
+                if leg == 2 {
+                    peak = peak.max(y.abs());
+                }
+            }
+            peak
+        };
+        let alos = peak_on_third_leg(DriftCompensation::Adaptive { gain: 4e-4 });
+        let ned = peak_on_third_leg(DriftCompensation::Current { gain: 1.2e-3 });
+        assert!(ned < 0.35 * alos, "NED {ned:.2} m against ALOS {alos:.2} m");
     }
 }

@@ -11,6 +11,9 @@ use crate::error::{Error, Field, Result};
 /// The weight κ of the integral under ILOS (`ilos`).
 pub const ILOS_GAIN: f64 = 0.5;
 
+/// The gain γ_c (1/s²) of the current estimated in NED (`alos-current`).
+pub const CURRENT_GAIN: f64 = 1e-3;
+
 /// A follower by the name the faces take.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
 pub enum FollowerChoice {
@@ -19,6 +22,9 @@ pub enum FollowerChoice {
     Alos,
     /// `ilos`: line of sight with an integral of the cross-track error ([`ILOS_GAIN`]).
     Ilos,
+    /// `alos-current`: line of sight with the drift learnt as a current in NED
+    /// ([`CURRENT_GAIN`]), kept through turns.
+    AlosCurrent,
     /// `trolley-pid`: the thesis' trolley steering and PID, scaled to the vessel's hull.
     TrolleyPid,
     /// `trolley-pid-thesis`: the same with the thesis' own gains (its 4.5 m model boat).
@@ -27,21 +33,23 @@ pub enum FollowerChoice {
 
 impl FollowerChoice {
     /// Every choice, the default first.
-    pub const ALL: [Self; 4] = [
+    pub const ALL: [Self; 5] = [
         Self::Alos,
         Self::Ilos,
+        Self::AlosCurrent,
         Self::TrolleyPid,
         Self::TrolleyPidThesis,
     ];
 
     /// The names, as one string for messages.
-    pub const NAMES: &'static str = "alos, ilos, trolley-pid, trolley-pid-thesis";
+    pub const NAMES: &'static str = "alos, ilos, alos-current, trolley-pid, trolley-pid-thesis";
 
     /// Its name.
     pub fn name(self) -> &'static str {
         match self {
             Self::Alos => "alos",
             Self::Ilos => "ilos",
+            Self::AlosCurrent => "alos-current",
             Self::TrolleyPid => "trolley-pid",
             Self::TrolleyPidThesis => "trolley-pid-thesis",
         }
@@ -63,7 +71,7 @@ impl FollowerChoice {
             .ok_or_else(|| Error::InvalidValue {
                 field: Field::Follower,
                 value: name.to_string(),
-                reason: "must be one of alos, ilos, trolley-pid, trolley-pid-thesis",
+                reason: "must be one of alos, ilos, alos-current, trolley-pid, trolley-pid-thesis",
             })
     }
 
@@ -73,6 +81,10 @@ impl FollowerChoice {
             Self::Alos => FollowerConfig::Los(LosConfig::default()),
             Self::Ilos => FollowerConfig::Los(LosConfig {
                 drift: DriftCompensation::Integral { gain: ILOS_GAIN },
+                ..LosConfig::default()
+            }),
+            Self::AlosCurrent => FollowerConfig::Los(LosConfig {
+                drift: DriftCompensation::Current { gain: CURRENT_GAIN },
                 ..LosConfig::default()
             }),
             Self::TrolleyPid => {

@@ -28,7 +28,8 @@ mod replan;
 mod run;
 
 pub use choice::{
-    FollowerChoice, ILOS_GAIN, current_from_compass, environment_from_compass, wind_from_compass,
+    CURRENT_GAIN, FollowerChoice, ILOS_GAIN, current_from_compass, environment_from_compass,
+    wind_from_compass,
 };
 pub use metrics::{FollowMetrics, Verdict};
 pub use options::{CANCEL_CHECK_STEPS, FollowOptions, MAX_RUN_S, MAX_TIME_LIMIT_FACTOR, MIN_DT_S};

@@ -206,7 +206,7 @@ fn zero_list() -> Vec<f64> {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FollowSettings {
-    /// Followers by name (`alos`, `ilos`, `trolley-pid`, `trolley-pid-thesis`).
+    /// Followers by name (`alos`, `ilos`, `alos-current`, `trolley-pid`, `trolley-pid-thesis`).
     #[serde(default = "default_controllers")]
     pub controllers: Vec<String>,
     /// Integration and control step (s).

@@ -471,13 +471,14 @@ class Planner:
         as the corridor; replans with this planner when asked.
 
         `vessel`: a `Vessel` or a preset name. `controller`: "alos" (line of sight with
-        the adaptive drift estimate), "ilos" (integral LOS), "trolley-pid" (the thesis'
-        follower scaled to the hull) or "trolley-pid-thesis" (its own gains). `wind`,
-        `current`: (speed_m_s, direction_deg), compass degrees; the wind blows from, the
-        current towards its direction. Replanning (from where the vessel will be 5 s ahead)
-        when |cross-track error| exceeds `replan_cross_track_m`, and at each
-        `(t_s, map)` of `map_changes` (the map from then on, not inflated; clearances are
-        measured on it); each replan's search is limited to `replan_time_limit` seconds.
+        the adaptive drift estimate), "ilos" (integral LOS), "alos-current" (the drift
+        learnt as a current in NED), "trolley-pid" (the thesis' follower scaled to
+        the hull) or "trolley-pid-thesis" (its own gains). `wind`, `current`:
+        (speed_m_s, direction_deg), compass degrees; the wind blows from, the current
+        towards its direction. Replanning (from where the vessel will be 5 s ahead) when
+        |cross-track error| exceeds `replan_cross_track_m`, and at each `(t_s, map)` of
+        `map_changes` (the map from then on, not inflated; clearances are measured on it);
+        each replan's search is limited to `replan_time_limit` seconds.
         The run steps every `dt_s`, records every `record_interval_s`, has arrived within
         `arrival_radius_m` of the path's end, and stops after `time_limit_factor` × the
         planned duration + 60 s. The GIL is released while it runs.
