@@ -10,7 +10,8 @@ use crate::primitive::{MotionState, PrimitiveSet};
 
 use super::cost::CostModel;
 use super::error::SearchError;
-use super::nav2_cost::{Nav2CellRule, Nav2Class, nav2_motion};
+use super::local_states::LocalStates;
+use super::nav2_cost::{Nav2Class, PricedEdge, PricingContext, cell_multiplier_rows, priced_edges};
 use super::obstacles::Obstacles;
 use super::relaxation::{
     Relaxation, Relaxed, chain_costs, relaxed_displacements, swath_chain_length,
@@ -45,7 +46,7 @@ pub struct Edge {
     swath: (u32, u32),
     /// The swath's probe groups (see [`SwathGroup`]).
     groups: (u32, u32),
-    /// The row of the cell multipliers that prices it on a graded map ([`Nav2CellRule`]:
+    /// The row of the cell multipliers that prices it on a graded map ([`super::Nav2CellRule`]:
     /// always the model's own but for Nav2's turns on the spot and start moves).
     cell_rule: u8,
 }
@@ -64,12 +65,8 @@ pub struct LatticeGraph {
     /// Speed of each speed level, and its curvature levels.
     speeds: Vec<f64>,
     curvatures: Vec<Vec<f64>>,
-    /// Dense local index → (heading, curvature, speed).
-    locals: Vec<MotionState>,
-    /// (heading, curvature, speed) → local index, `u16::MAX` if absent.
-    local_lookup: Vec<u16>,
-    max_curv: usize,
-    n_speeds: usize,
+    /// Local index ↔ (heading, curvature, speed), in the incoming-turn classes.
+    locals: LocalStates,
     edges: Vec<Edge>,
     /// `edges[edge_start[l] .. edge_start[l + 1]]` start at local `l`.
     edge_start: Vec<u32>,
@@ -92,23 +89,9 @@ pub struct LatticeGraph {
     median_edge_cost: f64,
     fingerprint: u64,
     cost_model: CostModel,
-    /// Per [`Nav2CellRule`] (row 3 unused), the multiplier of every cell cost: row 0 is
+    /// Per [`super::Nav2CellRule`] (row 3 unused), the multiplier of every cell cost: row 0 is
     /// [`CostModel::cell_multiplier`].
     cell_multipliers: Box<[[f64; 256]; 4]>,
-    /// Local states per incoming-turn class: the locals are `classes × base_locals`, class
-    /// `l / base_locals` ([`Nav2Class`]; one class but under Nav2's rule).
-    base_locals: usize,
-}
-
-/// The cell multiplier rows of [`Nav2CellRule`] under `costs`.
-fn cell_multiplier_rows(costs: &CostModel) -> [[f64; 256]; 4] {
-    let model = std::array::from_fn(|c| costs.cell_multiplier(c as u8));
-    let cp = costs.cell_cost.weight;
-    let rotation = std::array::from_fn(|c| {
-        let c = (c as u8).min(crate::map::MAX_TRAVERSABLE_COST);
-        1.0 + cp * f64::from(c) / f64::from(crate::map::MAX_TRAVERSABLE_COST)
-    });
-    [model, rotation, [1.0; 256], [1.0; 256]]
 }
 
 fn median_positive(costs: impl Iterator<Item = f64>) -> f64 {
@@ -197,50 +180,15 @@ impl LatticeGraph {
                 "too many headings or speeds".into(),
             ));
         }
-        let max_curv = curvatures.iter().map(Vec::len).max().unwrap_or(1).max(1);
-        let n_speeds = speeds.len();
-        let check_state = |i: usize, h: u16, c: u8, v: u8| -> Result<(), SearchError> {
-            if usize::from(h) >= nh {
-                return Err(invalid_set(i, "heading index out of range"));
-            }
-            if usize::from(v) >= n_speeds {
-                return Err(invalid_set(i, "speed index out of range"));
-            }
-            if usize::from(c) >= curvatures[usize::from(v)].len() {
-                return Err(invalid_set(i, "curvature index out of range"));
-            }
-            Ok(())
+        let locals = LocalStates::new(set, nh, &curvatures, costs)?;
+        let classes = locals.classes();
+        let pricing = PricingContext {
+            costs,
+            classes,
+            headings: &headings,
+            speeds: &speeds,
+            lattice_resolution_m: spec.resolution_m,
         };
-        // Local states: every (heading, curvature, speed) a primitive starts or ends at.
-        let mut locals: Vec<MotionState> = Vec::new();
-        for (i, p) in set.primitives.iter().enumerate() {
-            check_state(i, p.start.heading, p.start.curvature, p.start.speed)?;
-            check_state(i, p.end.heading, p.end.curvature, p.end.speed)?;
-            locals.push(p.start);
-            locals.push(MotionState {
-                heading: p.end.heading,
-                curvature: p.end.curvature,
-                speed: p.end.speed,
-            });
-        }
-        locals.sort();
-        locals.dedup();
-        // Nav2's rule: every local state in each incoming-turn class (see `nav2_cost`).
-        let classes = if costs.nav2.is_some() { 3 } else { 1 };
-        let base_locals = locals.len();
-        if classes * base_locals >= usize::from(u16::MAX) {
-            return Err(SearchError::InvalidSet("too many local states".into()));
-        }
-        let lookup_index = |s: MotionState| -> usize {
-            (usize::from(s.heading) * max_curv + usize::from(s.curvature)) * n_speeds
-                + usize::from(s.speed)
-        };
-        let mut local_lookup = vec![u16::MAX; nh * max_curv * n_speeds];
-        for (l, &s) in locals.iter().enumerate() {
-            local_lookup[lookup_index(s)] = l as u16;
-        }
-        // The lookup gives class 0: a state given from outside (a start) has no primitive yet.
-        let locals: Vec<MotionState> = (0..classes).flat_map(|_| locals.clone()).collect();
 
         // Edges.
         let mut by_start: Vec<Vec<(Edge, Vec<[i16; 2]>)>> = vec![Vec::new(); locals.len()];
@@ -263,38 +211,26 @@ impl LatticeGraph {
             if i16::try_from(edx).is_err() || i16::try_from(edy).is_err() {
                 return Err(invalid_set(i, "end offset does not fit in 16 bits"));
             }
-            let start_local = usize::from(local_lookup[lookup_index(p.start)]);
-            let end_local = usize::from(
-                local_lookup[lookup_index(MotionState {
-                    heading: p.end.heading,
-                    curvature: p.end.curvature,
-                    speed: p.end.speed,
-                })],
-            );
-            // (from local, to local, cost, cell rule) of each edge over the primitive.
-            let mut priced: Vec<(usize, usize, f64, Nav2CellRule)> = Vec::with_capacity(classes);
-            match &costs.nav2 {
-                None => priced.push((
-                    start_local,
-                    end_local,
-                    costs.edge_cost(i, p, &headings, &speeds),
-                    Nav2CellRule::Model,
-                )),
-                Some(n2) => {
-                    let motion = nav2_motion(p, &headings);
-                    let backwards = speeds[usize::from(p.start.speed)] < 0.0
-                        || speeds[usize::from(p.end.speed)] < 0.0;
-                    let length_cells = p.length_m / spec.resolution_m;
-                    let to = motion.class() as usize * base_locals + end_local;
-                    for from in [Nav2Class::Start, Nav2Class::Right, Nav2Class::Left] {
-                        let (cost, rule) = n2.edge(from, motion, length_cells, backwards);
-                        priced.push((from as usize * base_locals + start_local, to, cost, rule));
-                    }
-                }
-            }
+            let end = MotionState {
+                heading: p.end.heading,
+                curvature: p.end.curvature,
+                speed: p.end.speed,
+            };
+            let (Some(start_local), Some(end_local)) = (locals.index(p.start), locals.index(end))
+            else {
+                return Err(invalid_set(i, "state not indexed"));
+            };
+            let (start_local, end_local) = (usize::from(start_local), usize::from(end_local));
+            let priced = priced_edges(&pricing, i, p, start_local, end_local);
             let (reach, bbox) = (reach_of(&swath), bbox_of(&swath, [edx, edy]));
             let n_priced = priced.len();
-            for (j, (from, to, cost, rule)) in priced.into_iter().enumerate() {
+            for (j, e) in priced.into_iter().enumerate() {
+                let PricedEdge {
+                    from,
+                    to,
+                    cost,
+                    rule,
+                } = e;
                 if !(cost.is_finite() && cost >= 0.0) {
                     return Err(invalid_set(i, "cost must be finite and ≥ 0"));
                 }
@@ -407,7 +343,7 @@ impl LatticeGraph {
             }
         };
         mix(locals.len() as u64);
-        for s in &locals {
+        for s in locals.states() {
             mix(u64::from(s.heading) << 16 | u64::from(s.curvature) << 8 | u64::from(s.speed));
         }
         for (l, w) in edge_start.windows(2).enumerate() {
@@ -428,9 +364,6 @@ impl LatticeGraph {
             speeds,
             curvatures,
             locals,
-            local_lookup,
-            max_curv,
-            n_speeds,
             edges,
             edge_start,
             into,
@@ -448,7 +381,6 @@ impl LatticeGraph {
             fingerprint,
             cost_model: costs.clone(),
             cell_multipliers: Box::new(cell_multiplier_rows(costs)),
-            base_locals,
         })
     }
 
@@ -481,7 +413,7 @@ impl LatticeGraph {
             v.dedup();
             conv.push(v);
         }
-        for (l, s) in self.locals.iter().enumerate() {
+        for (l, s) in self.locals.states().iter().enumerate() {
             self.footprint[l] = conv[usize::from(s.heading)].clone();
         }
         Ok(self)
@@ -524,22 +456,11 @@ impl LatticeGraph {
     }
     /// The (heading, curvature, speed) of local index `l`.
     pub fn local_state(&self, l: u16) -> MotionState {
-        self.locals[usize::from(l)]
+        self.locals.state(l)
     }
     /// The local index of a (heading, curvature, speed) triple, if any primitive uses it.
     pub fn local_index(&self, s: MotionState) -> Option<u16> {
-        if usize::from(s.heading) >= self.headings.len()
-            || usize::from(s.curvature) >= self.max_curv
-            || usize::from(s.speed) >= self.n_speeds
-        {
-            return None;
-        }
-        let i = (usize::from(s.heading) * self.max_curv + usize::from(s.curvature)) * self.n_speeds
-            + usize::from(s.speed);
-        match self.local_lookup[i] {
-            u16::MAX => None,
-            l => Some(l),
-        }
+        self.locals.index(s)
     }
     /// The edges leaving local state `l`.
     #[inline]
@@ -613,7 +534,7 @@ impl LatticeGraph {
 
     /// The multiplier of edge `e`'s cost when the highest cell cost under its swath is `c`:
     /// [`Self::cell_multiplier`], but for Nav2's turns on the spot and start moves (see
-    /// [`Nav2CellRule`]).
+    /// [`super::Nav2CellRule`]).
     #[inline(always)]
     pub fn edge_cell_multiplier(&self, e: &Edge, c: u8) -> f64 {
         self.cell_multipliers[usize::from(e.cell_rule & 3)][usize::from(c)]
@@ -623,23 +544,16 @@ impl LatticeGraph {
     /// another incoming-turn class (a start in class [`Nav2Class::Start`] that is also the
     /// goal is reached without a move).
     pub fn is_reached(&self, l: u16) -> bool {
-        let n = self.base_locals.max(1);
-        let classes = self.locals.len() / n;
-        (0..classes).any(|k| {
-            !self
-                .edges_into((k * n + usize::from(l) % n) as u16)
-                .is_empty()
-        })
+        self.locals
+            .classes()
+            .siblings(usize::from(l))
+            .any(|k| !self.edges_into(k as u16).is_empty())
     }
 
     /// The incoming-turn class of local state `l` under Nav2's rule (see the `nav2_cost`
     /// module); [`Nav2Class::Start`] for every state under the other rules.
     pub fn nav2_class(&self, l: u16) -> Nav2Class {
-        match usize::from(l) / self.base_locals.max(1) {
-            0 => Nav2Class::Start,
-            1 => Nav2Class::Right,
-            _ => Nav2Class::Left,
-        }
+        self.locals.classes().class_of(usize::from(l))
     }
 
     /// The swath cells of an edge, relative to its start cell.
@@ -722,7 +636,7 @@ impl LatticeGraph {
     }
     /// Unpacks a key.
     pub fn unpack(&self, key: StateKey) -> LatticeState {
-        let s = self.locals[usize::from(key.local())];
+        let s = self.locals.state(key.local());
         LatticeState {
             col: key.col(),
             row: key.row(),

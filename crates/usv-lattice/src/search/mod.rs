@@ -29,8 +29,8 @@
 //! # Files
 //!
 //! `state` (states and keys), `cost` (the cost model), `swath_check` (swath reaches, boxes
-//! and probe groups), `relaxation` (what the 2D heuristic relaxes the lattice to), `graph`
-//! ([`LatticeGraph`]), `heuristic_2d` (the on-demand 2D Dijkstra) and `radix_queue` (its
+//! and probe groups), `relaxation` (what the 2D heuristic relaxes the lattice to), `local_states`
+//! (the dense index of (heading, curvature, speed) states), `graph` ([`LatticeGraph`]), `heuristic_2d` (the on-demand 2D Dijkstra) and `radix_queue` (its
 //! queue once aimed), `heuristic_cache`,
 //! `free_space` (computing and checking the table), `query` (what a search is asked),
 //! `goal` (snapping, the goal region and its seeds), `transition_bound` (the cost of speed
@@ -38,7 +38,7 @@
 //! search loop), `lattice_search` ([`LatticeSearch`]: set-up and the anytime iterations),
 //! `index`, `open` and `heap` (the state index and open list the loop runs on), `obstacles`
 //! and `map_obstacles` (what the search needs of a map), `nav2_cost` (Nav2's
-//! Smac lattice rule and its incoming-turn classes) and, with the `test-support`
+//! Smac lattice rule, its incoming-turn classes and the edges it prices) and, with the `test-support`
 //! feature, `synthetic` (small synthetic primitive sets for tests and benches).
 //!
 //! # Heuristic
@@ -94,6 +94,7 @@ mod heuristic_2d;
 mod heuristic_cache;
 mod index;
 mod lattice_search;
+mod local_states;
 mod map_obstacles;
 mod nav2_cost;
 mod obstacles;

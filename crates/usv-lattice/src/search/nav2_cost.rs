@@ -42,8 +42,10 @@
 
 use crate::lattice::HeadingSet;
 use crate::lattice::heading::angle_difference;
+use crate::map::MAX_TRAVERSABLE_COST;
 use crate::primitive::Primitive;
 
+use super::cost::CostModel;
 use super::error::SearchError;
 
 /// Nav2's `trajectory_length` below which a primitive turns on the spot (metres).
@@ -157,6 +159,114 @@ pub enum Nav2CellRule {
     Rotation = 1,
     /// A Nav2 start move: 1 (Nav2 prices it by its length alone).
     None = 2,
+}
+
+/// The cell multiplier rows of [`Nav2CellRule`] under `costs` (row 3 unused): row 0 is
+/// [`CostModel::cell_multiplier`].
+pub(super) fn cell_multiplier_rows(costs: &CostModel) -> [[f64; 256]; 4] {
+    let model = std::array::from_fn(|c| costs.cell_multiplier(c as u8));
+    let cp = costs.cell_cost.weight;
+    let rotation = std::array::from_fn(|c| {
+        let c = (c as u8).min(MAX_TRAVERSABLE_COST);
+        1.0 + cp * f64::from(c) / f64::from(MAX_TRAVERSABLE_COST)
+    });
+    [model, rotation, [1.0; 256], [1.0; 256]]
+}
+
+/// How a lattice's local states split in incoming-turn classes: `count` classes (3 under
+/// Nav2's rule, else 1) of `base` states each, local `l` in class `l / base`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct TurnClasses {
+    count: usize,
+    base: usize,
+}
+
+impl TurnClasses {
+    /// The classes of `base` local states under `costs`.
+    pub(super) fn new(costs: &CostModel, base: usize) -> Self {
+        Self {
+            count: if costs.nav2.is_some() { 3 } else { 1 },
+            base,
+        }
+    }
+    /// Local states in all classes.
+    pub(super) fn locals(self) -> usize {
+        self.count * self.base
+    }
+    /// The class of local `l`.
+    pub(super) fn class_of(self, l: usize) -> Nav2Class {
+        match l / self.base.max(1) {
+            0 => Nav2Class::Start,
+            1 => Nav2Class::Right,
+            _ => Nav2Class::Left,
+        }
+    }
+    /// The local of state `base_local` in class `class`.
+    fn local(self, class: Nav2Class, base_local: usize) -> usize {
+        class as usize * self.base + base_local
+    }
+    /// Local `l`'s state in every class (`l` itself under the other rules).
+    pub(super) fn siblings(self, l: usize) -> impl Iterator<Item = usize> {
+        let n = self.base.max(1);
+        (0..self.count).map(move |k| k * n + l % n)
+    }
+}
+
+/// One edge over a primitive, before its swath is attached: its local states (in their
+/// classes), its cost on free cells and the row that prices it on a graded map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PricedEdge {
+    pub from: usize,
+    pub to: usize,
+    pub cost: f64,
+    pub rule: Nav2CellRule,
+}
+
+/// What [`priced_edges`] reads of a primitive besides its index and itself.
+pub(super) struct PricingContext<'a> {
+    pub costs: &'a CostModel,
+    pub classes: TurnClasses,
+    pub headings: &'a HeadingSet,
+    pub speeds: &'a [f64],
+    /// The lattice spacing (Nav2 measures lengths in its cells).
+    pub lattice_resolution_m: f64,
+}
+
+/// The edges over primitive `p` (index `i`), from base local `start_local` to `end_local`:
+/// one under the time and SBPL rules ([`CostModel::edge_cost`]), one per class it may leave
+/// under Nav2's (into the class of its own turn).
+pub(super) fn priced_edges(
+    cx: &PricingContext<'_>,
+    i: usize,
+    p: &Primitive,
+    start_local: usize,
+    end_local: usize,
+) -> Vec<PricedEdge> {
+    let Some(n2) = &cx.costs.nav2 else {
+        return vec![PricedEdge {
+            from: start_local,
+            to: end_local,
+            cost: cx.costs.edge_cost(i, p, cx.headings, cx.speeds),
+            rule: Nav2CellRule::Model,
+        }];
+    };
+    let motion = nav2_motion(p, cx.headings);
+    let backwards =
+        cx.speeds[usize::from(p.start.speed)] < 0.0 || cx.speeds[usize::from(p.end.speed)] < 0.0;
+    let length_cells = p.length_m / cx.lattice_resolution_m;
+    let to = cx.classes.local(motion.class(), end_local);
+    [Nav2Class::Start, Nav2Class::Right, Nav2Class::Left]
+        .into_iter()
+        .map(|from| {
+            let (cost, rule) = n2.edge(from, motion, length_cells, backwards);
+            PricedEdge {
+                from: cx.classes.local(from, start_local),
+                to,
+                cost,
+                rule,
+            }
+        })
+        .collect()
 }
 
 impl Nav2Cost {
