@@ -1,5 +1,6 @@
-//! `usv plan --start-geo / --goal-geo` on a georeferenced map: the same plan as the same
-//! poses in map metres, and bad positions refused (exit 4) naming the flag and the field.
+//! `usv plan` and `usv apf` with `--start-geo / --goal-geo` on a georeferenced map: the same
+//! plan (or descent) as the same poses in map metres, and bad positions refused (exit 4)
+//! naming the flag and the field.
 
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -141,6 +142,128 @@ fn bad_positions_exit_4_naming_the_flag_and_the_field() {
             "57.05,9.9,0",
             "--goal",
             "880,150,32",
+        ],
+        None,
+    );
+    assert_eq!(out.status.code(), Some(4), "{out:?}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn apf(map: &std::path::Path, poses: &[&str], json: Option<&std::path::Path>) -> Output {
+    let mut cmd = Command::new(env!("CARGO_BIN_EXE_usv"));
+    // the heading matters when the turn rate is bounded
+    cmd.args(["apf", "--map"])
+        .arg(map)
+        .args(["--kappa-max", "0.05", "--max-steps", "400"])
+        .args(poses);
+    if let Some(json) = json {
+        cmd.arg("--json").arg(json);
+    }
+    cmd.output().unwrap()
+}
+
+fn apf_report(json: &std::path::Path) -> serde_json::Value {
+    serde_json::from_slice(&std::fs::read(json).unwrap()).unwrap()
+}
+
+#[test]
+fn a_potential_field_descent_from_latitude_and_longitude_is_the_one_from_the_same_map_poses() {
+    let dir = temp_dir("apf");
+    let (yaml, map) = georeferenced_canal(&dir);
+    let (in_metres, in_degrees) = (dir.join("metres.json"), dir.join("degrees.json"));
+    let out = apf(
+        &yaml,
+        &["--start", "120.2,100.2,10", "--goal", "880.2,150.2,32"],
+        Some(&in_metres),
+    );
+    assert!(
+        out.status.code().is_some_and(|c| c == 0 || c == 2),
+        "{out:?}"
+    );
+    let start = geo_text(&map, 120.2, 100.2, 10.0);
+    let goal = geo_text(&map, 880.2, 150.2, 32.0);
+    let out = apf(
+        &yaml,
+        &["--start-geo", &start, "--goal-geo", &goal],
+        Some(&in_degrees),
+    );
+    assert!(
+        out.status.code().is_some_and(|c| c == 0 || c == 2),
+        "{out:?}"
+    );
+    let (a, b) = (apf_report(&in_metres), apf_report(&in_degrees));
+    assert_eq!(a["outcome"], b["outcome"]);
+    assert_eq!(a["steps"], b["steps"]);
+    let (pa, pb) = (
+        a["points"].as_array().unwrap(),
+        b["points"].as_array().unwrap(),
+    );
+    assert!(pa.len() > 10, "{}", pa.len());
+    assert_eq!(pa.len(), pb.len());
+    // the projection round trip moves a point by nanometres, nothing more
+    for (p, q) in pa.iter().zip(pb) {
+        for k in 0..3 {
+            let (x, y) = (p[k].as_f64().unwrap(), q[k].as_f64().unwrap());
+            assert!((x - y).abs() < 1e-6, "{p} vs {q}");
+        }
+    }
+    // a heading off by 90° gives another descent: the course was converted, not dropped
+    let turned = geo_text(&map, 120.2, 100.2, 100.0);
+    let json = dir.join("turned.json");
+    let out = apf(
+        &yaml,
+        &["--start-geo", &turned, "--goal-geo", &goal],
+        Some(&json),
+    );
+    assert!(
+        out.status.code().is_some_and(|c| c == 0 || c == 2),
+        "{out:?}"
+    );
+    let c = apf_report(&json);
+    let heading0 = c["points"][0][2].as_f64().unwrap();
+    assert!((heading0 - 100f64.to_radians()).abs() < 1e-9, "{heading0}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_positions_for_the_potential_field_exit_4_naming_the_flag() {
+    let dir = temp_dir("apf_bad");
+    let (yaml, map) = georeferenced_canal(&dir);
+    let goal = geo_text(&map, 880.0, 150.0, 32.0);
+    for (start, names) in [
+        ("91,9.9,0", "latitude"),
+        ("57.05,nan,0", "longitude"),
+        ("57.05,9.9", "LAT,LON,COURSE_DEG"),
+    ] {
+        let out = apf(&yaml, &["--start-geo", start, "--goal-geo", &goal], None);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(4), "{start}: {err}");
+        assert!(
+            err.contains("--start-geo") && err.contains(names),
+            "{start}: {err}"
+        );
+    }
+    // no CRS: refused naming the flag; both forms of one end: refused by the parser
+    let out = apf(
+        &data("maps/canal.yaml"),
+        &["--start-geo", "57.05,9.9,0", "--goal", "880,150"],
+        None,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(4), "{err}");
+    assert!(
+        err.contains("--start-geo") && err.contains("no CRS"),
+        "{err}"
+    );
+    let out = apf(
+        &yaml,
+        &[
+            "--start",
+            "120,100",
+            "--start-geo",
+            "57.05,9.9,0",
+            "--goal",
+            "880,150",
         ],
         None,
     );

@@ -9,7 +9,7 @@ use usv_engine::files::load_map;
 use usv_engine::output::apf::{ApfReport, apf_svg, write_text};
 use usv_engine::output::refuse_existing;
 
-use super::plan::parse_pose_from;
+use super::end_pose::EndPose;
 use super::{CliError, exit};
 
 #[derive(Args, Debug, Clone)]
@@ -22,11 +22,22 @@ pub struct ApfArgs {
     pub resolution: Option<f64>,
     /// Start: X,Y[,HEADING_DEG[,SPEED]] (map frame, metres, degrees from east; the heading
     /// matters with --kappa-max).
-    #[arg(long, allow_hyphen_values = true)]
-    pub start: String,
+    #[arg(
+        long,
+        allow_hyphen_values = true,
+        required_unless_present = "start_geo"
+    )]
+    pub start: Option<String>,
     /// Goal: X,Y[,HEADING_DEG[,SPEED]].
-    #[arg(long, allow_hyphen_values = true)]
-    pub goal: String,
+    #[arg(long, allow_hyphen_values = true, required_unless_present = "goal_geo")]
+    pub goal: Option<String>,
+    /// Start on the Earth, for a map with a CRS (its YAML's `crs` key):
+    /// LAT,LON,COURSE_DEG[,SPEED] (degrees, WGS 84; the course clockwise from true north).
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "start")]
+    pub start_geo: Option<String>,
+    /// Goal on the Earth: LAT,LON,COURSE_DEG[,SPEED].
+    #[arg(long, allow_hyphen_values = true, conflicts_with = "goal")]
+    pub goal_geo: Option<String>,
     /// Turn towards the field by at most this curvature (1/m); without it the field is
     /// followed holonomically, as the thesis' planner does.
     #[arg(long)]
@@ -74,8 +85,8 @@ pub fn run(args: &ApfArgs) -> Result<u8, CliError> {
     for path in [&args.json, &args.svg].into_iter().flatten() {
         refuse_existing(path, args.force)?;
     }
-    let start = parse_pose_from(&args.start, "start", 2)?;
-    let goal = parse_pose_from(&args.goal, "goal", 2)?;
+    let start = EndPose::parse(&args.start, &args.start_geo, "start", 2)?;
+    let goal = EndPose::parse(&args.goal, &args.goal_geo, "goal", 2)?;
     let options = ApfOptions {
         gain: args.gain,
         width_px: args.width_px,
@@ -93,6 +104,7 @@ pub fn run(args: &ApfArgs) -> Result<u8, CliError> {
     // Every value is checked before the map is loaded.
     options.validate()?;
     let map = load_map(&args.map, args.resolution)?;
+    let (start, goal) = (start.on(&map)?, goal.on(&map)?);
     let path = if args.thesis_polygons {
         apf::plan_on_polygons(&PolygonScene::thesis(), &start, &goal, &options)?
     } else {

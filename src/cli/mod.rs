@@ -12,6 +12,7 @@ pub mod analyse;
 pub mod apf;
 pub mod compare;
 pub mod encounters;
+pub mod end_pose;
 pub mod follow;
 pub mod plan;
 pub mod primitives;

@@ -12,7 +12,6 @@ use usv_engine::encounters::{AmongTraffic, Case, SuiteOptions, sail_among};
 use usv_engine::files::{SbplProblem, load_map_cancellable, read_file_cancellable};
 use usv_engine::follow;
 use usv_engine::follow::FollowOptions;
-use usv_engine::geo::GeoPose;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
@@ -27,6 +26,7 @@ use usv_engine::planner::TrafficPath;
 use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
+use super::end_pose::EndPose;
 use super::follow::{SailArgs, report, sail_setup, write_and_report};
 use super::{CliError, exit};
 
@@ -179,100 +179,6 @@ pub struct PlanArgs {
     pub force: bool,
 }
 
-/// Parses `X,Y,HEADING_DEG[,SPEED]` (the engine checks the numbers are finite).
-pub fn parse_pose(text: &str, what: &str) -> Result<MapPose, CliError> {
-    parse_pose_from(text, what, 3)
-}
-
-/// As [`parse_pose`], with at least `min` numbers (2: the heading may be left out, 0°).
-pub fn parse_pose_from(text: &str, what: &str, min: usize) -> Result<MapPose, CliError> {
-    let form = if min < 3 {
-        "X,Y[,HEADING_DEG[,SPEED]]"
-    } else {
-        "X,Y,HEADING_DEG[,SPEED]"
-    };
-    let values: Vec<f64> = text
-        .split(',')
-        .map(|v| v.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| CliError::bad_input(format!("--{what} {text:?}: {e} (expected {form})")))?;
-    if !(min..=4).contains(&values.len()) {
-        return Err(CliError::bad_input(format!(
-            "--{what} {text:?}: expected {min} to 4 numbers {form}"
-        )));
-    }
-    Ok(MapPose {
-        x_m: values[0],
-        y_m: values[1],
-        heading_rad: values.get(2).copied().unwrap_or(0.0).to_radians(),
-        speed_m_s: values.get(3).copied().unwrap_or(0.0),
-    })
-}
-
-/// A start or goal as given: in map metres (`--start`), or on the Earth (`--start-geo`),
-/// which needs the map's CRS.
-enum EndPose {
-    Map(MapPose),
-    Geo(GeoPose, String, &'static str),
-}
-
-impl EndPose {
-    fn parse(
-        map: &Option<String>,
-        geo: &Option<String>,
-        what: &'static str,
-    ) -> Result<Self, CliError> {
-        match (map, geo) {
-            (Some(text), None) => Ok(EndPose::Map(parse_pose(text, what)?)),
-            (None, Some(text)) => Ok(EndPose::Geo(
-                parse_geo_pose(text, what)?,
-                text.clone(),
-                what,
-            )),
-            _ => Err(CliError::bad_input(format!(
-                "give one of --{what} and --{what}-geo"
-            ))),
-        }
-    }
-
-    /// The map-frame pose (the engine projects a position on the Earth).
-    fn on(self, map: &OccupancyMap) -> Result<MapPose, CliError> {
-        match self {
-            EndPose::Map(pose) => Ok(pose),
-            EndPose::Geo(pose, text, what) => pose.to_map_pose(map).map_err(|e| {
-                let e = CliError::from(e);
-                CliError {
-                    code: e.code,
-                    message: format!("--{what}-geo {text:?}: {}", e.message),
-                }
-            }),
-        }
-    }
-}
-
-/// Parses `LAT,LON,COURSE_DEG[,SPEED]` (the engine checks the numbers).
-fn parse_geo_pose(text: &str, what: &str) -> Result<GeoPose, CliError> {
-    const FORM: &str = "LAT,LON,COURSE_DEG[,SPEED]";
-    let values: Vec<f64> = text
-        .split(',')
-        .map(|v| v.trim().parse::<f64>())
-        .collect::<Result<_, _>>()
-        .map_err(|e| {
-            CliError::bad_input(format!("--{what}-geo {text:?}: {e} (expected {FORM})"))
-        })?;
-    if !(3..=4).contains(&values.len()) {
-        return Err(CliError::bad_input(format!(
-            "--{what}-geo {text:?}: expected 3 or 4 numbers {FORM}"
-        )));
-    }
-    Ok(GeoPose {
-        lat_deg: values[0],
-        lon_deg: values[1],
-        course_deg: values[2],
-        speed_m_s: values.get(3).copied().unwrap_or(0.0),
-    })
-}
-
 /// Parses a polygon `X,Y;X,Y;...` (metres).
 fn parse_polygon(text: &str) -> Result<Vec<[f64; 2]>, CliError> {
     text.split(';')
@@ -387,8 +293,8 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
     let Some(map_path) = &args.map else {
         return Err(CliError::bad_input("--map is needed without --sbpl-env"));
     };
-    let start = EndPose::parse(&args.start, &args.start_geo, "start")?;
-    let goal = EndPose::parse(&args.goal, &args.goal_geo, "goal")?;
+    let start = EndPose::parse(&args.start, &args.start_geo, "start", 3)?;
+    let goal = EndPose::parse(&args.goal, &args.goal_geo, "goal", 3)?;
     let map = load_map_cancellable(
         map_path,
         args.resolution,
