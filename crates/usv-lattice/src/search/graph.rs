@@ -11,7 +11,9 @@ use crate::primitive::{MotionState, PrimitiveSet};
 use super::cost::CostModel;
 use super::error::SearchError;
 use super::local_states::LocalStates;
-use super::nav2_cost::{Nav2Class, PricedEdge, PricingContext, cell_multiplier_rows, priced_edges};
+use super::nav2_cost::{
+    Nav2Class, PricedEdge, PricingContext, cell_multiplier_rows, priced_edges, turn_class_gap,
+};
 use super::obstacles::Obstacles;
 use super::relaxation::{
     Relaxation, Relaxed, chain_costs, relaxed_displacements, swath_chain_length,
@@ -67,6 +69,9 @@ pub struct LatticeGraph {
     curvatures: Vec<Vec<f64>>,
     /// Local index ↔ (heading, curvature, speed), in the incoming-turn classes.
     locals: LocalStates,
+    /// Under Nav2's rule, the largest [`turn_class_gap`] of a primitive; the dominance
+    /// slack between the two turning classes on a binary and on a graded map.
+    turn_class_slack: Option<[f64; 2]>,
     edges: Vec<Edge>,
     /// `edges[edge_start[l] .. edge_start[l + 1]]` start at local `l`.
     edge_start: Vec<u32>,
@@ -191,6 +196,7 @@ impl LatticeGraph {
         };
 
         // Edges.
+        let mut class_gap = 0.0f64;
         let mut by_start: Vec<Vec<(Edge, Vec<[i16; 2]>)>> = vec![Vec::new(); locals.len()];
         for (i, p) in set.primitives.iter().enumerate() {
             poll()?;
@@ -222,6 +228,7 @@ impl LatticeGraph {
             };
             let (start_local, end_local) = (usize::from(start_local), usize::from(end_local));
             let priced = priced_edges(&pricing, i, p, start_local, end_local);
+            class_gap = class_gap.max(turn_class_gap(&priced));
             let (reach, bbox) = (reach_of(&swath), bbox_of(&swath, [edx, edy]));
             let n_priced = priced.len();
             for (j, e) in priced.into_iter().enumerate() {
@@ -356,6 +363,17 @@ impl LatticeGraph {
             }
         }
         let median_edge_cost = median_positive(edges.iter().map(|e| e.cost));
+        let cell_multipliers = Box::new(cell_multiplier_rows(costs));
+        // Turns are priced by the model's row; padded so rounding never prunes a state
+        // that is cheaper by an ulp.
+        let max_multiplier = cell_multipliers[0][..=usize::from(crate::map::MAX_TRAVERSABLE_COST)]
+            .iter()
+            .fold(1.0f64, |a, &b| a.max(b));
+        let pad = |slack: f64| slack * (1.0 + 1e-9) + 1e-12;
+        let turn_class_slack = costs
+            .nav2
+            .is_some()
+            .then(|| [pad(class_gap), pad(class_gap * max_multiplier)]);
         Ok(Self {
             resolution_m: map_res,
             lattice_resolution_m: spec.resolution_m,
@@ -380,7 +398,8 @@ impl LatticeGraph {
             median_edge_cost,
             fingerprint,
             cost_model: costs.clone(),
-            cell_multipliers: Box::new(cell_multiplier_rows(costs)),
+            cell_multipliers,
+            turn_class_slack,
         })
     }
 
@@ -554,6 +573,17 @@ impl LatticeGraph {
     /// module); [`Nav2Class::Start`] for every state under the other rules.
     pub fn nav2_class(&self, l: u16) -> Nav2Class {
         self.locals.classes().class_of(usize::from(l))
+    }
+
+    /// Under Nav2's rule, the same state as local `l` in the other turning class, and the
+    /// slack by which a state reached there must be cheaper to dominate one reached at `l`
+    /// (on a graded map if `graded`; see the `nav2_cost` module): a search may drop a state
+    /// so dominated. `None` in the start class and under the other rules.
+    #[inline]
+    pub fn turn_class_sibling(&self, l: u16, graded: bool) -> Option<(u16, f64)> {
+        let slack = self.turn_class_slack?[usize::from(graded)];
+        let other = self.locals.classes().other_turn(usize::from(l))?;
+        Some((other as u16, slack))
     }
 
     /// The swath cells of an edge, relative to its start cell.

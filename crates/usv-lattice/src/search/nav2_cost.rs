@@ -205,6 +205,15 @@ impl TurnClasses {
     fn local(self, class: Nav2Class, base_local: usize) -> usize {
         class as usize * self.base + base_local
     }
+    /// The same state in the other turning class (Right ↔ Left), if `l` is in one.
+    pub(super) fn other_turn(self, l: usize) -> Option<usize> {
+        match self.class_of(l) {
+            _ if self.count == 1 => None,
+            Nav2Class::Start => None,
+            Nav2Class::Right => Some(l + self.base),
+            Nav2Class::Left => Some(l - self.base),
+        }
+    }
     /// Local `l`'s state in every class (`l` itself under the other rules).
     pub(super) fn siblings(self, l: usize) -> impl Iterator<Item = usize> {
         let n = self.base.max(1);
@@ -220,6 +229,19 @@ pub(super) struct PricedEdge {
     pub to: usize,
     pub cost: f64,
     pub rule: Nav2CellRule,
+}
+
+/// The largest difference between the free-cell costs of a primitive's edges from the two
+/// turning classes (0 unless `priced` holds the three edges of Nav2's rule): the change
+/// penalty of its turn. A state reached in one turning class at `g` is dominated by the
+/// same state in the other class reached at `g'` when `g' + gap · (largest cell multiplier)
+/// ≤ g: every continuation from it costs at most that much more (only the first move's
+/// change penalty depends on the class, and both reach the same successor states).
+pub(super) fn turn_class_gap(priced: &[PricedEdge]) -> f64 {
+    match priced {
+        [_, right, left] => (right.cost - left.cost).abs(),
+        _ => 0.0,
+    }
 }
 
 /// What [`priced_edges`] reads of a primitive besides its index and itself.
@@ -386,5 +408,56 @@ mod tests {
         ] {
             assert!(bad.validate().is_err());
         }
+    }
+
+    #[test]
+    fn turning_classes_are_siblings_and_their_slack_is_the_change_penalty() {
+        use crate::search::LatticeGraph;
+        use crate::search::synthetic::sbpl_like_set;
+        let set = sbpl_like_set("uniform8", 1.0, 1.0, 0.3, 2.0);
+        let n = Nav2Cost::default();
+        let costs = CostModel {
+            nav2: Some(n.clone()),
+            ..CostModel::default()
+        };
+        let lat = LatticeGraph::new(&set, &costs).unwrap();
+        let hs = set.spec.heading_set().unwrap();
+        // Nav2's change penalty on the longest arc: raw · change_penalty, raw = L · tdr.
+        let longest_arc_cells = set
+            .primitives
+            .iter()
+            .filter(|p| nav2_motion(p, &hs).kind == Nav2MotionKind::Turn)
+            .map(|p| p.length_m / set.spec.resolution_m)
+            .fold(0.0, f64::max);
+        assert!(longest_arc_cells > 1.0);
+        let gap = longest_arc_cells * n.travel_distance_reward() * n.change_penalty;
+        let graded_gap = gap * (1.0 + costs.cell_cost.weight / n.travel_distance_reward());
+        let mut turning = 0;
+        for l in 0..lat.local_count() as u16 {
+            let sibling = lat.turn_class_sibling(l, false);
+            if lat.nav2_class(l) == Nav2Class::Start {
+                assert_eq!(sibling, None);
+                continue;
+            }
+            let (other, slack) = sibling.unwrap();
+            turning += 1;
+            assert_ne!(lat.nav2_class(other), lat.nav2_class(l));
+            assert_ne!(lat.nav2_class(other), Nav2Class::Start);
+            assert_eq!(lat.local_state(other), lat.local_state(l));
+            assert_eq!(lat.turn_class_sibling(other, false).unwrap().0, l);
+            assert!(
+                slack >= gap && slack <= gap * (1.0 + 1e-8) + 1e-11,
+                "{slack} vs {gap}"
+            );
+            let (_, graded) = lat.turn_class_sibling(l, true).unwrap();
+            assert!(
+                graded >= graded_gap && graded <= graded_gap * (1.0 + 1e-8) + 1e-11,
+                "{graded} vs {graded_gap}"
+            );
+        }
+        assert_eq!(turning, 2 * lat.local_count() / 3);
+        // Under the other rules no state has a sibling.
+        let lat = LatticeGraph::new(&set, &CostModel::default()).unwrap();
+        assert!((0..lat.local_count() as u16).all(|l| lat.turn_class_sibling(l, true).is_none()));
     }
 }

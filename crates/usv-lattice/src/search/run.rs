@@ -394,6 +394,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
         let cm = lattice.cost_model();
         let (prox_w, prox_d) = (cm.proximity_weight, cm.proximity_distance_m);
         let graded = obstacles.graded();
+        let nav2 = cm.nav2.is_some();
         loop {
             if self.expansions & self.check_mask == 0 {
                 if self.grid.interrupted {
@@ -533,6 +534,24 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                         {
                             continue;
                         }
+                    }
+                }
+                // Under Nav2's rule, a state the same state in the other turning class
+                // dominates is not stored (see `LatticeGraph::turn_class_sibling`).
+                if nav2
+                    && !matches!(probe, Probe::NotBetter)
+                    && let Some((other, slack)) = lattice.turn_class_sibling(e.end_local, graded)
+                {
+                    let okey = StateKey::pack(nc, nr, other).0;
+                    let nodes = &self.nodes;
+                    let sibling = self.index.probe(
+                        okey,
+                        ng - slack,
+                        |i| nodes[i as usize].key,
+                        |i| nodes[i as usize].g,
+                    );
+                    if matches!(sibling, Probe::NotBetter) {
+                        continue;
                     }
                 }
                 let ni = match probe {
