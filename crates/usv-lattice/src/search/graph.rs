@@ -13,13 +13,14 @@ use super::error::SearchError;
 use super::local_states::LocalStates;
 use super::nav2_cost::{
     Nav2Class, PricedEdge, PricingContext, cell_multiplier_rows, priced_edges, turn_class_gap,
+    turn_class_slack,
 };
 use super::obstacles::Obstacles;
 use super::relaxation::{
     Relaxation, Relaxed, chain_costs, relaxed_displacements, swath_chain_length,
 };
 use super::state::{LatticeState, StateKey};
-use super::swath_check::{SwathGroup, bbox_of, group_swath, reach_of, sorted_intersection};
+use super::swath_check::{SwathGroup, bbox_of, common_cells, group_swath, reach_of};
 
 /// One outgoing edge of a local (heading, curvature, speed) state. Offsets are in map cells
 /// (see [`LatticeGraph::cells_per_lattice_cell`]).
@@ -297,35 +298,16 @@ impl LatticeGraph {
             into.extend(l);
             into_start.push(into.len() as u32);
         }
-        // Footprints: the cells common to every swath leaving a local state and to every
-        // swath entering it (shifted to the state's cell). Both contain the footprint at the
-        // state (swaths are conservative); their intersection is close to it. Every move
-        // from and every move to the state touches these cells, so a collision there means
-        // the state can be neither left nor reached: the check never rejects a plannable
-        // query.
+        // Footprints: the cells every move from and to the state touches (`common_cells`).
         let mut footprint = Vec::with_capacity(locals.len());
         for l in 0..locals.len() {
             poll()?;
-            let mut acc: Option<Vec<[i16; 2]>> = None;
-            let mut meet = |cells: Vec<[i16; 2]>| {
-                acc = Some(match acc.take() {
-                    None => cells,
-                    Some(a) => sorted_intersection(&a, &cells),
-                });
-            };
-            for k in edge_start[l]..edge_start[l + 1] {
-                meet(edge_swaths[k as usize].clone());
-            }
-            for k in into_start[l]..into_start[l + 1] {
-                let e = &edges[into[k as usize] as usize];
-                let mut shifted: Vec<[i16; 2]> = edge_swaths[into[k as usize] as usize]
-                    .iter()
-                    .map(|&[x, y]| [x - e.dx as i16, y - e.dy as i16])
-                    .collect();
-                shifted.sort_unstable();
-                meet(shifted);
-            }
-            footprint.push(acc.unwrap_or_default());
+            let leaving = (edge_start[l]..edge_start[l + 1]).map(|k| &edge_swaths[k as usize][..]);
+            let entering = (into_start[l]..into_start[l + 1]).map(|k| {
+                let k = into[k as usize] as usize;
+                (&edge_swaths[k][..], [edges[k].dx, edges[k].dy])
+            });
+            footprint.push(common_cells(leaving, entering));
         }
         poll()?;
         let moves: Vec<(i32, i32, f64)> = edges.iter().map(|e| (e.dx, e.dy, e.cost)).collect();
@@ -364,16 +346,7 @@ impl LatticeGraph {
         }
         let median_edge_cost = median_positive(edges.iter().map(|e| e.cost));
         let cell_multipliers = Box::new(cell_multiplier_rows(costs));
-        // Turns are priced by the model's row; padded so rounding never prunes a state
-        // that is cheaper by an ulp.
-        let max_multiplier = cell_multipliers[0][..=usize::from(crate::map::MAX_TRAVERSABLE_COST)]
-            .iter()
-            .fold(1.0f64, |a, &b| a.max(b));
-        let pad = |slack: f64| slack * (1.0 + 1e-9) + 1e-12;
-        let turn_class_slack = costs
-            .nav2
-            .is_some()
-            .then(|| [pad(class_gap), pad(class_gap * max_multiplier)]);
+        let turn_class_slack = turn_class_slack(costs, class_gap, &cell_multipliers[0]);
         Ok(Self {
             resolution_m: map_res,
             lattice_resolution_m: spec.resolution_m,

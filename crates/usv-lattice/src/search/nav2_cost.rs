@@ -244,6 +244,25 @@ pub(super) fn turn_class_gap(priced: &[PricedEdge]) -> f64 {
     }
 }
 
+/// The dominance slack between the turning classes on a binary and on a graded map, under
+/// Nav2's rule: the largest [`turn_class_gap`] `gap`, times the largest multiplier of
+/// `model_row` (the row that prices turns) on a graded map; padded so that rounding never
+/// drops a state cheaper by an ulp.
+pub(super) fn turn_class_slack(
+    costs: &CostModel,
+    gap: f64,
+    model_row: &[f64; 256],
+) -> Option<[f64; 2]> {
+    let max_multiplier = model_row[..=usize::from(MAX_TRAVERSABLE_COST)]
+        .iter()
+        .fold(1.0f64, |a, &b| a.max(b));
+    let pad = |slack: f64| slack * (1.0 + 1e-9) + 1e-12;
+    costs
+        .nav2
+        .is_some()
+        .then(|| [pad(gap), pad(gap * max_multiplier)])
+}
+
 /// What [`priced_edges`] reads of a primitive besides its index and itself.
 pub(super) struct PricingContext<'a> {
     pub costs: &'a CostModel,

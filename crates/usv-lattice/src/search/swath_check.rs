@@ -1,5 +1,6 @@
 //! What the swath collision check is built from: each swath's reach and bounding box, and
-//! its probe groups (blocks of cells that one distance look-up can prove free).
+//! its probe groups (blocks of cells that one distance look-up can prove free), and the
+//! cells every move from and to a state touches (its default footprint).
 
 /// A block of a swath's cells and the cell nearest the block's middle (its probe): if the
 /// distance field at the probe exceeds `radius_cells`, no cell of the block is occupied and
@@ -120,4 +121,35 @@ pub(crate) fn bbox_of(cells: &[[i16; 2]], end: [i32; 2]) -> [i32; 4] {
         b = [b[0].min(x), b[1].min(y), b[2].max(x), b[3].max(y)];
     }
     b
+}
+
+/// The cells common to every swath leaving a local state (`leaving`) and to every swath
+/// entering it (`entering`: a swath and its edge's end offset, shifted here to the state's
+/// cell): the state's default start and goal footprint. Both contain the footprint at the
+/// state (swaths are conservative); their intersection is close to it. Every move from and
+/// every move to the state touches these cells, so a collision there means the state can be
+/// neither left nor reached: the check never rejects a plannable query. Empty without moves.
+pub(crate) fn common_cells<'a>(
+    leaving: impl Iterator<Item = &'a [[i16; 2]]>,
+    entering: impl Iterator<Item = (&'a [[i16; 2]], [i32; 2])>,
+) -> Vec<[i16; 2]> {
+    let mut acc: Option<Vec<[i16; 2]>> = None;
+    let mut meet = |cells: Vec<[i16; 2]>| {
+        acc = Some(match acc.take() {
+            None => cells,
+            Some(a) => sorted_intersection(&a, &cells),
+        });
+    };
+    for swath in leaving {
+        meet(swath.to_vec());
+    }
+    for (swath, [dx, dy]) in entering {
+        let mut shifted: Vec<[i16; 2]> = swath
+            .iter()
+            .map(|&[x, y]| [x - dx as i16, y - dy as i16])
+            .collect();
+        shifted.sort_unstable();
+        meet(shifted);
+    }
+    acc.unwrap_or_default()
 }
