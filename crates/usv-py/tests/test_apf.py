@@ -73,3 +73,17 @@ def test_bad_options_name_their_argument(option, value):
         usv.apf(grid, (300.0, 140.0), (520.0, 560.0), **{option: value})
     with pytest.raises(usv.InvalidInputError):
         usv.apf(grid, (300.0,), (520.0, 560.0))
+
+
+def test_a_descent_from_latitude_and_longitude_is_the_one_from_the_same_map_points():
+    # `usv apf --start-geo`: in Python the map converts (Map.to_map_pose), apf takes the pose
+    grid = usv.Map.from_yaml(CROSSING_YAML).with_crs("EPSG:25832", (552_000.0, 6_318_000.0))
+    (x0, y0), (x1, y1) = (300.2, 140.2), (520.2, 560.2)
+    start = grid.to_map_pose(*grid.to_lat_lon(x0, y0), 0.0)
+    goal = grid.to_map_pose(*grid.to_lat_lon(x1, y1), 0.0)
+    assert abs(start[0] - x0) < 1e-6 and abs(start[1] - y0) < 1e-6
+    in_metres = usv.apf(grid, (x0, y0), (x1, y1))
+    in_degrees = usv.apf(grid, start[:2], goal[:2])
+    assert in_metres.outcome == in_degrees.outcome == "reached"
+    assert in_metres.points.shape == in_degrees.points.shape
+    assert np.abs(in_metres.points - in_degrees.points).max() < 1e-6
