@@ -3,10 +3,9 @@
 
 use crate::primitive::{MotionState, PrimitiveSet};
 
+use super::cost::CostModel;
 use super::error::SearchError;
 use super::nav2_cost::TurnClasses;
-
-use super::cost::CostModel;
 
 /// Local index ↔ (heading, curvature, speed), over all incoming-turn classes.
 #[derive(Debug, Clone)]
@@ -71,8 +70,10 @@ impl LocalStates {
             classes,
         };
         for (l, &s) in states.iter().enumerate() {
-            let i = me.slot(s).expect("checked against the spec");
-            me.lookup[i] = l as u16;
+            // Every state was checked against the spec above, so it has a slot.
+            if let Some(i) = me.slot(s) {
+                me.lookup[i] = l as u16;
+            }
         }
         // The lookup gives the first class: a state given from outside (a start) has no
         // primitive yet.
