@@ -42,8 +42,10 @@
 
 use crate::lattice::HeadingSet;
 use crate::lattice::heading::angle_difference;
+use crate::map::MAX_TRAVERSABLE_COST;
 use crate::primitive::Primitive;
 
+use super::cost::CostModel;
 use super::error::SearchError;
 
 /// Nav2's `trajectory_length` below which a primitive turns on the spot (metres).
@@ -157,6 +159,155 @@ pub enum Nav2CellRule {
     Rotation = 1,
     /// A Nav2 start move: 1 (Nav2 prices it by its length alone).
     None = 2,
+}
+
+/// The cell multiplier rows of [`Nav2CellRule`] under `costs` (row 3 unused): row 0 is
+/// [`CostModel::cell_multiplier`].
+pub(super) fn cell_multiplier_rows(costs: &CostModel) -> [[f64; 256]; 4] {
+    let model = std::array::from_fn(|c| costs.cell_multiplier(c as u8));
+    let cp = costs.cell_cost.weight;
+    let rotation = std::array::from_fn(|c| {
+        let c = (c as u8).min(MAX_TRAVERSABLE_COST);
+        1.0 + cp * f64::from(c) / f64::from(MAX_TRAVERSABLE_COST)
+    });
+    [model, rotation, [1.0; 256], [1.0; 256]]
+}
+
+/// How a lattice's local states split in incoming-turn classes: `count` classes (3 under
+/// Nav2's rule, else 1) of `base` states each, local `l` in class `l / base`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(super) struct TurnClasses {
+    count: usize,
+    base: usize,
+}
+
+impl TurnClasses {
+    /// The classes of `base` local states under `costs`.
+    pub(super) fn new(costs: &CostModel, base: usize) -> Self {
+        Self {
+            count: if costs.nav2.is_some() { 3 } else { 1 },
+            base,
+        }
+    }
+    /// Local states in all classes.
+    pub(super) fn locals(self) -> usize {
+        self.count * self.base
+    }
+    /// The class of local `l`.
+    pub(super) fn class_of(self, l: usize) -> Nav2Class {
+        match l / self.base.max(1) {
+            0 => Nav2Class::Start,
+            1 => Nav2Class::Right,
+            _ => Nav2Class::Left,
+        }
+    }
+    /// The local of state `base_local` in class `class`.
+    fn local(self, class: Nav2Class, base_local: usize) -> usize {
+        class as usize * self.base + base_local
+    }
+    /// The same state in the other turning class (Right ↔ Left), if `l` is in one.
+    pub(super) fn other_turn(self, l: usize) -> Option<usize> {
+        match self.class_of(l) {
+            _ if self.count == 1 => None,
+            Nav2Class::Start => None,
+            Nav2Class::Right => Some(l + self.base),
+            Nav2Class::Left => Some(l - self.base),
+        }
+    }
+    /// Local `l`'s state in every class (`l` itself under the other rules).
+    pub(super) fn siblings(self, l: usize) -> impl Iterator<Item = usize> {
+        let n = self.base.max(1);
+        (0..self.count).map(move |k| k * n + l % n)
+    }
+}
+
+/// One edge over a primitive, before its swath is attached: its local states (in their
+/// classes), its cost on free cells and the row that prices it on a graded map.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct PricedEdge {
+    pub from: usize,
+    pub to: usize,
+    pub cost: f64,
+    pub rule: Nav2CellRule,
+}
+
+/// The largest difference between the free-cell costs of a primitive's edges from the two
+/// turning classes (0 unless `priced` holds the three edges of Nav2's rule): the change
+/// penalty of its turn. A state reached in one turning class at `g` is dominated by the
+/// same state in the other class reached at `g'` when `g' + gap · (largest cell multiplier)
+/// ≤ g: every continuation from it costs at most that much more (only the first move's
+/// change penalty depends on the class, and both reach the same successor states).
+pub(super) fn turn_class_gap(priced: &[PricedEdge]) -> f64 {
+    match priced {
+        [_, right, left] => (right.cost - left.cost).abs(),
+        _ => 0.0,
+    }
+}
+
+/// The dominance slack between the turning classes on a binary and on a graded map, under
+/// Nav2's rule: the largest [`turn_class_gap`] `gap`, times the largest multiplier of
+/// `model_row` (the row that prices turns) on a graded map; padded so that rounding never
+/// drops a state cheaper by an ulp.
+pub(super) fn turn_class_slack(
+    costs: &CostModel,
+    gap: f64,
+    model_row: &[f64; 256],
+) -> Option<[f64; 2]> {
+    let max_multiplier = model_row[..=usize::from(MAX_TRAVERSABLE_COST)]
+        .iter()
+        .fold(1.0f64, |a, &b| a.max(b));
+    let pad = |slack: f64| slack * (1.0 + 1e-9) + 1e-12;
+    costs
+        .nav2
+        .is_some()
+        .then(|| [pad(gap), pad(gap * max_multiplier)])
+}
+
+/// What [`priced_edges`] reads of a primitive besides its index and itself.
+pub(super) struct PricingContext<'a> {
+    pub costs: &'a CostModel,
+    pub classes: TurnClasses,
+    pub headings: &'a HeadingSet,
+    pub speeds: &'a [f64],
+    /// The lattice spacing (Nav2 measures lengths in its cells).
+    pub lattice_resolution_m: f64,
+}
+
+/// The edges over primitive `p` (index `i`), from base local `start_local` to `end_local`:
+/// one under the time and SBPL rules ([`CostModel::edge_cost`]), one per class it may leave
+/// under Nav2's (into the class of its own turn).
+pub(super) fn priced_edges(
+    cx: &PricingContext<'_>,
+    i: usize,
+    p: &Primitive,
+    start_local: usize,
+    end_local: usize,
+) -> Vec<PricedEdge> {
+    let Some(n2) = &cx.costs.nav2 else {
+        return vec![PricedEdge {
+            from: start_local,
+            to: end_local,
+            cost: cx.costs.edge_cost(i, p, cx.headings, cx.speeds),
+            rule: Nav2CellRule::Model,
+        }];
+    };
+    let motion = nav2_motion(p, cx.headings);
+    let backwards =
+        cx.speeds[usize::from(p.start.speed)] < 0.0 || cx.speeds[usize::from(p.end.speed)] < 0.0;
+    let length_cells = p.length_m / cx.lattice_resolution_m;
+    let to = cx.classes.local(motion.class(), end_local);
+    [Nav2Class::Start, Nav2Class::Right, Nav2Class::Left]
+        .into_iter()
+        .map(|from| {
+            let (cost, rule) = n2.edge(from, motion, length_cells, backwards);
+            PricedEdge {
+                from: cx.classes.local(from, start_local),
+                to,
+                cost,
+                rule,
+            }
+        })
+        .collect()
 }
 
 impl Nav2Cost {
@@ -276,5 +427,56 @@ mod tests {
         ] {
             assert!(bad.validate().is_err());
         }
+    }
+
+    #[test]
+    fn turning_classes_are_siblings_and_their_slack_is_the_change_penalty() {
+        use crate::search::LatticeGraph;
+        use crate::search::synthetic::sbpl_like_set;
+        let set = sbpl_like_set("uniform8", 1.0, 1.0, 0.3, 2.0);
+        let n = Nav2Cost::default();
+        let costs = CostModel {
+            nav2: Some(n.clone()),
+            ..CostModel::default()
+        };
+        let lat = LatticeGraph::new(&set, &costs).unwrap();
+        let hs = set.spec.heading_set().unwrap();
+        // Nav2's change penalty on the longest arc: raw · change_penalty, raw = L · tdr.
+        let longest_arc_cells = set
+            .primitives
+            .iter()
+            .filter(|p| nav2_motion(p, &hs).kind == Nav2MotionKind::Turn)
+            .map(|p| p.length_m / set.spec.resolution_m)
+            .fold(0.0, f64::max);
+        assert!(longest_arc_cells > 1.0);
+        let gap = longest_arc_cells * n.travel_distance_reward() * n.change_penalty;
+        let graded_gap = gap * (1.0 + costs.cell_cost.weight / n.travel_distance_reward());
+        let mut turning = 0;
+        for l in 0..lat.local_count() as u16 {
+            let sibling = lat.turn_class_sibling(l, false);
+            if lat.nav2_class(l) == Nav2Class::Start {
+                assert_eq!(sibling, None);
+                continue;
+            }
+            let (other, slack) = sibling.unwrap();
+            turning += 1;
+            assert_ne!(lat.nav2_class(other), lat.nav2_class(l));
+            assert_ne!(lat.nav2_class(other), Nav2Class::Start);
+            assert_eq!(lat.local_state(other), lat.local_state(l));
+            assert_eq!(lat.turn_class_sibling(other, false).unwrap().0, l);
+            assert!(
+                slack >= gap && slack <= gap * (1.0 + 1e-8) + 1e-11,
+                "{slack} vs {gap}"
+            );
+            let (_, graded) = lat.turn_class_sibling(l, true).unwrap();
+            assert!(
+                graded >= graded_gap && graded <= graded_gap * (1.0 + 1e-8) + 1e-11,
+                "{graded} vs {graded_gap}"
+            );
+        }
+        assert_eq!(turning, 2 * lat.local_count() / 3);
+        // Under the other rules no state has a sibling.
+        let lat = LatticeGraph::new(&set, &CostModel::default()).unwrap();
+        assert!((0..lat.local_count() as u16).all(|l| lat.turn_class_sibling(l, true).is_none()));
     }
 }
