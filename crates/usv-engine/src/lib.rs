@@ -28,7 +28,7 @@ pub mod vessel;
 pub use error::{Error, ErrorKind, Field, Result};
 pub use options::{PlanOptions, PlannerOptions};
 pub use planner::{
-    MapPose, PathStep, PlannedPath, Planner, TargetSeen, TrafficPath, TrafficSummary,
+    BRAKING_STEP, MapPose, PathStep, PlannedPath, Planner, TargetSeen, TrafficPath, TrafficSummary,
     default_goal_tolerance_m,
 };
 

@@ -26,7 +26,9 @@ use crate::error::{Error, Field, Result};
 use crate::options::{PlanOptions, PlannerOptions, validate_pose};
 pub use crate::pose::MapPose;
 
+mod braking;
 mod in_traffic;
+pub use braking::BRAKING_STEP;
 pub use in_traffic::{TargetSeen, TrafficPath, TrafficSummary};
 
 /// The goal position tolerance both faces default to: half a lattice cell diagonal, so

@@ -252,6 +252,9 @@ pub struct PyTrafficSummary {
     min_separation_m: Option<f64>,
     /// Time spent waiting at rest (s).
     waited_s: f64,
+    /// How long the plan first brakes straight ahead (the fallback when the search found no
+    /// path; None for a plan the search found).
+    braking_s: Option<f64>,
     /// Each target.
     targets: Vec<PyTargetSeen>,
 }
@@ -263,6 +266,7 @@ impl PyTrafficSummary {
             min_passing_distance_m: r.min_passing_distance_m,
             min_separation_m: r.min_separation_m,
             waited_s: r.waited_s,
+            braking_s: r.braking_s,
             targets: r
                 .targets
                 .iter()

@@ -77,7 +77,11 @@ pub fn markdown(rows: &[CaseResult]) -> String {
             None => ("–".into(), "–".into(), "–".into()),
         };
         let collisions = if r.found {
-            r.collisions.to_string()
+            match r.braking_s {
+                // the planner's fallback, said as such
+                Some(t) => format!("{} (brakes ahead {t:.0} s first)", r.collisions),
+                None => r.collisions.to_string(),
+            }
         } else {
             format!("no plan: {}", r.error.as_deref().unwrap_or(""))
         };

@@ -268,6 +268,9 @@ pub struct CaseResult {
     pub overhead: f64,
     /// The plan's search time (s).
     pub planning_time_s: f64,
+    /// How long the plan brakes straight ahead first: the planner's fallback when its
+    /// search found no path (`crate::planner::BRAKING_STEP`), `None` otherwise.
+    pub braking_s: Option<f64>,
     /// The plan's measures in full.
     pub metrics: Option<EncounterMetrics>,
     /// The closed loop, if sailed.
@@ -323,6 +326,7 @@ pub fn run_case(
         static_duration_s: static_plan.duration_s,
         overhead: f64::NAN,
         planning_time_s: f64::NAN,
+        braking_s: None,
         metrics: None,
         closed_loop: None,
     };
@@ -354,6 +358,11 @@ pub fn run_case(
     row.duration_s = plan.duration_s;
     row.overhead = (plan.duration_s - static_plan.duration_s) / static_plan.duration_s;
     row.planning_time_s = plan.planning_time_s;
+    row.braking_s = plan
+        .steps
+        .first()
+        .filter(|s| s.primitive == crate::planner::BRAKING_STEP)
+        .map(|s| s.duration_s);
     row.metrics = Some(m);
     if let Some((plan_log, _)) = options.log_paths(&case.name) {
         let layer = TrafficLayer {

@@ -43,6 +43,10 @@ pub struct TrafficReport {
     pub min_separation_m: Option<f64>,
     /// Time spent waiting at rest (s).
     pub waited_s: f64,
+    /// How long the plan brakes straight ahead first when the search found no path (the
+    /// braking fallback, `usv_engine::planner` `braking`; none for a plan the search found).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub braking_s: Option<f64>,
     /// Each target, in the traffic's order.
     pub targets: Vec<TargetReport>,
 }
@@ -55,6 +59,7 @@ impl TrafficReport {
             min_passing_distance_m: options.min_passing_distance_m,
             min_separation_m: summary.min_separation_m,
             waited_s: summary.waited_s,
+            braking_s: summary.braking_s,
             targets: summary
                 .targets
                 .iter()

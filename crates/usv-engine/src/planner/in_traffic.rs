@@ -6,7 +6,7 @@ use serde::Serialize;
 use usv_lattice::primitive::footprint::Footprint;
 use usv_lattice::search::{Edge, SippConfig, SippSearch, TimeObstacles};
 
-use super::{MapPose, PlannedPath, Planner, default_goal_tolerance_m};
+use super::{MapPose, PathStep, PlannedPath, Planner, default_goal_tolerance_m};
 use crate::error::{Error, Field, Result};
 use crate::options::{PlanOptions, validate_pose};
 use crate::traffic::broad_phase::{FarTest, HullBound, MotionBound};
@@ -15,6 +15,7 @@ use crate::traffic::predict::{PredictedTarget, hull_capsule};
 use crate::traffic::rules::{RuledMove, RuledTarget};
 use crate::traffic::spacetime::{FramedTarget, OwnMotion, Swept, primitive_clear, rest_clear};
 use crate::traffic::{ShipState, Traffic, TrafficError, TrafficOptions, TrafficProblem};
+use usv_lattice::primitive::Pose;
 use usv_lattice::search::{GoalQuery, HeuristicCache, Query};
 
 /// One target as the plan saw it.
@@ -42,6 +43,9 @@ pub struct TrafficSummary {
     pub min_separation_m: Option<f64>,
     /// Time spent waiting at rest (s).
     pub waited_s: f64,
+    /// `Some(seconds)` when the search found no path and the plan starts with the straight
+    /// braking fallback ([`super::braking`]): how long it brakes (all such steps).
+    pub braking_s: Option<f64>,
 }
 
 /// A plan among traffic and what it considered.
@@ -222,6 +226,143 @@ impl Planner {
             .into());
         }
         if traffic.is_empty() {
+            return self.search_in_traffic(
+                start,
+                goal,
+                traffic,
+                start_time_s,
+                options,
+                traffic_options,
+            );
+        }
+        let started = std::time::Instant::now();
+        match self.search_in_traffic(start, goal, traffic, start_time_s, options, traffic_options) {
+            Err(e) if e.kind() == crate::ErrorKind::NoPath => self
+                .brake_then_plan(start, goal, traffic, start_time_s, options, traffic_options)
+                .map(|mut p| {
+                    p.path.planning_time_s = started.elapsed().as_secs_f64();
+                    p
+                })
+                .ok_or(e),
+            other => other,
+        }
+    }
+
+    /// The straight braking fallback ([`super::braking`]): brake, then plan on from there
+    /// (braking again if that finds no path). `None` when the manoeuvre does not exist, is
+    /// not clear, or no plan follows it.
+    fn brake_then_plan(
+        &self,
+        start: &MapPose,
+        goal: &MapPose,
+        traffic: &Traffic,
+        start_time_s: f64,
+        options: &PlanOptions,
+        traffic_options: &TrafficOptions,
+    ) -> Option<TrafficPath> {
+        let footprint = Footprint::new(&self.set.spec.footprint).ok()?;
+        let s = self.to_lattice(start);
+        let braking = self.braking_from(s.x_m, s.y_m, s.heading_rad, start.speed_m_s)?;
+        let targets = self.framed_targets(traffic, start_time_s, traffic_options);
+        if !self.braking_clear(&braking, &footprint, &targets) {
+            return None;
+        }
+        let (mut poses, step) = self.braking_in_map(&braking, start);
+        let last = *braking.poses.last()?;
+        let (x, y, heading) = self.to_map(last.x_m, last.y_m, last.heading_rad);
+        let end = MapPose {
+            x_m: x,
+            y_m: y,
+            heading_rad: heading,
+            speed_m_s: last.speed_m_s,
+        };
+        let t_b = braking.duration_s;
+        let next = self
+            .plan_in_traffic(
+                &end,
+                goal,
+                traffic,
+                start_time_s + t_b,
+                options,
+                traffic_options,
+            )
+            .ok()?;
+        let rest = next.path;
+        poses.extend(rest.poses.iter().skip(1).map(|q| Pose {
+            t_s: q.t_s + t_b,
+            ..*q
+        }));
+        let mut steps = vec![step];
+        steps.extend(rest.steps.iter().map(|st| PathStep {
+            start_t_s: st.start_t_s + t_b,
+            ..*st
+        }));
+        let seen = seen_targets(
+            &footprint,
+            &poses,
+            traffic,
+            start_time_s,
+            &targets_encounters(&next.traffic),
+        );
+        let min_separation_m = seen.iter().map(|s| s.min_separation_m).reduce(f64::min);
+        Some(TrafficPath {
+            path: PlannedPath {
+                duration_s: poses.last().map_or(0.0, |p| p.t_s),
+                poses,
+                steps,
+                cost: t_b + rest.cost,
+                length_m: braking.length_m + rest.length_m,
+                start_snap_m: [0.0, 0.0],
+                ..rest
+            },
+            traffic: TrafficSummary {
+                start_time_s,
+                targets: seen,
+                min_separation_m,
+                waited_s: next.traffic.waited_s,
+                braking_s: Some(t_b + next.traffic.braking_s.unwrap_or(0.0)),
+            },
+        })
+    }
+
+    /// Each target's prediction in the lattice frame.
+    fn framed_targets<'a>(
+        &self,
+        traffic: &'a Traffic,
+        start_time_s: f64,
+        traffic_options: &TrafficOptions,
+    ) -> Vec<FramedTarget<'a>> {
+        let yaw = self.obstacles.map().origin().yaw_rad;
+        let o = self.to_lattice(&MapPose::at_rest(0.0, 0.0, 0.0));
+        traffic
+            .targets
+            .iter()
+            .map(|target| {
+                FramedTarget::new(
+                    PredictedTarget {
+                        target,
+                        start_time_s,
+                        clearance_m: traffic_options.min_passing_distance_m,
+                        uncertainty: traffic_options.uncertainty,
+                    },
+                    (-o.x_m, -o.y_m),
+                    yaw,
+                )
+            })
+            .collect()
+    }
+
+    /// The search among traffic itself (no fallback).
+    fn search_in_traffic(
+        &self,
+        start: &MapPose,
+        goal: &MapPose,
+        traffic: &Traffic,
+        start_time_s: f64,
+        options: &PlanOptions,
+        traffic_options: &TrafficOptions,
+    ) -> Result<TrafficPath> {
+        if traffic.is_empty() {
             let path = self.plan(start, goal, options)?;
             return Ok(TrafficPath {
                 path,
@@ -230,6 +371,7 @@ impl Planner {
                     targets: Vec::new(),
                     min_separation_m: None,
                     waited_s: 0.0,
+                    braking_s: None,
                 },
             });
         }
@@ -360,33 +502,9 @@ impl Planner {
             clock = d + step.duration_s;
         }
         path.duration_s = path.poses.last().map_or(0.0, |p| p.t_s);
-        let seen = moving
-            .targets
-            .iter()
-            .map(|t| {
-                let target = t.framed.target.target;
-                let (mut best, mut at) = (f64::INFINITY, 0.0);
-                for q in &path.poses {
-                    let ours: Vec<(f64, f64)> = footprint
-                        .placed(q.x_m, q.y_m, q.heading_rad)
-                        .iter()
-                        .map(|v| (v[0], v[1]))
-                        .collect();
-                    let theirs = target.state_at(start_time_s + q.t_s);
-                    let d = hull_capsule(target.length_m, target.beam_m, &theirs, 0.0)
-                        .distance_to_polygon(&ours);
-                    if d < best {
-                        (best, at) = (d, q.t_s);
-                    }
-                }
-                TargetSeen {
-                    id: target.id.clone(),
-                    encounter: t.encounter.name(),
-                    min_separation_m: best,
-                    min_separation_t_s: at,
-                }
-            })
-            .collect::<Vec<_>>();
+        let encounters: Vec<&'static str> =
+            moving.targets.iter().map(|t| t.encounter.name()).collect();
+        let seen = seen_targets(&footprint, &path.poses, traffic, start_time_s, &encounters);
         let min_separation_m = seen.iter().map(|s| s.min_separation_m).reduce(f64::min);
         Ok(TrafficPath {
             path,
@@ -395,7 +513,51 @@ impl Planner {
                 targets: seen,
                 min_separation_m,
                 waited_s: waited,
+                braking_s: None,
             },
         })
     }
+}
+
+/// The encounters of a summary's targets, in order.
+fn targets_encounters(summary: &TrafficSummary) -> Vec<&'static str> {
+    summary.targets.iter().map(|t| t.encounter).collect()
+}
+
+/// Each target's least hull-to-hull distance along `poses` as predicted (no uncertainty,
+/// no passing distance), with the encounter named in `encounters` (in order).
+fn seen_targets(
+    footprint: &Footprint,
+    poses: &[usv_lattice::primitive::Pose],
+    traffic: &Traffic,
+    start_time_s: f64,
+    encounters: &[&'static str],
+) -> Vec<TargetSeen> {
+    traffic
+        .targets
+        .iter()
+        .zip(encounters)
+        .map(|(target, &encounter)| {
+            let (mut best, mut at) = (f64::INFINITY, 0.0);
+            for q in poses {
+                let ours: Vec<(f64, f64)> = footprint
+                    .placed(q.x_m, q.y_m, q.heading_rad)
+                    .iter()
+                    .map(|v| (v[0], v[1]))
+                    .collect();
+                let theirs = target.state_at(start_time_s + q.t_s);
+                let d = hull_capsule(target.length_m, target.beam_m, &theirs, 0.0)
+                    .distance_to_polygon(&ours);
+                if d < best {
+                    (best, at) = (d, q.t_s);
+                }
+            }
+            TargetSeen {
+                id: target.id.clone(),
+                encounter,
+                min_separation_m: best,
+                min_separation_t_s: at,
+            }
+        })
+        .collect()
 }

@@ -867,4 +867,8 @@ class TrafficSummary:
     @property
     def waited_s(self) -> float: ...
     @property
+    def braking_s(self) -> float | None:
+        """How long the plan first brakes straight ahead: the fallback when the search among
+        traffic found no path (None for a plan the search found)."""
+    @property
     def targets(self) -> list[TargetSeen]: ...
