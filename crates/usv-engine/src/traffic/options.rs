@@ -34,6 +34,12 @@ pub struct TrafficOptions {
     /// Rule 17: as stand-on vessel (crossing stand-on, being overtaken), cost per radian of
     /// course change and per m/s of speed change within `rules_range_m`. Default 60.
     pub stand_on_weight: f64,
+    /// Rule 17(a)(ii): within this range (m, centre to centre) the stand-on vessel's course
+    /// and speed changes are free (the prediction has the give-way vessel not acting, so it
+    /// has failed to by then), except a crossing stand-on vessel's turn to port (rule
+    /// 17(c), priced by `port_turn_weight`). Default 300 m, the compliance score's
+    /// `STAND_ON_FREE_RANGE_M` (Woerner's stage 3 scaled to the Gunnerus).
+    pub stand_on_free_range_m: f64,
     /// The range within which the rules' costs apply (m, centre to centre). Default 600 m.
     pub rules_range_m: f64,
     /// When an encounter has a risk of collision at all (classification).
@@ -62,6 +68,7 @@ impl Default for TrafficOptions {
             head_on_starboard_weight: 10.0,
             port_turn_weight: 60.0,
             stand_on_weight: 60.0,
+            stand_on_free_range_m: crate::encounters::compliance::STAND_ON_FREE_RANGE_M,
             rules_range_m: 600.0,
             risk: RiskThresholds::default(),
             wait_step_s: 5.0,
@@ -102,6 +109,7 @@ impl TrafficOptions {
             ("head_on_starboard_weight", self.head_on_starboard_weight),
             ("port_turn_weight", self.port_turn_weight),
             ("stand_on_weight", self.stand_on_weight),
+            ("stand_on_free_range_m", self.stand_on_free_range_m),
             ("rules_range_m", self.rules_range_m),
             ("risk.dcpa_m", self.risk.dcpa_m),
             ("risk.tcpa_s", self.risk.tcpa_s),

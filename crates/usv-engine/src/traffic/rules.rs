@@ -7,7 +7,10 @@
 //! - give-way and head-on: course altered to port costs
 //!   ([`TrafficOptions::port_turn_weight`]): alter to starboard;
 //! - stand-on vessel (crossing stand-on, being overtaken): any course or speed change costs
-//!   ([`TrafficOptions::stand_on_weight`]): keep course and speed;
+//!   ([`TrafficOptions::stand_on_weight`]): keep course and speed, until the other vessel is
+//!   seen not to act (rule 17(a)(ii)): the prediction is that it never does, so within
+//!   [`TrafficOptions::stand_on_free_range_m`] (300 m, the compliance score's stage 3) a
+//!   change is free, except, crossing, a turn to port (rule 17(c), the port-turn weight);
 //! - every target: time in its ship domain costs ([`TrafficOptions::domain_weight`]), so a
 //!   plan that acts early and wide (readily apparent, rule 8) is cheaper than one that
 //!   shaves the domain; the lattice's heading step (22.5° for the shipped set) makes every
@@ -170,10 +173,20 @@ impl RuledMove {
                         Encounter::HeadOn | Encounter::CrossingGiveWay | Encounter::Overtaking => {
                             options.port_turn_weight * self.turn_rad.max(0.0)
                         }
-                        Encounter::CrossingStandOn | Encounter::BeingOvertaken => {
+                        // Rule 17(a)(i): keep course and speed, until the give-way vessel
+                        // is seen not to act (17(a)(ii)); the prediction is that it does
+                        // not, so inside `stand_on_free_range_m` a change is free, but for a
+                        // crossing not to port towards it (17(c): it is on our port side).
+                        Encounter::CrossingStandOn | Encounter::BeingOvertaken
+                            if d2 > options.stand_on_free_range_m.powi(2) =>
+                        {
                             options.stand_on_weight
                                 * (self.turn_rad.abs() + self.speed_change_m_s.abs())
                         }
+                        Encounter::CrossingStandOn => {
+                            options.port_turn_weight * self.turn_rad.max(0.0)
+                        }
+                        Encounter::BeingOvertaken => 0.0,
                         Encounter::NoRisk => 0.0,
                     };
                 }
@@ -234,6 +247,15 @@ mod tests {
     }
 
     fn penalty(m: &RuledMove, target: &Target, encounter: Encounter) -> f64 {
+        penalty_with(m, target, encounter, &TrafficOptions::default())
+    }
+
+    fn penalty_with(
+        m: &RuledMove,
+        target: &Target,
+        encounter: Encounter,
+        options: &TrafficOptions,
+    ) -> f64 {
         let framed = FramedTarget::new(
             PredictedTarget {
                 target,
@@ -245,7 +267,51 @@ mod tests {
             0.0,
         );
         let targets = [RuledTarget { framed, encounter }];
-        m.penalty((0.0, 0.0), 0.0, &targets, &TrafficOptions::default())
+        m.penalty((0.0, 0.0), 0.0, &targets, options)
+    }
+
+    /// Rule 17: the stand-on vessel keeps course and speed while the range closes beyond
+    /// `stand_on_free_range_m`; closer in (the give-way vessel, predicted not to act, has
+    /// failed to) it may act, but a crossing stand-on vessel not to port.
+    #[test]
+    fn a_stand_on_change_costs_until_the_free_range_and_a_port_turn_always() {
+        // only the rules: no domain cost
+        let o = TrafficOptions {
+            domain_weight: 0.0,
+            ..TrafficOptions::default()
+        };
+        let (port, starboard, straight) = (turning(0.4), turning(-0.4), turning(0.0));
+        for encounter in [Encounter::CrossingStandOn, Encounter::BeingOvertaken] {
+            // 450 m and closing: inside the rules' range, beyond the free range
+            let mid = southbound(450.0);
+            let want = o.stand_on_weight * 0.4;
+            for turn in [&port, &starboard] {
+                let p = penalty_with(turn, &mid, encounter, &o);
+                assert!((p - want).abs() < 1e-9, "{encounter:?}: {p}");
+            }
+            assert_eq!(penalty_with(&straight, &mid, encounter, &o), 0.0);
+            // 200 m: the give-way vessel has not acted; a starboard turn is free
+            let close = southbound(200.0);
+            assert_eq!(penalty_with(&starboard, &close, encounter, &o), 0.0);
+            let p = penalty_with(&port, &close, encounter, &o);
+            if encounter == Encounter::CrossingStandOn {
+                assert!((p - o.port_turn_weight * 0.4).abs() < 1e-9, "{p}");
+            } else {
+                assert_eq!(p, 0.0);
+            }
+        }
+        // the free range is an option: at 0 every change within the rules' range costs
+        let strict = TrafficOptions {
+            stand_on_free_range_m: 0.0,
+            ..o.clone()
+        };
+        let p = penalty_with(
+            &starboard,
+            &southbound(200.0),
+            Encounter::BeingOvertaken,
+            &strict,
+        );
+        assert!((p - strict.stand_on_weight * 0.4).abs() < 1e-9, "{p}");
     }
 
     #[test]
