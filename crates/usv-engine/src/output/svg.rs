@@ -127,6 +127,8 @@ pub struct Svg {
     width: f64,
     height: f64,
     body: String,
+    /// Clip paths defined so far (their ids are `clip0`, `clip1`, ...).
+    clips: usize,
 }
 
 fn escape(s: &str) -> String {
@@ -158,6 +160,7 @@ impl Svg {
             width,
             height,
             body: String::new(),
+            clips: 0,
         };
         s.rect(
             0.0,
@@ -176,6 +179,23 @@ impl Svg {
             r#"<rect x="{x:.2}" y="{y:.2}" width="{w:.2}" height="{h:.2}" {}/>"#,
             style.attrs()
         );
+    }
+
+    /// Opens a group whose content is clipped to the pixel rectangle `(x, y, w, h)` (what
+    /// lies outside is not drawn); close it with [`Self::end_group`].
+    pub fn begin_clip(&mut self, (x, y, w, h): (f64, f64, f64, f64)) {
+        let id = format!("clip{}", self.clips);
+        self.clips += 1;
+        let _ = writeln!(
+            self.body,
+            r#"<clipPath id="{id}"><rect x="{x:.2}" y="{y:.2}" width="{w:.2}" height="{h:.2}"/></clipPath>"#
+        );
+        let _ = writeln!(self.body, r#"<g clip-path="url(#{id})">"#);
+    }
+
+    /// Closes the group of [`Self::begin_clip`].
+    pub fn end_group(&mut self) {
+        self.body.push_str("</g>\n");
     }
 
     /// A straight line.

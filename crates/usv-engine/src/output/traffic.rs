@@ -314,7 +314,7 @@ pub fn grid_times(t0_s: f64, t1_s: f64) -> Vec<f64> {
 
 /// Draws each target's track over `[0, duration_s]` (log time) on `svg`: its path (dashed),
 /// its hull every `every_s`, its hard region at `region_t_s` if given, and its id at the
-/// start.
+/// start, all clipped to the plot's rectangle (the map: a target sails on off it).
 pub fn draw_targets(
     svg: &mut Svg,
     axes: &Axes,
@@ -325,6 +325,7 @@ pub fn draw_targets(
 ) {
     let steps = (duration_s.max(0.0) / every_s).floor() as usize;
     let colour = "#d35400";
+    svg.begin_clip(axes.rect);
     for target in &layer.truth.targets {
         let track: Vec<(f64, f64)> = (0..=steps.max(1) * 4)
             .map(|k| {
@@ -355,6 +356,7 @@ pub fn draw_targets(
             );
         }
     }
+    svg.end_group();
 }
 
 #[cfg(test)]
@@ -379,6 +381,39 @@ mod tests {
             0.0,
             &TrafficOptions::default(),
         )
+    }
+
+    /// A target that sails off the map is drawn inside a group clipped to the plot's
+    /// rectangle: every one of its shapes, nothing of it outside the group.
+    #[test]
+    fn target_tracks_are_clipped_to_the_plot() {
+        let rect = (40.0, 20.0, 200.0, 100.0);
+        let axes = Axes::new(rect, (0.0, 100.0), (-25.0, 25.0));
+        let mut svg = Svg::new(300.0, 150.0);
+        // 2 m/s east for 200 s: 400 m, off the 100 m plot
+        draw_targets(&mut svg, &axes, &layer(), 200.0, 20.0, Some(100.0));
+        let text = svg.finish();
+        let open = text
+            .find(r#"<g clip-path="url(#clip0)">"#)
+            .expect("clipped group");
+        let close = text.rfind("</g>").expect("closed");
+        assert!(text.contains(
+            r#"<clipPath id="clip0"><rect x="40.00" y="20.00" width="200.00" height="100.00"/></clipPath>"#
+        ));
+        let shapes: Vec<usize> = ["<polyline", "<polygon", "<text"]
+            .iter()
+            .flat_map(|tag| text.match_indices(tag).map(|(i, _)| i))
+            .collect();
+        // the track, 11 hulls, one region and the id
+        assert_eq!(shapes.len(), 14, "{text}");
+        assert!(shapes.iter().all(|&i| i > open && i < close));
+        // the track does reach beyond the plot: the clip is what keeps it in
+        let track = &text[text.find("<polyline points=\"").unwrap() + 18..];
+        let last_x = track[..track.find('"').unwrap()]
+            .split(' ')
+            .filter_map(|p| p.split(',').next()?.parse::<f64>().ok())
+            .fold(f64::NEG_INFINITY, f64::max);
+        assert!(last_x > rect.0 + rect.2, "{last_x}");
     }
 
     #[test]
