@@ -345,6 +345,30 @@ fn evaluate_sums_collisions_and_takes_the_closest_target() {
     assert!((m.compliance_score - 0.5).abs() < 1e-12, "{m:?}");
 }
 
+/// The planner's hard passing distance (hull to hull) against the score's ranges (centre to
+/// centre; the module doc of `compliance`): a plan at the hard limit is never scored a
+/// collision, and r_min is reachable without touching the hard limit.
+#[test]
+fn the_hard_passing_distance_lies_between_r_col_and_r_min() {
+    use usv_engine::encounters::compliance::{R_COLLISION_M, R_MIN_M, R_NEAR_MISS_M};
+    let set = usv_engine::bundled::gunnerus_primitives().unwrap();
+    let fp = &set.spec.footprint;
+    let half_beam = fp.polygon_m.iter().map(|v| v[1].abs()).fold(0.0, f64::max);
+    let half_length = fp.polygon_m.iter().map(|v| v[0].abs()).fold(0.0, f64::max);
+    let options = usv_engine::traffic::TrafficOptions::default();
+    // what a plan keeps between hulls at least: the hard distance, the footprint's margin
+    // and the prediction's base uncertainty
+    let kept = options.min_passing_distance_m + fp.margin_m + options.uncertainty.base_m;
+    assert!((kept - 54.0).abs() < 1e-9);
+    // its centres: abeam (the least) and end on (the most), Gunnerus-sized targets
+    let (abeam, end_on) = (kept + 2.0 * half_beam, kept + 2.0 * half_length);
+    assert!((abeam - 63.6).abs() < 1e-9 && (end_on - 85.2).abs() < 1e-9);
+    assert!(abeam > R_COLLISION_M && end_on < R_MIN_M && abeam < R_NEAR_MISS_M);
+    assert!(safety_score(abeam) > 0.43 && safety_score(end_on) < 1.0);
+    // two hulls abeam with centres r_min apart keep more than the hard distance
+    assert!(R_MIN_M - 2.0 * half_beam > kept);
+}
+
 mod suite {
     use super::*;
     use usv_engine::dynamics::{Model, Vessel};

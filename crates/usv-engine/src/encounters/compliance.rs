@@ -38,6 +38,19 @@
 //! γ_ahead 0.5 and 0.3, γ_port 0.7). Its ranges (r_min 1000 m, r_nm 800 m, r_col 200 m,
 //! stage 3 at 3000 m) are for sea-going ships; here they are scaled to the 31 m Gunnerus
 //! by r_min = 100 m (3.2 ship lengths) keeping their ratios.
+//!
+//! # r_min and the planner's hard passing distance
+//!
+//! The two measure different things and are kept apart on purpose. The score's ranges are
+//! between reference points (centres) and grade conduct: r_min is the smallest *acceptable*
+//! CPA. The planner's `min_passing_distance_m` (50 m) is between hulls and is a hard floor
+//! it never plans through; with the footprint's 2 m margin and the prediction's 2 m base
+//! uncertainty, a plan keeps at least 54 m hull to hull, so its centres are at least
+//! 54 + 4.8 + 4.8 = 63.6 m apart (abeam) and up to 85 m (end on): above r_col (20 m) always,
+//! in the near-miss band at worst (s_r ≥ 0.44 there). What lifts a plan's CPA to r_min and
+//! beyond is the soft ship domain (Coldwell's ellipse: 1.75 L = 55 m to port, 3.25 L =
+//! 102 m to starboard, 6.1 L = 191 m ahead), where it is cheap; a hard 100 m would make
+//! Imazu's close multi-target cases infeasible. `tests/encounters.rs` checks these numbers.
 
 use serde::{Deserialize, Serialize};
 
