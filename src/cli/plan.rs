@@ -527,6 +527,9 @@ fn print_found_among(found: &TrafficPath) {
         path.expansions,
         path.planning_time_s,
     );
+    if let Some(b) = found.traffic.braking_s {
+        println!("  the search found no path: the plan brakes straight ahead for {b:.1} s first");
+    }
     for t in &found.traffic.targets {
         println!(
             "  {}: {}, closest {:.1} m at {:.1} s",

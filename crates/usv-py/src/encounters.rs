@@ -15,7 +15,7 @@ use crate::run::interruptible;
 
 /// Runs the encounter suite of a folder of case files; one dict per case (the CLI's
 /// `usv encounters --json` rows: collisions, min_cpa_m, time_to_cpa_s, compliance_score,
-/// overhead, planning_time_s, closed_loop, metrics per target). With `mcap_dir`, each
+/// overhead, planning_time_s, braking_s, closed_loop, metrics per target). With `mcap_dir`, each
 /// case's Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
 /// `closed_loop` `<case>.closed_loop.mcap`; existing ones only with `overwrite`).
 #[pyfunction]

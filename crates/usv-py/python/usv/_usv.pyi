@@ -800,8 +800,9 @@ def encounters(
     """Runs the encounter suite of the case files in `cases` (scenario JSON with inline
     traffic, e.g. scenarios/encounters): one dict per case, as `usv encounters --json`
     writes them (`case`, `collisions`, `min_cpa_m`, `time_to_cpa_s`, `compliance_score`,
-    `overhead`, `planning_time_s`, `closed_loop` or None, `metrics` per target). With
-    `closed_loop` every case is also sailed with the path follower, replanning every
+    `overhead`, `planning_time_s`, `braking_s` (the planner's straight braking fallback,
+    None unless the search found no path), `closed_loop` or None, `metrics` per target).
+    With `closed_loop` every case is also sailed with the path follower, replanning every
     `replan_period_s` seconds, and the deviating-target variants are added. `baseline`
     plans with the static planner, blind to the targets. With `mcap_dir`, each case's
     Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
