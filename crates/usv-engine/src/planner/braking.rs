@@ -26,6 +26,17 @@ use super::{MapPose, PathStep, Planner};
 use crate::traffic::spacetime::{FramedTarget, OwnMotion, primitive_clear};
 
 /// The primitive index of a path's straight braking step (no primitive of the set).
+///
+/// [`Planner::plan_in_traffic`] falls back to braking when its search finds no path from a
+/// start under way: straight along the start heading to the next lower speed level, at the
+/// strongest average deceleration of the set's own speed changes between those levels,
+/// checked with the exact space-time test against every target and against the map, then
+/// planning on from its end. Such a plan's first step has this index and its summary's
+/// `braking_s` says how long it brakes.
+///
+/// ```
+/// assert_eq!(usv_engine::BRAKING_STEP, u32::MAX);
+/// ```
 pub const BRAKING_STEP: u32 = u32::MAX;
 
 /// Largest spacing of the braking manoeuvre's poses (m; the set's are ≤ a quarter cell).

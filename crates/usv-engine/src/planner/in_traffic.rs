@@ -44,7 +44,7 @@ pub struct TrafficSummary {
     /// Time spent waiting at rest (s).
     pub waited_s: f64,
     /// `Some(seconds)` when the search found no path and the plan starts with the straight
-    /// braking fallback ([`super::braking`]): how long it brakes (all such steps).
+    /// braking fallback (see [`crate::BRAKING_STEP`]): how long it brakes (all such steps).
     pub braking_s: Option<f64>,
 }
 
@@ -202,6 +202,10 @@ impl Planner {
     /// the start ([`crate::traffic::colregs`]) with our course the start heading when under
     /// way, else the bearing to the goal, at the set's top speed at least.
     ///
+    /// When the search finds no path from a start under way, the plan brakes straight
+    /// ahead first and plans on from there (see [`super::BRAKING_STEP`]), if that manoeuvre
+    /// is clear; else the search's no-path error stands.
+    ///
     /// A start inside a target's hard region is [`Error::StartInTargetRegion`]. The time
     /// budget of `options` is not applied to this search (its expansion budget and
     /// cancellation are).
@@ -248,7 +252,7 @@ impl Planner {
         }
     }
 
-    /// The straight braking fallback ([`super::braking`]): brake, then plan on from there
+    /// The straight braking fallback (module `braking`): brake, then plan on from there
     /// (braking again if that finds no path). `None` when the manoeuvre does not exist, is
     /// not clear, or no plan follows it.
     fn brake_then_plan(
