@@ -117,7 +117,8 @@ impl PyPath {
         rows_to_array(py, self.report.poses.iter().copied())
     }
 
-    /// The primitive index of each step.
+    /// The primitive index of each step (`u32::MAX`: the straight braking fallback of a
+    /// plan among traffic, no primitive of the set).
     #[getter]
     fn primitives(&self) -> Vec<u32> {
         self.report.steps.iter().map(|s| s.primitive).collect()

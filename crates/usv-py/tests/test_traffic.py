@@ -240,3 +240,39 @@ def test_a_bad_traffic_clock_for_a_sail_is_refused(sea, t0):
     path = planner.plan(START, GOAL, traffic=[PASSING])
     with pytest.raises(usv.InvalidInputError, match="traffic_start_time_s"):
         planner.follow(path, traffic=[PASSING], traffic_start_time_s=t0)
+
+
+def test_imazu_19_brakes_straight_first_as_the_cli_does(tmp_path):
+    """Imazu 19: no lattice plan from cruise on a cardinal heading; the plan brakes straight
+    ahead first, says so, keeps the passing distance and is the CLI's plan."""
+    cases = REPO / "scenarios" / "encounters"
+    case = json.loads((cases / "imazu_19.json").read_text())
+    planner = usv.Planner(
+        usv.Map.from_yaml(cases / "open_water.yaml"), usv.PrimitiveSet.load(GUNNERUS_USVP)
+    )
+    start = (700.0, 100.0, math.pi / 2, 4.5)
+    goal = (700.0, 1300.0, math.pi / 2, 4.5)
+    path = planner.plan(start, goal, traffic=case["traffic"]["targets"])
+    summary = path.traffic
+    assert summary is not None and summary.braking_s is not None
+    assert 60.0 < summary.braking_s < 70.0
+    assert path.primitives[0] == 2**32 - 1
+    assert summary.min_separation_m >= summary.min_passing_distance_m
+    # the braking stretch: straight north, slowing from 4.5 to 2 m/s
+    braking = path.poses[path.poses[:, 5] <= summary.braking_s]
+    assert np.allclose(braking[:, 0], 700.0) and np.allclose(braking[:, 2], math.pi / 2)
+    assert np.all(np.diff(braking[:, 4]) <= 0.0) and braking[-1, 4] == 2.0
+
+    traffic_file = tmp_path / "traffic.json"
+    traffic_file.write_text(json.dumps(case["traffic"]))
+    out = tmp_path / "cli.json"
+    r = run_cli(
+        require_cli(), "plan", "--map", cases / "open_water.yaml", "--primitives",
+        GUNNERUS_USVP, "--start", "700,100,90,4.5", "--goal", "700,1300,90,4.5",
+        "--traffic", traffic_file, "--json", out,
+    )
+    assert r.returncode == 0, r.stderr
+    assert "brakes straight ahead" in r.stdout
+    cli = json.loads(out.read_text())
+    assert np.array_equal(np.array(cli["poses"]), path.poses)
+    assert cli["traffic"]["braking_s"] == summary.braking_s

@@ -337,7 +337,8 @@ class Path:
         """(N, 6) float64 [x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]."""
     @property
     def primitives(self) -> list[int]:
-        """The primitive index of each step."""
+        """The primitive index of each step (2**32 - 1: the straight braking fallback of a
+        plan among traffic, no primitive of the set)."""
     @property
     def cost(self) -> float: ...
     @property
