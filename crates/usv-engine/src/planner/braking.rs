@@ -32,7 +32,8 @@ use crate::traffic::spacetime::{FramedTarget, OwnMotion, primitive_clear};
 /// strongest average deceleration of the set's own speed changes between those levels,
 /// checked with the exact space-time test against every target and against the map, then
 /// planning on from its end. Such a plan's first step has this index and its summary's
-/// `braking_s` says how long it brakes.
+/// `braking_s` says how long it brakes; its expansions and planning time count every search
+/// of the call.
 ///
 /// ```
 /// assert_eq!(usv_engine::BRAKING_STEP, u32::MAX);

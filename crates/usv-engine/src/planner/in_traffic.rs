@@ -244,7 +244,9 @@ impl Planner {
             Err(e) if e.kind() == crate::ErrorKind::NoPath => self
                 .brake_then_plan(start, goal, traffic, start_time_s, options, traffic_options)
                 .map(|mut p| {
+                    // the whole call: the search that found nothing, and the plan after
                     p.path.planning_time_s = started.elapsed().as_secs_f64();
+                    p.path.expansions += e.expansions().unwrap_or(0);
                     p
                 })
                 .ok_or(e),
