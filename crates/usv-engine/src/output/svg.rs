@@ -183,6 +183,16 @@ impl Svg {
 
     /// Opens a group whose content is clipped to the pixel rectangle `(x, y, w, h)` (what
     /// lies outside is not drawn); close it with [`Self::end_group`].
+    ///
+    /// ```
+    /// use usv_engine::output::svg::{Style, Svg};
+    /// let mut svg = Svg::new(100.0, 100.0);
+    /// svg.begin_clip((10.0, 10.0, 80.0, 80.0));
+    /// svg.line(0.0, 0.0, 100.0, 100.0, &Style::stroke("black", 1.0));
+    /// svg.end_group();
+    /// let text = svg.finish();
+    /// assert!(text.contains(r#"<g clip-path="url(#clip0)">"#) && text.contains("</g>"));
+    /// ```
     pub fn begin_clip(&mut self, (x, y, w, h): (f64, f64, f64, f64)) {
         let id = format!("clip{}", self.clips);
         self.clips += 1;
