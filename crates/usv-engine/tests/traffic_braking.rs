@@ -37,10 +37,16 @@ fn plan_case(planner: &Planner, name: &str) -> (Case, TrafficPath) {
     (case, path)
 }
 
-/// The least hull-to-hull distance between the plan (our hull without the footprint's
-/// margin) and every target's true motion, sampled every 0.05 s (relative speeds here are
-/// below 9 m/s: under 0.5 m between samples).
-fn least_distance_m(planner: &Planner, case: &Case, path: &TrafficPath) -> f64 {
+/// The least over the plan of the hull-to-hull distance between our hull (without the
+/// footprint's margin) and every target's true motion, less `growth_m_per_s · t` (the
+/// prediction's uncertainty growth from the start), sampled every 0.05 s (relative speeds
+/// here are below 9 m/s: under 0.5 m between samples).
+fn least_distance_m(
+    planner: &Planner,
+    case: &Case,
+    path: &TrafficPath,
+    growth_m_per_s: f64,
+) -> f64 {
     let ours: Vec<[f64; 2]> = planner.primitive_set().spec.footprint.polygon_m.clone();
     let own = Track::from_poses(&path.path.poses, 0.0);
     let (t0, t1) = own.span_s();
@@ -59,7 +65,7 @@ fn least_distance_m(planner: &Planner, case: &Case, path: &TrafficPath) -> f64 {
                 speed_m_s: s.speed_m_s,
             };
             let theirs = placed(&target_outline(target.length_m, target.beam_m), &at);
-            least = least.min(hull_distance(&us, &theirs));
+            least = least.min(hull_distance(&us, &theirs) - growth_m_per_s * t);
         }
     }
     least
@@ -101,8 +107,13 @@ fn imazu_19_and_21_brake_straight_first_and_keep_the_hard_distance() {
         assert!(decel <= 0.038, "{name}: {decel}");
         // the whole plan, sampled against the targets' true motion: the hard distance (the
         // plan also kept the footprint's 2 m margin and the prediction's uncertainty)
-        let least = least_distance_m(&planner, &case, &path);
+        let least = least_distance_m(&planner, &case, &path, 0.0);
         assert!(least >= hard_m, "{name}: {least} m");
+        // and what the plan kept: the margin (2 m) and the uncertainty (2 m + 0.05 m/s from
+        // the start, also after the braking: the prediction is the start's)
+        let u = TrafficOptions::default().uncertainty;
+        let kept = least_distance_m(&planner, &case, &path, u.growth_m_per_s);
+        assert!(kept >= hard_m + 2.0 + u.base_m - 0.1, "{name}: {kept} m");
         // and it reaches the goal gate at cruise
         let end = path.path.poses.last().unwrap();
         assert!(
@@ -119,5 +130,5 @@ fn a_case_the_search_solves_does_not_brake() {
     let (case, path) = plan_case(&planner, "imazu_03");
     assert!(path.traffic.braking_s.is_none());
     assert!(path.path.steps.iter().all(|s| s.primitive != BRAKING_STEP));
-    assert!(least_distance_m(&planner, &case, &path) >= 50.0);
+    assert!(least_distance_m(&planner, &case, &path, 0.0) >= 50.0);
 }

@@ -283,15 +283,18 @@ impl Planner {
             speed_m_s: last.speed_m_s,
         };
         let t_b = braking.duration_s;
+        // The prediction is still the one made at the start: its uncertainty keeps growing
+        // from there, not afresh from the end of the braking.
+        let u = traffic_options.uncertainty;
+        let later = TrafficOptions {
+            uncertainty: crate::traffic::predict::Uncertainty {
+                base_m: u.base_m + u.growth_m_per_s * t_b,
+                ..u
+            },
+            ..traffic_options.clone()
+        };
         let next = self
-            .plan_in_traffic(
-                &end,
-                goal,
-                traffic,
-                start_time_s + t_b,
-                options,
-                traffic_options,
-            )
+            .plan_in_traffic(&end, goal, traffic, start_time_s + t_b, options, &later)
             .ok()?;
         let rest = next.path;
         poses.extend(rest.poses.iter().skip(1).map(|q| Pose {
