@@ -337,7 +337,8 @@ class Path:
         """(N, 6) float64 [x_m, y_m, heading_rad, curvature_1_m, speed_m_s, t_s]."""
     @property
     def primitives(self) -> list[int]:
-        """The primitive index of each step."""
+        """The primitive index of each step (2**32 - 1: the straight braking fallback of a
+        plan among traffic, no primitive of the set)."""
     @property
     def cost(self) -> float: ...
     @property
@@ -801,8 +802,9 @@ def encounters(
     """Runs the encounter suite of the case files in `cases` (scenario JSON with inline
     traffic, e.g. scenarios/encounters): one dict per case, as `usv encounters --json`
     writes them (`case`, `collisions`, `min_cpa_m`, `time_to_cpa_s`, `compliance_score`,
-    `overhead`, `planning_time_s`, `closed_loop` or None, `metrics` per target). With
-    `closed_loop` every case is also sailed with the path follower, replanning every
+    `overhead`, `planning_time_s`, `braking_s` (the planner's straight braking fallback,
+    None unless the search found no path), `closed_loop` or None, `metrics` per target).
+    With `closed_loop` every case is also sailed with the path follower, replanning every
     `replan_period_s` seconds, and the deviating-target variants are added. `baseline`
     plans with the static planner, blind to the targets. With `mcap_dir`, each case's
     Foxglove logs with the targets are written there (`<case>.plan.mcap`, and with
@@ -867,5 +869,9 @@ class TrafficSummary:
     def min_separation_m(self) -> float | None: ...
     @property
     def waited_s(self) -> float: ...
+    @property
+    def braking_s(self) -> float | None:
+        """How long the plan first brakes straight ahead: the fallback when the search among
+        traffic found no path (None for a plan the search found)."""
     @property
     def targets(self) -> list[TargetSeen]: ...
