@@ -298,12 +298,25 @@ fn decode_png(
                 reason: format!("interlaced PNG of {size} bytes is above the 256 MiB limit"),
             });
         }
-        // the png crate decodes an interlaced frame in one call: polled before and after
-        cancelled_in(path, options.cancel)?;
+        // Adam7 rows come pass by pass (the png crate's `next_frame` decodes them all in
+        // one call): each is polled, then put in place as `next_frame` would.
+        let stride = reader.output_line_size(w).ok_or(MapError::UnsupportedImage {
+            path: path.to_path_buf(),
+            reason: "row size overflows".into(),
+        })?;
+        let bits_per_pixel = (kind.channels() * 8) as u8;
         let mut buf = vec![0u8; size];
-        let info = reader.next_frame(&mut buf).map_err(png_err)?;
+        loop {
+            cancelled_in(path, options.cancel)?;
+            let Some(row) = reader.next_interlaced_row().map_err(png_err)? else {
+                break;
+            };
+            if let png::InterlaceInfo::Adam7(pass) = row.interlace() {
+                png::expand_interlaced_row(&mut buf, stride, row.data(), pass, bits_per_pixel);
+            }
+        }
         for r in 0..h as usize {
-            let start = r * info.line_size;
+            let start = r * stride;
             let row = buf.get(start..start + line).ok_or(MapError::Truncated {
                 path: path.to_path_buf(),
                 expected: line * h as usize,
