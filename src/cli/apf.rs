@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use clap::Args;
 
 use usv_engine::apf::{self, ApfOptions, PolygonScene, Steering};
-use usv_engine::files::load_map;
+use usv_engine::files::load_map_cancellable;
+use usv_engine::lattice::cancel::Cancel;
 use usv_engine::output::apf::{ApfReport, apf_svg, write_text};
 use usv_engine::output::refuse_existing;
 
@@ -92,11 +93,15 @@ pub fn run(args: &ApfArgs) -> Result<u8, CliError> {
     };
     // Every value is checked before the map is loaded.
     options.validate()?;
-    let map = load_map(&args.map, args.resolution)?;
+    // Ctrl-C from here on ends with the cancelled exit code (the map's reading, the
+    // obstacles' preparation and the descent poll it); no output is written then.
+    let flag = super::plan::ctrl_c_flag();
+    let map = load_map_cancellable(&args.map, args.resolution, None, Some(&flag))?;
+    let cancel = Cancel::new(Some(&flag));
     let path = if args.thesis_polygons {
-        apf::plan_on_polygons(&PolygonScene::thesis(), &start, &goal, &options)?
+        apf::plan_on_polygons_cancellable(&PolygonScene::thesis(), &start, &goal, &options, cancel)?
     } else {
-        apf::plan_on_map(&map, &start, &goal, &options)?
+        apf::plan_on_map_cancellable(&map, &start, &goal, &options, cancel)?
     };
     let report = ApfReport::new(&path, start, goal, &options);
     if let Some(p) = &args.json {

@@ -13,6 +13,7 @@ use usv_engine::files::{SbplProblem, load_map_cancellable, read_file_cancellable
 use usv_engine::follow;
 use usv_engine::follow::FollowOptions;
 use usv_engine::geo::GeoPose;
+use usv_engine::lattice::cancel::Cancel;
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::PrimitiveSet;
@@ -369,8 +370,13 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
             None => SbplFootprint::Point,
             Some(text) => SbplFootprint::Polygon(parse_polygon(text)?),
         };
-        let problem =
-            SbplProblem::load_with(cfg, &args.primitives, footprint, args.max_memory_mib)?;
+        let problem = SbplProblem::load_cancellable(
+            cfg,
+            &args.primitives,
+            footprint,
+            args.max_memory_mib,
+            Cancel::new(Some(&cancel)),
+        )?;
         options.goal_tolerance_m = Some(args.goal_tolerance.unwrap_or(0.0));
         options.validate()?;
         let poses = (problem.start, problem.goal);

@@ -3,11 +3,11 @@
 
 use std::path::PathBuf;
 use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use usv_engine::lattice::cancel::Cancel;
 use usv_engine::sweep::{RunOptions, Sweep};
 
 use super::{CliError, exit};
@@ -35,7 +35,11 @@ pub struct SweepArgs {
 }
 
 pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
-    let sweep = Sweep::load(&args.sweep)?;
+    // Ctrl-C from here on: the loading of the maps and sets stops with the cancelled exit
+    // code, the runs keep the rows of finished jobs (a second Ctrl-C while the first is
+    // handled ends the process as usual).
+    let cancel = super::plan::ctrl_c_flag();
+    let sweep = Sweep::load_cancellable(&args.sweep, Cancel::new(Some(&cancel)))?;
     let bar = if args.quiet {
         ProgressBar::hidden()
     } else {
@@ -47,10 +51,6 @@ pub fn run(args: &SweepArgs) -> Result<u8, CliError> {
             .progress_chars("=> "),
     );
     bar.set_message(sweep.spec().name.clone());
-    let cancel = Arc::new(AtomicBool::new(false));
-    let flag = cancel.clone();
-    // A second Ctrl-C while the first is being handled ends the process as usual.
-    let _ = ctrlc::set_handler(move || flag.store(true, Ordering::Relaxed));
     let progress_bar = bar.clone();
     let options = RunOptions {
         threads: args.threads,

@@ -4,7 +4,8 @@
 
 use std::path::Path;
 
-use usv_lattice::format::read_usvp;
+use usv_lattice::cancel::Cancel;
+use usv_lattice::format::{read_usvp, read_usvp_contents_cancellable};
 use usv_lattice::map::{LoadOptions, OccupancyMap, RosMapYaml};
 use usv_lattice::primitive::PrimitiveSet;
 
@@ -45,7 +46,12 @@ pub struct BundledScenario {
 /// assert_eq!((s.map.width(), s.map.height()), (800, 700));
 /// ```
 pub fn crossing() -> Result<BundledScenario> {
-    let map = map_from_bytes(CROSSING_YAML_TEXT, CROSSING_PNG, Path::new(CROSSING_MAP))?;
+    let map = map_from_bytes(
+        CROSSING_YAML_TEXT,
+        CROSSING_PNG,
+        Path::new(CROSSING_MAP),
+        Cancel::NEVER,
+    )?;
     let scenario = Scenario::parse(CROSSING_SCENARIO_TEXT, Path::new(CROSSING_SCENARIO))?;
     Ok(BundledScenario {
         map,
@@ -59,6 +65,18 @@ pub fn crossing() -> Result<BundledScenario> {
 /// closed-loop run).
 pub fn gunnerus_primitives() -> Result<PrimitiveSet> {
     Ok(read_usvp(GUNNERUS_USVP)?)
+}
+
+/// As [`gunnerus_primitives`], polling `cancel` once per primitive and per MiB of its
+/// free-space table.
+pub(crate) fn gunnerus_primitives_polling(cancel: Cancel<'_>) -> Result<PrimitiveSet> {
+    match read_usvp_contents_cancellable(GUNNERUS_USVP, cancel) {
+        Ok(contents) => Ok(contents.set),
+        Err(e) if e.is_cancelled() => Err(crate::Error::Cancelled {
+            during: "reading the primitive set",
+        }),
+        Err(e) => Err(e.into()),
+    }
 }
 
 /// One of the bundled maps with its suggested problem.
@@ -92,6 +110,11 @@ macro_rules! bundled_map {
 /// assert_eq!(names, ["limfjord_crossing", "harbour", "canal", "cluttered", "thesis_scene"]);
 /// ```
 pub fn maps() -> Result<Vec<BundledMap>> {
+    maps_polling(Cancel::NEVER)
+}
+
+/// As [`maps`], polling `cancel` once per image row (as reading a map does).
+pub(crate) fn maps_polling(cancel: Cancel<'_>) -> Result<Vec<BundledMap>> {
     [
         bundled_map!("limfjord_crossing"),
         bundled_map!("harbour"),
@@ -101,7 +124,7 @@ pub fn maps() -> Result<Vec<BundledMap>> {
     ]
     .into_iter()
     .map(|(name, yaml, png, scenario)| {
-        let map = map_from_bytes(yaml, png, Path::new(&format!("maps/{name}.yaml")))?;
+        let map = map_from_bytes(yaml, png, Path::new(&format!("maps/{name}.yaml")), cancel)?;
         let scenario_path = format!("maps/{name}.scenario.json");
         let scenario = Scenario::parse(scenario, Path::new(&scenario_path))?;
         Ok(BundledMap {
@@ -114,7 +137,12 @@ pub fn maps() -> Result<Vec<BundledMap>> {
 }
 
 /// A compiled-in map: its YAML text and image bytes, named as if read from `yaml_path`.
-fn map_from_bytes(yaml: &str, png: &[u8], yaml_path: &Path) -> Result<OccupancyMap> {
+fn map_from_bytes(
+    yaml: &str,
+    png: &[u8],
+    yaml_path: &Path,
+    cancel: Cancel<'_>,
+) -> Result<OccupancyMap> {
     let meta = RosMapYaml::parse(yaml, yaml_path)?;
     Ok(OccupancyMap::from_image_bytes(
         png,
@@ -122,6 +150,9 @@ fn map_from_bytes(yaml: &str, png: &[u8], yaml_path: &Path) -> Result<OccupancyM
         meta.resolution,
         meta.origin,
         &meta.interpretation,
-        &LoadOptions::default(),
+        &LoadOptions {
+            cancel,
+            ..LoadOptions::default()
+        },
     )?)
 }

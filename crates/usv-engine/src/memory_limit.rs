@@ -108,8 +108,18 @@ pub fn map_within_cancellable(
     cancel: Option<&AtomicBool>,
     read: impl FnOnce(&LoadOptions) -> std::result::Result<OccupancyMap, MapError>,
 ) -> Result<OccupancyMap> {
+    map_within_polling(path, max_memory_mib, Cancel::new(cancel), read)
+}
+
+/// As [`map_within_cancellable`], polling any [`Cancel`].
+pub(crate) fn map_within_polling(
+    path: &Path,
+    max_memory_mib: Option<u64>,
+    cancel: Cancel<'_>,
+    read: impl FnOnce(&LoadOptions) -> std::result::Result<OccupancyMap, MapError>,
+) -> Result<OccupancyMap> {
     let defaults = LoadOptions {
-        cancel: Cancel::new(cancel),
+        cancel,
         ..LoadOptions::default()
     };
     let Some(mib) = max_memory_mib else {

@@ -77,6 +77,24 @@ impl<'a> Cancel<'a> {
     }
 }
 
+/// `f(index, cell)` of each cell of `src`, row by row (`width` cells a row), polling
+/// `cancel` once a row: a pass over a map's cells that a raise stops within a row's work.
+pub(crate) fn map_rows<T, U>(
+    src: &[T],
+    width: usize,
+    cancel: Cancel<'_>,
+    mut f: impl FnMut(usize, &T) -> U,
+) -> Result<Vec<U>, Cancelled> {
+    let width = width.max(1);
+    let mut out = Vec::with_capacity(src.len());
+    for (r, row) in src.chunks(width).enumerate() {
+        cancel.check()?;
+        let base = r * width;
+        out.extend(row.iter().enumerate().map(|(c, v)| f(base + c, v)));
+    }
+    Ok(out)
+}
+
 /// The value of a phase run without a flag (it cannot have been cancelled).
 pub(crate) fn never<T>(r: Result<T, Cancelled>) -> T {
     match r {

@@ -307,5 +307,9 @@ fn an_interlaced_png_is_cancelled_in_its_passes_and_decodes_as_the_plain_image()
     }
     // cancelled in the passes, before the first image row
     let left = AtomicU64::new(pass_rows / 2);
-    assert_cancelled_in(decode(&bytes, Cancel::after_polls(&left)), "big.pgm", pass_rows / 2);
+    assert_cancelled_in(
+        decode(&bytes, Cancel::after_polls(&left)),
+        "big.pgm",
+        pass_rows / 2,
+    );
 }

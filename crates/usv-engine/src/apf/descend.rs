@@ -6,6 +6,7 @@ use std::time::Instant;
 use serde::{Deserialize, Serialize};
 
 use usv_dynamics::frames::wrap_angle;
+use usv_lattice::cancel::{Cancel, Cancelled};
 
 use super::field::{FieldObstacles, field_at};
 use super::options::{ApfOptions, Steering};
@@ -99,6 +100,30 @@ pub fn descend<O: FieldObstacles + ?Sized>(
     goal: [f64; 2],
     options: &ApfOptions,
 ) -> ApfPath {
+    let path = descend_cancellable(
+        obstacles,
+        start,
+        start_heading_rad,
+        goal,
+        options,
+        Cancel::NEVER,
+    );
+    match path {
+        Ok(path) => path,
+        Err(Cancelled) => unreachable!("cancelled without a flag"),
+    }
+}
+
+/// As [`descend`], stopping with [`Cancelled`] once `cancel` is raised (polled once a
+/// step: a step is one evaluation of the field).
+pub fn descend_cancellable<O: FieldObstacles + ?Sized>(
+    obstacles: &O,
+    start: [f64; 2],
+    start_heading_rad: f64,
+    goal: [f64; 2],
+    options: &ApfOptions,
+    cancel: Cancel<'_>,
+) -> Result<ApfPath, Cancelled> {
     let started = Instant::now();
     let range_m = options.range_m();
     let step = options.step_m;
@@ -123,8 +148,9 @@ pub fn descend<O: FieldObstacles + ?Sized>(
         }
     };
     for _ in 0..options.max_steps {
+        cancel.check()?;
         if distance(p, goal) <= options.goal_tolerance_m {
-            return finish(ApfOutcome::Reached, points, headings);
+            return Ok(finish(ApfOutcome::Reached, points, headings));
         }
         obstacles.closest_points(p[0], p[1], range_m, &mut closest);
         let f = field_at(options, p, goal, &closest);
@@ -136,7 +162,7 @@ pub fn descend<O: FieldObstacles + ?Sized>(
                 y_m: p[1],
                 distance_to_goal_m: distance(p, goal),
             };
-            return finish(outcome, points, headings);
+            return Ok(finish(outcome, points, headings));
         }
         let wanted = f[1].atan2(f[0]);
         heading = match options.steering {
@@ -153,7 +179,7 @@ pub fn descend<O: FieldObstacles + ?Sized>(
                 y_m: c.y_m,
                 off_map: c.off_map,
             };
-            return finish(outcome, points, headings);
+            return Ok(finish(outcome, points, headings));
         }
         points.push(q);
         headings.push(heading);
@@ -174,7 +200,7 @@ pub fn descend<O: FieldObstacles + ?Sized>(
                     y_m,
                     distance_to_goal_m: distance([x_m, y_m], goal),
                 };
-                return finish(outcome, points, headings);
+                return Ok(finish(outcome, points, headings));
             }
         }
     }
@@ -185,5 +211,5 @@ pub fn descend<O: FieldObstacles + ?Sized>(
             distance_to_goal_m: distance(p, goal),
         }
     };
-    finish(outcome, points, headings)
+    Ok(finish(outcome, points, headings))
 }

@@ -5,6 +5,7 @@
 //! with their closest points from a feature transform ([`ObstacleComponents`]), and
 //! polygons (the thesis' scene, its closest points computed as its code does, edge by edge).
 
+use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::map::{ObstacleComponents, OccupancyMap, first_blocked_on_segment, thesis};
 
 use super::options::ApfOptions;
@@ -43,6 +44,19 @@ impl<'a> MapField<'a> {
             map,
             obstacles: ObstacleComponents::new(map, range_m),
         }
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised (polled once
+    /// per row of the map and of each obstacle's closest-point field).
+    pub fn new_cancellable(
+        map: &'a OccupancyMap,
+        range_m: f64,
+        cancel: Cancel<'_>,
+    ) -> std::result::Result<Self, Cancelled> {
+        Ok(Self {
+            map,
+            obstacles: ObstacleComponents::new_cancellable(map, range_m, cancel)?,
+        })
     }
 
     /// How many obstacles the map holds.

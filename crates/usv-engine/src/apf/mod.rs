@@ -27,7 +27,7 @@ mod field;
 mod options;
 mod sail;
 
-pub use descend::{ApfOutcome, ApfPath, descend};
+pub use descend::{ApfOutcome, ApfPath, descend, descend_cancellable};
 pub use field::{Contact, FieldObstacles, MapField, PolygonScene, field_at};
 pub use options::{
     ApfOptions, MAX_STEP_BUDGET, RANGE_WIDTHS, Steering, THESIS_GAIN, THESIS_MAX_STEPS,
@@ -35,10 +35,11 @@ pub use options::{
 };
 pub use sail::{SailProfile, reference_poses};
 
+use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::map::OccupancyMap;
 use usv_lattice::search::{Endpoint, Obstacles, check_free, check_on_map};
 
-use crate::error::{Field, Result};
+use crate::error::{Error, Field, Result};
 use crate::options::validate_pose;
 use crate::pose::MapPose;
 
@@ -104,17 +105,52 @@ pub fn plan_on_map(
     goal: &MapPose,
     options: &ApfOptions,
 ) -> Result<ApfPath> {
+    plan_on_map_cancellable(map, start, goal, options, Cancel::NEVER)
+}
+
+/// The phase named when the potential field planner is cancelled.
+const DESCENDING: &str = "descending the potential field";
+
+fn cancelled(_: Cancelled) -> Error {
+    Error::Cancelled { during: DESCENDING }
+}
+
+/// As [`plan_on_map`], stopping with [`Error::Cancelled`] (`descending the potential
+/// field`) once `cancel` is raised (by another thread: Ctrl-C; [`Cancel::new`] of a flag):
+/// polled once per row while the obstacles are prepared and once a step of the descent.
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_engine::apf::{self, ApfOptions};
+/// use usv_engine::lattice::cancel::Cancel;
+/// use usv_engine::{bundled, ErrorKind, MapPose};
+/// let map = bundled::crossing().unwrap().map;
+/// let (start, goal) = (MapPose::at_rest(300.0, 140.0, 1.57), MapPose::at_rest(300.0, 400.0, 1.57));
+/// let raised = AtomicBool::new(true);
+/// let e = apf::plan_on_map_cancellable(&map, &start, &goal, &ApfOptions::default(),
+///     Cancel::new(Some(&raised))).unwrap_err();
+/// assert_eq!(e.kind(), ErrorKind::Cancelled);
+/// ```
+pub fn plan_on_map_cancellable(
+    map: &OccupancyMap,
+    start: &MapPose,
+    goal: &MapPose,
+    options: &ApfOptions,
+    cancel: Cancel<'_>,
+) -> Result<ApfPath> {
     options.validate()?;
     check_endpoint(map, Endpoint::Start, start)?;
     check_endpoint(map, Endpoint::Goal, goal)?;
-    let field = MapField::new(map, options.range_m());
-    Ok(descend(
+    let field = MapField::new_cancellable(map, options.range_m(), cancel).map_err(cancelled)?;
+    descend_cancellable(
         &field,
         [start.x_m, start.y_m],
         start.heading_rad,
         [goal.x_m, goal.y_m],
         options,
-    ))
+        cancel,
+    )
+    .map_err(cancelled)
 }
 
 /// Descends the field of a polygon scene (the thesis' own obstacles). A start or goal off
@@ -125,6 +161,17 @@ pub fn plan_on_polygons(
     start: &MapPose,
     goal: &MapPose,
     options: &ApfOptions,
+) -> Result<ApfPath> {
+    plan_on_polygons_cancellable(scene, start, goal, options, Cancel::NEVER)
+}
+
+/// As [`plan_on_polygons`], cancellable as [`plan_on_map_cancellable`] is (once a step).
+pub fn plan_on_polygons_cancellable(
+    scene: &PolygonScene,
+    start: &MapPose,
+    goal: &MapPose,
+    options: &ApfOptions,
+    cancel: Cancel<'_>,
 ) -> Result<ApfPath> {
     options.validate()?;
     for (end, field, pose) in [
@@ -147,11 +194,13 @@ pub fn plan_on_polygons(
             return Err(end.in_collision(cell).into());
         }
     }
-    Ok(descend(
+    descend_cancellable(
         scene,
         [start.x_m, start.y_m],
         start.heading_rad,
         [goal.x_m, goal.y_m],
         options,
-    ))
+        cancel,
+    )
+    .map_err(cancelled)
 }

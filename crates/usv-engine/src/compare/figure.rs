@@ -57,11 +57,12 @@ pub fn thesis_panel_cancellable(
     };
     let (s, g) = PolygonScene::thesis_start_goal();
     let start = MapPose::at_rest(s[0], s[1], std::f64::consts::FRAC_PI_2);
-    let field = apf::plan_on_polygons(
+    let field = apf::plan_on_polygons_cancellable(
         &PolygonScene::thesis(),
         &start,
         &MapPose::at_rest(g[0], g[1], 0.0),
         &ApfOptions::default(),
+        usv_lattice::cancel::Cancel::new(cancel.map(|c| &**c)),
     )?;
     let planner = Planner::new_cancellable(
         m.map.clone(),

@@ -26,6 +26,7 @@ use serde::{Deserialize, Serialize};
 
 use usv_dynamics::model::Model;
 use usv_dynamics::vessel::Vessel;
+use usv_lattice::cancel::Cancel;
 use usv_lattice::primitive::PrimitiveSet;
 
 use crate::apf::{self, ApfOptions, ApfOutcome, SailProfile};
@@ -236,7 +237,12 @@ pub fn compare(
             options.clearance_m,
             options.separation_fraction * w.min(h),
         );
-        let field = apf::MapField::new(&m.map, apf_options.range_m());
+        let cancel = Cancel::new(flag);
+        let field = apf::MapField::new_cancellable(&m.map, apf_options.range_m(), cancel).map_err(
+            |_| Error::Cancelled {
+                during: "comparing the planners",
+            },
+        )?;
         let sail_apf = |path: &apf::ApfPath| -> Option<Sailed> {
             let poses = apf::reference_poses(path, &options.sail).ok()?;
             let follow_options = FollowOptions {
@@ -254,13 +260,26 @@ pub fn compare(
             Some(sailed(&run))
         };
         let field_attempt = |planner: PlannerKind, o: &ApfOptions, pair: &Pair| {
-            let path = apf::descend(
+            let Ok(path) = apf::descend_cancellable(
                 &field,
                 [pair.start.x_m, pair.start.y_m],
                 pair.start.heading_rad,
                 [pair.goal.x_m, pair.goal.y_m],
                 o,
-            );
+                cancel,
+            ) else {
+                // a cancelled descent: the rows are dropped by the check after them
+                return Attempt {
+                    planner,
+                    outcome: "cancelled".to_string(),
+                    reached: false,
+                    length_m: None,
+                    planning_time_s: 0.0,
+                    sailed: None,
+                    points: Vec::new(),
+                    stuck_at: None,
+                };
+            };
             let stuck_at = match path.outcome {
                 ApfOutcome::Stuck { x_m, y_m, .. } => Some([x_m, y_m]),
                 _ => None,

@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
+use usv_lattice::cancel::Cancel;
 use usv_lattice::map::{Interpretation, LoadOptions, MapError, OccupancyMap, Origin};
 
 use crate::error::{Error, Field, Result};
@@ -53,16 +54,25 @@ pub fn load_map_cancellable(
     max_memory_mib: Option<u64>,
     cancel: Option<&AtomicBool>,
 ) -> Result<OccupancyMap> {
+    load_map_polling(path, resolution_m, max_memory_mib, Cancel::new(cancel))
+}
+
+/// As [`load_map_cancellable`], polling any [`Cancel`] (a flag, or a countdown that
+/// cancels at a chosen poll).
+pub(crate) fn load_map_polling(
+    path: &Path,
+    resolution_m: Option<f64>,
+    max_memory_mib: Option<u64>,
+    cancel: Cancel<'_>,
+) -> Result<OccupancyMap> {
     let is_yaml = matches!(
         crate::files::extension(path).as_deref(),
         Some("yaml" | "yml")
     );
     match (is_yaml, resolution_m) {
-        (true, _) => {
-            crate::memory_limit::map_within_cancellable(path, max_memory_mib, cancel, |o| {
-                OccupancyMap::load_ros_yaml_with(path, o)
-            })
-        }
+        (true, _) => crate::memory_limit::map_within_polling(path, max_memory_mib, cancel, |o| {
+            OccupancyMap::load_ros_yaml_with(path, o)
+        }),
         (false, Some(r)) => {
             if !(r.is_finite() && r > 0.0) {
                 return Err(Error::InvalidValue {
@@ -75,7 +85,7 @@ pub fn load_map_cancellable(
                 let plain = Interpretation::default();
                 OccupancyMap::from_image_with(path, r, Origin::new(0.0, 0.0), &plain, o)
             };
-            crate::memory_limit::map_within_cancellable(path, max_memory_mib, cancel, read)
+            crate::memory_limit::map_within_polling(path, max_memory_mib, cancel, read)
         }
         (false, None) => Err(Error::MissingResolution {
             path: path.to_path_buf(),

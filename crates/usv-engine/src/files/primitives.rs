@@ -100,8 +100,16 @@ pub fn read_file_cancellable(
     spec: Option<&LatticeSpec>,
     cancel: Option<&AtomicBool>,
 ) -> Result<PrimitiveSet> {
+    read_file_polling(path, spec, Cancel::new(cancel))
+}
+
+/// As [`read_file_cancellable`], polling any [`Cancel`].
+pub(crate) fn read_file_polling(
+    path: &Path,
+    spec: Option<&LatticeSpec>,
+    cancel: Cancel<'_>,
+) -> Result<PrimitiveSet> {
     let kind = PrimitiveFileKind::of(path)?;
-    let cancel = Cancel::new(cancel);
     let cancelled = |_| crate::Error::Cancelled {
         during: "reading the primitive set",
     };

@@ -15,6 +15,7 @@
 use std::f64::consts::TAU;
 use std::path::Path;
 
+use usv_lattice::cancel::Cancel;
 use usv_lattice::format::{
     self, FormatError, ImportOptions, SbplCell, SbplEnvironment, SbplFootprint,
 };
@@ -29,6 +30,26 @@ use crate::pose::MapPose;
 
 /// SBPL's tolerance between the `.mprim` resolution and the cell size (`ERR_EPS`).
 pub const RESOLUTION_EPS_M: f64 = 1e-4;
+
+/// The phase named when reading an SBPL problem is cancelled.
+const READING_THE_SBPL_PROBLEM: &str = "reading the SBPL problem";
+
+/// A cancelled reading as [`crate::Error::Cancelled`], any other error as it is.
+fn cancelled(e: FormatError) -> crate::Error {
+    if e.is_cancelled() {
+        crate::Error::Cancelled {
+            during: READING_THE_SBPL_PROBLEM,
+        }
+    } else {
+        e.into()
+    }
+}
+
+fn poll(cancel: Cancel<'_>) -> Result<()> {
+    cancel.check().map_err(|_| crate::Error::Cancelled {
+        during: READING_THE_SBPL_PROBLEM,
+    })
+}
 
 /// An SBPL environment and primitive set, ready to plan on.
 #[derive(Debug, Clone)]
@@ -71,7 +92,34 @@ impl SbplProblem {
         footprint: SbplFootprint,
         max_memory_mib: Option<u64>,
     ) -> Result<Self> {
-        let env = format::read_sbpl_env_file(cfg)?;
+        Self::load_cancellable(cfg, mprim, footprint, max_memory_mib, Cancel::NEVER)
+    }
+
+    /// As [`Self::load_with`], stopping with [`crate::Error::Cancelled`] (`reading the SBPL
+    /// problem`) once `cancel` is raised (by another thread: Ctrl-C; [`Cancel::new`] of a
+    /// flag): polled per MiB of the `.cfg` read, per line of its grid and per row of each
+    /// pass over the cells.
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_engine::files::SbplProblem;
+    /// use usv_engine::lattice::cancel::Cancel;
+    /// use usv_engine::lattice::format::SbplFootprint;
+    /// let data = concat!(env!("CARGO_MANIFEST_DIR"), "/../usv-lattice/tests/data/");
+    /// let raised = AtomicBool::new(true);
+    /// let e = SbplProblem::load_cancellable(format!("{data}sbpl_env1.cfg").as_ref(),
+    ///     format!("{data}sbpl_pr2.mprim").as_ref(), SbplFootprint::Point, None,
+    ///     Cancel::new(Some(&raised))).unwrap_err();
+    /// assert_eq!(e.kind(), usv_engine::ErrorKind::Cancelled);
+    /// ```
+    pub fn load_cancellable(
+        cfg: &Path,
+        mprim: &Path,
+        footprint: SbplFootprint,
+        max_memory_mib: Option<u64>,
+        cancel: Cancel<'_>,
+    ) -> Result<Self> {
+        let env = format::read_sbpl_env_file_cancellable(cfg, cancel).map_err(cancelled)?;
         crate::memory_limit::check_map_size(
             cfg,
             u64::from(env.width),
@@ -79,13 +127,15 @@ impl SbplProblem {
             max_memory_mib,
         )?;
         let file = format::read_mprim_file(mprim)?;
-        let problem = Self::new(env, &file, footprint).map_err(|e| match e {
-            crate::Error::Format(f) => crate::Error::Format(FormatError::InFile {
-                path: format!("{} with {}", cfg.display(), mprim.display()),
-                source: Box::new(f),
-            }),
-            other => other,
-        })?;
+        poll(cancel)?;
+        let problem =
+            Self::new_cancellable(env, &file, footprint, cancel).map_err(|e| match e {
+                crate::Error::Format(f) => crate::Error::Format(FormatError::InFile {
+                    path: format!("{} with {}", cfg.display(), mprim.display()),
+                    source: Box::new(f),
+                }),
+                other => other,
+            })?;
         crate::memory_limit::check_primitive_set(mprim, &problem.set, max_memory_mib)?;
         Ok(problem)
     }
@@ -95,6 +145,16 @@ impl SbplProblem {
         env: SbplEnvironment,
         mprim: &format::MprimSet,
         footprint: SbplFootprint,
+    ) -> Result<Self> {
+        Self::new_cancellable(env, mprim, footprint, Cancel::NEVER)
+    }
+
+    /// As [`Self::new`], cancellable as [`Self::load_cancellable`] is.
+    pub fn new_cancellable(
+        env: SbplEnvironment,
+        mprim: &format::MprimSet,
+        footprint: SbplFootprint,
+        cancel: Cancel<'_>,
     ) -> Result<Self> {
         let unsupported = |message: String| FormatError::Unsupported {
             format: "SBPL .cfg",
@@ -133,10 +193,22 @@ impl SbplProblem {
                 .into());
             }
             let block = env.blocking_value(true);
-            let mut traversable = env.cells.iter().filter(|&&v| i32::from(v) < block);
-            if let Some(&first) = traversable.next()
-                && let Some(&other) = traversable.find(|&&v| v != first)
-            {
+            let mut first = None;
+            let mut other = None;
+            for row in env.cells.chunks((env.width as usize).max(1)) {
+                poll(cancel)?;
+                for &v in row.iter().filter(|&&v| i32::from(v) < block) {
+                    match first {
+                        None => first = Some(v),
+                        Some(f) if f != v => other = Some(v),
+                        Some(_) => {}
+                    }
+                }
+                if other.is_some() {
+                    break;
+                }
+            }
+            if let (Some(first), Some(other)) = (first, other) {
                 return Err(unsupported(format!(
                     "a polygon footprint on a graded grid (values {first} and {other} below \
                      obsthresh): SBPL prices by the centre cells only"
@@ -158,7 +230,10 @@ impl SbplProblem {
         }
         let mut set = format::mprim_to_primitive_set(mprim, &options)?;
         format::apply_sbpl_collision(&mut set, mprim, &footprint)?;
-        let map = env.cost_map(polygon)?;
+        poll(cancel)?;
+        let map = env
+            .cost_map_cancellable(polygon, cancel)
+            .map_err(cancelled)?;
         let pose = |c: SbplCell| MapPose {
             x_m: (f64::from(c.x) + 0.5) * env.cellsize_m,
             y_m: (f64::from(c.y) + 0.5) * env.cellsize_m,

@@ -9,15 +9,20 @@ use base64::engine::general_purpose::STANDARD as B64;
 use serde::{Deserialize, Serialize};
 
 use usv_dynamics::vessel::Vessel;
+use usv_lattice::cancel::Cancel;
 use usv_lattice::format::{read_usvp, write_usvp};
 use usv_lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_lattice::primitive::PrimitiveSet;
 
 use crate::bundled;
 use crate::error::{Error, Result};
-use crate::files::{load_map, read_file};
+use crate::files::map::load_map_polling;
+use crate::files::primitives::read_file_polling;
 use crate::sweep::spec::{Source, SweepSpec};
 use crate::vessel::load_vessel;
+
+/// The phase named when loading a sweep's inputs is cancelled between its files.
+pub(crate) const LOADING_THE_SWEEP: &str = "loading the sweep";
 
 /// The loaded inputs of a sweep, each under its table name.
 #[derive(Debug, Clone)]
@@ -45,6 +50,24 @@ fn unique(names: &[String], what: &str, path: &Path) -> Result<()> {
 impl SweepInputs {
     /// Loads what `spec` names; files relative to `base_dir` (the sweep file's folder).
     pub fn load(spec: &SweepSpec, base_dir: &Path, spec_path: &Path) -> Result<Self> {
+        Self::load_cancellable(spec, base_dir, spec_path, Cancel::NEVER)
+    }
+
+    /// As [`Self::load`], stopping with [`Error::Cancelled`] once `cancel` is raised: each
+    /// map and set polls it as it is read (per MiB, per image row, per primitive), and it
+    /// is polled between them.
+    pub fn load_cancellable(
+        spec: &SweepSpec,
+        base_dir: &Path,
+        spec_path: &Path,
+        cancel: Cancel<'_>,
+    ) -> Result<Self> {
+        let poll = || {
+            cancel.check().map_err(|_| Error::Cancelled {
+                during: LOADING_THE_SWEEP,
+            })
+        };
+        poll()?;
         let named = |sources: &[Source], what: &str| -> Result<Vec<String>> {
             let names = sources
                 .iter()
@@ -60,7 +83,7 @@ impl SweepInputs {
             ),
         };
         let bundled_maps = if spec.maps.iter().any(|m| m.bundled.is_some()) {
-            bundled::maps()?
+            bundled::maps_polling(cancel)?
         } else {
             Vec::new()
         };
@@ -75,9 +98,12 @@ impl SweepInputs {
                         let known: Vec<_> = bundled_maps.iter().map(|m| m.name).collect();
                         unknown("map", b, &known.join(", "))
                     })?,
-                (None, Some(p)) => load_map(&base_dir.join(p), source.resolution_m)?,
+                (None, Some(p)) => {
+                    load_map_polling(&base_dir.join(p), source.resolution_m, None, cancel)?
+                }
                 (None, None) => unreachable!("table_name checks one source"),
             };
+            poll()?;
             maps.push((name, map));
         }
         if maps.is_empty() {
@@ -93,16 +119,21 @@ impl SweepInputs {
             .zip(named(&spec.primitive_sets, "primitives")?)
         {
             let set = match (&source.bundled, &source.path) {
-                (Some(b), _) if b == "gunnerus" => bundled::gunnerus_primitives()?,
+                (Some(b), _) if b == "gunnerus" => bundled::gunnerus_primitives_polling(cancel)?,
                 (Some(b), _) => return Err(unknown("primitives", b, "gunnerus")),
-                (None, Some(p)) => read_file(&base_dir.join(p), None)?,
+                (None, Some(p)) => read_file_polling(&base_dir.join(p), None, cancel)?,
                 (None, None) => unreachable!("table_name checks one source"),
             };
+            poll()?;
             sets.push((name, set));
         }
         if sets.is_empty() {
-            sets.push(("gunnerus".into(), bundled::gunnerus_primitives()?));
+            sets.push((
+                "gunnerus".into(),
+                bundled::gunnerus_primitives_polling(cancel)?,
+            ));
         }
+        poll()?;
         let mut vessels = Vec::new();
         for (source, name) in spec.vessels.iter().zip(named(&spec.vessels, "vessel")?) {
             let vessel = match (&source.bundled, &source.path) {

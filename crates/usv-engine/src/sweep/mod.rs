@@ -51,6 +51,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 use rayon::prelude::*;
 
 use usv_dynamics::model::Model;
+use usv_lattice::cancel::Cancel;
 
 use crate::compare::{map_seed, sample_pairs};
 use crate::error::{Error, ErrorKind, Result};
@@ -126,12 +127,29 @@ pub struct RunOptions {
 impl Sweep {
     /// Reads a sweep file (files it names are relative to its folder).
     pub fn load(path: &Path) -> Result<Self> {
+        Self::load_cancellable(path, Cancel::NEVER)
+    }
+
+    /// As [`Self::load`], stopping with [`Error::Cancelled`] once `cancel` is raised (by
+    /// another thread: Ctrl-C; [`Cancel::new`] of a flag): the maps and sets it names poll
+    /// it as they are read (per MiB, per image row, per primitive), and between them.
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_engine::lattice::cancel::Cancel;
+    /// use usv_engine::{ErrorKind, sweep::Sweep};
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../sweeps/short_plans.toml");
+    /// let raised = AtomicBool::new(true);
+    /// let e = Sweep::load_cancellable(path.as_ref(), Cancel::new(Some(&raised))).err().unwrap();
+    /// assert_eq!(e.kind(), ErrorKind::Cancelled);
+    /// ```
+    pub fn load_cancellable(path: &Path, cancel: Cancel<'_>) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::SweepFile {
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
         let base = path.parent().unwrap_or(Path::new("."));
-        Self::from_spec(SweepSpec::parse(&text, path)?, base, path)
+        Self::from_spec_cancellable(SweepSpec::parse(&text, path)?, base, path, cancel)
     }
 
     /// Parses sweep TOML; files it names are relative to the current folder.
@@ -141,7 +159,17 @@ impl Sweep {
 
     /// Loads what `spec` names (relative to `base_dir`) and expands it.
     pub fn from_spec(spec: SweepSpec, base_dir: &Path, spec_path: &Path) -> Result<Self> {
-        let inputs = SweepInputs::load(&spec, base_dir, spec_path)?;
+        Self::from_spec_cancellable(spec, base_dir, spec_path, Cancel::NEVER)
+    }
+
+    /// As [`Self::from_spec`], cancellable as [`Self::load_cancellable`] is.
+    pub fn from_spec_cancellable(
+        spec: SweepSpec,
+        base_dir: &Path,
+        spec_path: &Path,
+        cancel: Cancel<'_>,
+    ) -> Result<Self> {
+        let inputs = SweepInputs::load_cancellable(&spec, base_dir, spec_path, cancel)?;
         Self::new(spec, inputs, spec_path)
     }
 

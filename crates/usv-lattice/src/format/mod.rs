@@ -31,7 +31,8 @@ pub use mprim::{
 pub use nav2::{Nav2Lattice, nav2_to_primitive_set, read_nav2_json, read_nav2_json_file};
 pub use sbpl_cells::{SbplFootprint, apply_sbpl_collision};
 pub use sbpl_env::{
-    SbplCell, SbplEnvironment, read_sbpl_env, read_sbpl_env_file, sbpl_env_to_string,
+    SbplCell, SbplEnvironment, read_sbpl_env, read_sbpl_env_cancellable, read_sbpl_env_file,
+    read_sbpl_env_file_cancellable, sbpl_env_to_string,
 };
 pub use usvp::{
     UsvpContents, read_usvp, read_usvp_contents, read_usvp_contents_cancellable, read_usvp_file,

@@ -27,7 +27,8 @@ use std::path::Path;
 
 use super::FormatError;
 use super::tokens::Tokens;
-use crate::map::{LETHAL_COST, LoadOptions, MAX_TRAVERSABLE_COST, OccupancyMap, Origin};
+use crate::cancel::Cancel;
+use crate::map::{LETHAL_COST, LoadOptions, MAX_TRAVERSABLE_COST, MapError, OccupancyMap, Origin};
 
 const FORMAT: &str = "SBPL .cfg";
 
@@ -131,9 +132,23 @@ impl SbplEnvironment {
     /// such value + 1). A traversable value above 252 cannot be held by the cost layer
     /// (Nav2 semantics) and is refused.
     pub fn cost_map(&self, polygon: bool) -> Result<OccupancyMap, FormatError> {
+        self.cost_map_cancellable(polygon, Cancel::NEVER)
+    }
+
+    /// As [`Self::cost_map`], polling `cancel` once a row of each pass over the cells
+    /// (cancelled: [`FormatError::Cancelled`]).
+    pub fn cost_map_cancellable(
+        &self,
+        polygon: bool,
+        cancel: Cancel<'_>,
+    ) -> Result<OccupancyMap, FormatError> {
         let block = self.blocking_value(polygon);
         let mut costs = Vec::with_capacity(self.cells.len());
+        let width = (self.width as usize).max(1);
         for (k, &v) in self.cells.iter().enumerate() {
+            if k % width == 0 {
+                cancel.check().map_err(|_| FormatError::Cancelled)?;
+            }
             if i32::from(v) >= block {
                 costs.push(LETHAL_COST);
             } else if v > MAX_TRAVERSABLE_COST {
@@ -150,23 +165,47 @@ impl SbplEnvironment {
                 costs.push(v);
             }
         }
-        OccupancyMap::from_costs(
+        OccupancyMap::from_costs_cancellable(
             self.width,
             self.height,
             self.cellsize_m,
             Origin::new(0.0, 0.0),
             costs,
+            cancel,
         )
-        .map_err(|e| FormatError::Invalid {
-            format: FORMAT,
-            primitive: None,
-            message: e.to_string(),
+        .map_err(|e| match e {
+            MapError::Cancelled { .. } => FormatError::Cancelled,
+            e => FormatError::Invalid {
+                format: FORMAT,
+                primitive: None,
+                message: e.to_string(),
+            },
         })
     }
 }
 
 /// Parses an SBPL environment file (limits: [`LoadOptions::default`]'s map size).
 pub fn read_sbpl_env(text: &str) -> Result<SbplEnvironment, FormatError> {
+    read_sbpl_env_cancellable(text, Cancel::NEVER)
+}
+
+/// As [`read_sbpl_env`], polling `cancel` once per line of the grid (and per 64 Ki values
+/// of a long line): cancelled, [`FormatError::Cancelled`].
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_lattice::cancel::Cancel;
+/// use usv_lattice::format::read_sbpl_env_cancellable;
+/// let raised = AtomicBool::new(true);
+/// let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/sbpl_env1.cfg")).unwrap();
+/// let e = read_sbpl_env_cancellable(&text, Cancel::new(Some(&raised))).unwrap_err();
+/// assert!(e.is_cancelled());
+/// ```
+pub fn read_sbpl_env_cancellable(
+    text: &str,
+    cancel: Cancel<'_>,
+) -> Result<SbplEnvironment, FormatError> {
+    cancel.check().map_err(|_| FormatError::Cancelled)?;
     // The header is tokenised; the grid, which may be millions of values, is streamed.
     let (header, grid, grid_line) = match text.find("environment:") {
         Some(at) => {
@@ -252,7 +291,7 @@ pub fn read_sbpl_env(text: &str) -> Result<SbplEnvironment, FormatError> {
     if let Some((line, extra)) = t.next_opt() {
         return Err(t.err(line, format!("unexpected `{extra}` before `environment:`")));
     }
-    let cells = read_grid(grid, grid_line, width, height)?;
+    let cells = read_grid(grid, grid_line, (width, height), cancel)?;
     Ok(SbplEnvironment {
         width,
         height,
@@ -274,9 +313,11 @@ pub fn read_sbpl_env(text: &str) -> Result<SbplEnvironment, FormatError> {
 fn read_grid(
     text: &str,
     first_line: usize,
-    width: u32,
-    height: u32,
+    (width, height): (u32, u32),
+    cancel: Cancel<'_>,
 ) -> Result<Vec<u8>, FormatError> {
+    const VALUES_PER_POLL: usize = 1 << 16;
+    let poll = || cancel.check().map_err(|_| FormatError::Cancelled);
     let n = width as usize * height as usize;
     // At least two bytes a value (digit and separator): refuse before allocating.
     if text.len() + 1 < 2 * n {
@@ -293,8 +334,12 @@ fn read_grid(
         if k > 0 {
             line += 1;
         }
+        poll()?;
         for tok in l.split_whitespace() {
             let at = cells.len();
+            if at % VALUES_PER_POLL == VALUES_PER_POLL - 1 {
+                poll()?;
+            }
             let bad = |message: String| FormatError::Line {
                 format: FORMAT,
                 line,
@@ -332,10 +377,21 @@ fn read_grid(
 
 /// Reads an SBPL environment file (at most [`MAX_CFG_BYTES`]).
 pub fn read_sbpl_env_file(path: &Path) -> Result<SbplEnvironment, FormatError> {
+    read_sbpl_env_file_cancellable(path, Cancel::NEVER)
+}
+
+/// As [`read_sbpl_env_file`], polling `cancel` once per MiB read and as
+/// [`read_sbpl_env_cancellable`] does (cancelled: [`FormatError::Cancelled`] in the file).
+pub fn read_sbpl_env_file_cancellable(
+    path: &Path,
+    cancel: Cancel<'_>,
+) -> Result<SbplEnvironment, FormatError> {
     let io = |e| FormatError::Io {
         path: path.display().to_string(),
         source: e,
     };
+    let cancelled = || FormatError::Cancelled.in_file(path);
+    cancel.check().map_err(|_| cancelled())?;
     let size = std::fs::metadata(path).map_err(io)?.len();
     if size > MAX_CFG_BYTES {
         return Err(FormatError::Invalid {
@@ -345,8 +401,28 @@ pub fn read_sbpl_env_file(path: &Path) -> Result<SbplEnvironment, FormatError> {
         }
         .in_file(path));
     }
-    let text = std::fs::read_to_string(path).map_err(io)?;
-    read_sbpl_env(&text).map_err(|e| e.in_file(path))
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(size).unwrap_or(0));
+    let mut chunk = vec![0u8; 1 << 20];
+    loop {
+        cancel.check().map_err(|_| cancelled())?;
+        let n = std::io::Read::read(&mut file, &mut chunk).map_err(io)?;
+        if n == 0 {
+            break;
+        }
+        if bytes.len() as u64 + n as u64 > MAX_CFG_BYTES {
+            return Err(FormatError::Invalid {
+                format: FORMAT,
+                primitive: None,
+                message: format!("more than the {MAX_CFG_BYTES}-byte limit"),
+            }
+            .in_file(path));
+        }
+        bytes.extend_from_slice(&chunk[..n]);
+    }
+    let text = String::from_utf8(bytes)
+        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    read_sbpl_env_cancellable(&text, cancel).map_err(|e| e.in_file(path))
 }
 
 /// Writes an environment in SBPL's format (numbers with Rust's shortest round-trip form, so

@@ -58,6 +58,9 @@ impl OccupancyMap {
         let limit = margin_m / self.resolution;
         let limit2 = limit * limit;
         for (i, &d2) in squared_cells(&dilated, w, h, cancel)?.iter().enumerate() {
+            if i % w.max(1) == 0 {
+                cancel.check()?;
+            }
             if d2 != INF_SQ && (d2 as f64) < limit2 && self.blocked[i] == 0 {
                 out.cells[i] = Occupancy::Occupied;
                 out.blocked[i] = 1;

@@ -16,6 +16,7 @@ use std::path::Path;
 
 use super::distance;
 use super::{Interpretation, LoadOptions, MapError, MapMode, Occupancy, OccupancyMap, image};
+use crate::cancel::{Cancel, Cancelled, map_rows};
 
 /// Highest cost of a traversable cell (Nav2 `MAX_NON_OBSTACLE`).
 pub const MAX_TRAVERSABLE_COST: u8 = 252;
@@ -88,6 +89,32 @@ impl OccupancyMap {
         origin: super::Origin,
         costs: Vec<u8>,
     ) -> Result<Self, MapError> {
+        Self::from_costs_cancellable(width, height, resolution_m, origin, costs, Cancel::NEVER)
+    }
+
+    /// As [`Self::from_costs`], each pass over the cells polling `cancel` once a row
+    /// (cancelled: [`MapError::Cancelled`] about `<costs>`).
+    ///
+    /// ```
+    /// use std::sync::atomic::AtomicBool;
+    /// use usv_lattice::cancel::Cancel;
+    /// use usv_lattice::map::{MapError, OccupancyMap, Origin};
+    /// let raised = AtomicBool::new(true);
+    /// let cancel = Cancel::new(Some(&raised));
+    /// let r = OccupancyMap::from_costs_cancellable(2, 1, 1.0, Origin::default(), vec![0, 254], cancel);
+    /// assert!(matches!(r, Err(MapError::Cancelled { .. })));
+    /// ```
+    pub fn from_costs_cancellable(
+        width: u32,
+        height: u32,
+        resolution_m: f64,
+        origin: super::Origin,
+        costs: Vec<u8>,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, MapError> {
+        let here = Path::new("<costs>");
+        super::check_resolution(here, resolution_m)?;
+        super::check_origin(here, origin)?;
         if width as u64 * height as u64 != costs.len() as u64 {
             return Err(MapError::CellCount {
                 width,
@@ -95,26 +122,51 @@ impl OccupancyMap {
                 len: costs.len(),
             });
         }
-        let cells = costs.iter().map(|&c| Occupancy::of_cost(c)).collect();
-        let mut map = Self::from_cells(width, height, resolution_m, origin, cells)?;
+        let cancelled = |_| MapError::Cancelled {
+            path: here.to_path_buf(),
+        };
+        let cells = map_rows(&costs, width as usize, cancel, |_, &c| {
+            Occupancy::of_cost(c)
+        })
+        .map_err(cancelled)?;
+        let layers = (cells, None);
+        let mut map =
+            Self::build_cancellable(width, height, resolution_m, origin, layers, true, cancel)
+                .map_err(cancelled)?;
         map.costs = Some(costs);
         Ok(map)
     }
 
     /// Gives the map the costs of its ROS values (scale and raw maps, see the
     /// [`OccupancyMap::costs`]) and the classes of those costs.
-    pub(super) fn costs_from_ros_values(&mut self) {
+    /// Each pass over the cells polls `cancel` once a row.
+    pub(super) fn costs_from_ros_values_cancellable(
+        &mut self,
+        cancel: Cancel<'_>,
+    ) -> Result<(), Cancelled> {
         let Some(values) = &self.values else {
-            return;
+            return Ok(());
         };
-        let costs: Vec<u8> = values.iter().map(|&v| cost_of_ros_value(v)).collect();
-        self.set_cost_layer(costs);
+        let costs = map_rows(values, self.width as usize, cancel, |_, &v| {
+            cost_of_ros_value(v)
+        })?;
+        self.set_cost_layer_cancellable(costs, cancel)
     }
 
     fn set_cost_layer(&mut self, costs: Vec<u8>) {
-        self.cells = costs.iter().map(|&c| Occupancy::of_cost(c)).collect();
+        crate::cancel::never(self.set_cost_layer_cancellable(costs, Cancel::NEVER));
+    }
+
+    fn set_cost_layer_cancellable(
+        &mut self,
+        costs: Vec<u8>,
+        cancel: Cancel<'_>,
+    ) -> Result<(), Cancelled> {
+        self.cells = map_rows(&costs, self.width as usize, cancel, |_, &c| {
+            Occupancy::of_cost(c)
+        })?;
         self.costs = Some(costs);
-        self.rebuild_blocked();
+        self.rebuild_blocked_cancellable(cancel)
     }
 
     /// The cost of a cell (see [`OccupancyMap::costs`]), `None` outside the map.
@@ -157,20 +209,21 @@ impl OccupancyMap {
     /// The planner's traversal cost bytes: a free cell's cost (0..=252; an unknown cell
     /// that counts as free costs 0), 255 where the planner must not go.
     pub fn traversal_costs(&self) -> Vec<u8> {
-        self.blocked
-            .iter()
-            .enumerate()
-            .map(|(i, &b)| {
-                if b != 0 {
-                    UNKNOWN_COST
-                } else {
-                    match &self.costs {
-                        Some(c) if c[i] <= MAX_TRAVERSABLE_COST => c[i],
-                        _ => 0,
-                    }
+        crate::cancel::never(self.traversal_costs_cancellable(Cancel::NEVER))
+    }
+
+    /// As [`Self::traversal_costs`], polling `cancel` once a row.
+    pub fn traversal_costs_cancellable(&self, cancel: Cancel<'_>) -> Result<Vec<u8>, Cancelled> {
+        map_rows(&self.blocked, self.width as usize, cancel, |i, &b| {
+            if b != 0 {
+                UNKNOWN_COST
+            } else {
+                match &self.costs {
+                    Some(c) if c[i] <= MAX_TRAVERSABLE_COST => c[i],
+                    _ => 0,
                 }
-            })
-            .collect()
+            }
+        })
     }
 
     /// Lays a cost image over the map: an 8-bit image of the map's size whose grey level is
@@ -202,20 +255,22 @@ impl OccupancyMap {
             });
         }
         let layer = decoded.values.unwrap_or_default();
-        let costs: Vec<u8> = self
-            .cells
-            .iter()
-            .zip(layer)
-            .map(|(class, v)| match (class, v as u8) {
-                (Occupancy::Free, v) => v,
-                (Occupancy::Occupied, INSCRIBED_COST) => INSCRIBED_COST,
+        let cancelled = |_: Cancelled| MapError::Cancelled {
+            path: name.to_path_buf(),
+        };
+        let width = self.width as usize;
+        let costs = map_rows(&self.cells, width, options.cancel, |i, class| {
+            match (class, layer.get(i).map(|&v| v as u8)) {
+                (_, None) => UNKNOWN_COST,
+                (Occupancy::Free, Some(v)) => v,
+                (Occupancy::Occupied, Some(INSCRIBED_COST)) => INSCRIBED_COST,
                 (Occupancy::Occupied, _) => LETHAL_COST,
                 (Occupancy::Unknown, _) => UNKNOWN_COST,
-            })
-            .collect();
-        super::cancelled_in(name, options.cancel)?;
-        self.set_cost_layer(costs);
-        super::cancelled_in(name, options.cancel)?;
+            }
+        })
+        .map_err(cancelled)?;
+        self.set_cost_layer_cancellable(costs, options.cancel)
+            .map_err(cancelled)?;
         Ok(self)
     }
 

@@ -171,6 +171,7 @@ pub(crate) fn squared_distance_cells_cancellable(
     let mut d2 = squared_cells(blocked, w, h, cancel)?;
     if outside == Outside::Occupied {
         for row in 0..h {
+            cancel.check()?;
             for col in 0..w {
                 let ring = (col + 1).min(w - col).min(row + 1).min(h - row) as u64;
                 let i = row * w + col;
@@ -361,9 +362,24 @@ fn squared_distance_bands(
 /// let nearest = nearest_blocked_cells(&blocked, 3, 2);
 /// assert!(nearest.iter().all(|&n| n == Some(5)));
 /// ```
+pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u32>> {
+    crate::cancel::never(nearest_blocked_cells_cancellable(
+        blocked,
+        w,
+        h,
+        Cancel::NEVER,
+    ))
+}
+
+/// As [`nearest_blocked_cells`], polling `cancel` once per row of each pass.
 // The sweeps index the blocked cells, the distances and the rows in lock-step.
 #[allow(clippy::needless_range_loop)]
-pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u32>> {
+pub(crate) fn nearest_blocked_cells_cancellable(
+    blocked: &[u8],
+    w: usize,
+    h: usize,
+    cancel: Cancel<'_>,
+) -> Result<Vec<Option<u32>>, Cancelled> {
     let n = w * h;
     assert_eq!(blocked.len(), n, "blocked cells and dimensions disagree");
     let mut g = vec![INF_SQ; n];
@@ -371,6 +387,7 @@ pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u
     let mut nearest_row = vec![usize::MAX; n];
     let mut seen = vec![usize::MAX; w];
     for row in 0..h {
+        cancel.check()?;
         for col in 0..w {
             let i = row * w + col;
             if blocked[i] != 0 {
@@ -385,6 +402,7 @@ pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u
     }
     seen.fill(usize::MAX);
     for row in (0..h).rev() {
+        cancel.check()?;
         for col in 0..w {
             let i = row * w + col;
             if blocked[i] != 0 {
@@ -404,6 +422,7 @@ pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u
     let mut scratch = Envelope::with_capacity(w);
     let mut nearest = vec![None; n];
     for row in 0..h {
+        cancel.check()?;
         scratch.transform_with_sites(&g[row * w..(row + 1) * w], &mut out, Some(&mut sites));
         for col in 0..w {
             let p = sites[col];
@@ -413,7 +432,7 @@ pub fn nearest_blocked_cells(blocked: &[u8], w: usize, h: usize) -> Vec<Option<u
             }
         }
     }
-    nearest
+    Ok(nearest)
 }
 
 /// Work space of the 1D transform: the sites of the lower envelope and the boundaries

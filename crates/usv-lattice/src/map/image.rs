@@ -201,9 +201,12 @@ impl<'a> Sink<'a> {
     fn finish(mut self, width: u32, height: u32) -> Result<Decoded, MapError> {
         cancelled_in(self.path, self.cancel)?;
         let w = self.width;
-        flip_rows(&mut self.cells, w);
+        let cancelled = |_| MapError::Cancelled {
+            path: self.path.to_path_buf(),
+        };
+        flip_rows_cancellable(&mut self.cells, w, self.cancel).map_err(cancelled)?;
         if let Some(v) = &mut self.values {
-            flip_rows(v, w);
+            flip_rows_cancellable(v, w, self.cancel).map_err(cancelled)?;
         }
         Ok(Decoded {
             width,
@@ -214,12 +217,24 @@ impl<'a> Sink<'a> {
     }
 }
 
+#[cfg(test)]
 fn flip_rows<T>(data: &mut [T], w: usize) {
-    let h = data.len() / w;
+    crate::cancel::never(flip_rows_cancellable(data, w, Cancel::NEVER));
+}
+
+/// Puts the rows in the reverse order, polling `cancel` once per pair of rows swapped.
+fn flip_rows_cancellable<T>(
+    data: &mut [T],
+    w: usize,
+    cancel: Cancel<'_>,
+) -> Result<(), crate::cancel::Cancelled> {
+    let h = data.len() / w.max(1);
     for r in 0..h / 2 {
+        cancel.check()?;
         let (top, bottom) = data.split_at_mut((h - 1 - r) * w);
         top[r * w..(r + 1) * w].swap_with_slice(&mut bottom[..w]);
     }
+    Ok(())
 }
 
 const PNG_SIGNATURE: [u8; 8] = [137, 80, 78, 71, 13, 10, 26, 10];
@@ -300,10 +315,12 @@ fn decode_png(
         }
         // Adam7 rows come pass by pass (the png crate's `next_frame` decodes them all in
         // one call): each is polled, then put in place as `next_frame` would.
-        let stride = reader.output_line_size(w).ok_or(MapError::UnsupportedImage {
-            path: path.to_path_buf(),
-            reason: "row size overflows".into(),
-        })?;
+        let stride = reader
+            .output_line_size(w)
+            .ok_or(MapError::UnsupportedImage {
+                path: path.to_path_buf(),
+                reason: "row size overflows".into(),
+            })?;
         let bits_per_pixel = (kind.channels() * 8) as u8;
         let mut buf = vec![0u8; size];
         loop {

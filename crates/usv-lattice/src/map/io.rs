@@ -95,19 +95,23 @@ impl OccupancyMap {
         check_origin(name, origin)?;
         check_interpretation(name, interpretation)?;
         let decoded = image::decode(bytes, name, interpretation, options)?;
-        // each pass over the cells below is one linear sweep: polled between them
-        let mut map = Self::build(
+        // each pass over the cells below polls once a row
+        let cancelled = |_| MapError::Cancelled {
+            path: name.to_path_buf(),
+        };
+        let mut map = Self::build_cancellable(
             decoded.width,
             decoded.height,
             resolution_m,
             origin,
-            decoded.cells,
-            decoded.values,
+            (decoded.cells, decoded.values),
             options.unknown_is_occupied,
-        );
-        cancelled_in(name, options.cancel)?;
+            options.cancel,
+        )
+        .map_err(cancelled)?;
         // Scale and raw maps are graded: their values become Nav2 costs.
-        map.costs_from_ros_values();
+        map.costs_from_ros_values_cancellable(options.cancel)
+            .map_err(cancelled)?;
         cancelled_in(name, options.cancel)?;
         Ok(map)
     }

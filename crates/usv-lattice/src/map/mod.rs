@@ -415,6 +415,28 @@ impl OccupancyMap {
         values: Option<Vec<i8>>,
         unknown_is_occupied: bool,
     ) -> Self {
+        let layers = (cells, values);
+        crate::cancel::never(Self::build_cancellable(
+            width,
+            height,
+            resolution,
+            origin,
+            layers,
+            unknown_is_occupied,
+            Cancel::NEVER,
+        ))
+    }
+
+    /// As [`Self::build`], the pass over the cells polling `cancel` once a row.
+    fn build_cancellable(
+        width: u32,
+        height: u32,
+        resolution: f64,
+        origin: Origin,
+        (cells, values): (Vec<Occupancy>, Option<Vec<i8>>),
+        unknown_is_occupied: bool,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, crate::cancel::Cancelled> {
         let mut map = OccupancyMap {
             width,
             height,
@@ -429,21 +451,26 @@ impl OccupancyMap {
             blocked: Vec::new(),
             georeference: None,
         };
-        map.rebuild_blocked();
-        map
+        map.rebuild_blocked_cancellable(cancel)?;
+        Ok(map)
     }
 
     fn rebuild_blocked(&mut self) {
+        crate::cancel::never(self.rebuild_blocked_cancellable(Cancel::NEVER));
+    }
+
+    fn rebuild_blocked_cancellable(
+        &mut self,
+        cancel: Cancel<'_>,
+    ) -> Result<(), crate::cancel::Cancelled> {
         let unknown = self.unknown_is_occupied;
-        self.blocked = self
-            .cells
-            .iter()
-            .map(|&c| match c {
-                Occupancy::Free => 0,
-                Occupancy::Occupied => 1,
-                Occupancy::Unknown => u8::from(unknown),
-            })
-            .collect();
+        let width = self.width as usize;
+        self.blocked = crate::cancel::map_rows(&self.cells, width, cancel, |_, &c| match c {
+            Occupancy::Free => 0,
+            Occupancy::Occupied => 1,
+            Occupancy::Unknown => u8::from(unknown),
+        })?;
+        Ok(())
     }
 
     /// A map from cells given row by row from the south-west corner (`cells[row·width + col]`).

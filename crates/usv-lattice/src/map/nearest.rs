@@ -5,7 +5,8 @@
 //! point, as the thesis' field does from every polygon's.
 
 use super::OccupancyMap;
-use super::distance::nearest_blocked_cells;
+use super::distance::nearest_blocked_cells_cancellable;
+use crate::cancel::{Cancel, Cancelled};
 
 /// The closest point of one obstacle to a position (map frame).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -71,6 +72,16 @@ impl ObstacleComponents {
     /// Splits `map`'s blocked cells into obstacles and prepares the closest points of each
     /// within `range_m` of it (a negative or NaN range is taken as 0).
     pub fn new(map: &OccupancyMap, range_m: f64) -> Self {
+        crate::cancel::never(Self::new_cancellable(map, range_m, Cancel::NEVER))
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised: polled once
+    /// per row of the map's cells and per row of each obstacle's closest-point field.
+    pub fn new_cancellable(
+        map: &OccupancyMap,
+        range_m: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, Cancelled> {
         let range_m = if range_m.is_finite() {
             range_m.max(0.0)
         } else if range_m == f64::INFINITY {
@@ -88,6 +99,9 @@ impl ObstacleComponents {
             .min(f64::from(i32::MAX / 4)) as i64
             + 1;
         for start in 0..w * h {
+            if start % w.max(1) == 0 {
+                cancel.check()?;
+            }
             if blocked[start] == 0 || label[start] != u32::MAX {
                 continue;
             }
@@ -97,6 +111,10 @@ impl ObstacleComponents {
             let (mut c0, mut c1, mut r0, mut r1) = (start % w, start % w, start / w, start / w);
             let mut members = Vec::new();
             while let Some(i) = stack.pop() {
+                // a row's worth of cells of a large obstacle between polls
+                if members.len() % w.max(1) == w.max(1) - 1 {
+                    cancel.check()?;
+                }
                 members.push(i);
                 let (c, r) = (i % w, i / w);
                 (c0, c1, r0, r1) = (c0.min(c), c1.max(c), r0.min(r), r1.max(r));
@@ -123,7 +141,7 @@ impl ObstacleComponents {
             for &i in &members {
                 window[(i / w - row0) * ww + (i % w - col0)] = 1;
             }
-            let nearest = nearest_blocked_cells(&window, ww, wh)
+            let nearest = nearest_blocked_cells_cancellable(&window, ww, wh, cancel)?
                 .into_iter()
                 .map(|n| n.unwrap_or(u32::MAX))
                 .collect();
@@ -136,7 +154,7 @@ impl ObstacleComponents {
                 nearest,
             });
         }
-        Self {
+        Ok(Self {
             map_width: map.width() as i32,
             map_height: map.height() as i32,
             range_m,
@@ -145,7 +163,7 @@ impl ObstacleComponents {
             cos_yaw: map.cos_yaw,
             sin_yaw: map.sin_yaw,
             components,
-        }
+        })
     }
 
     /// How many obstacles the map holds.

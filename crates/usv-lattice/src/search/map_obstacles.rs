@@ -56,7 +56,7 @@ impl MapObstacles {
     /// field polls it once per row).
     pub fn new_cancellable(map: OccupancyMap, cancel: Cancel<'_>) -> Result<Self, Cancelled> {
         let field = Clearance::Exact(DistanceField::new_cancellable(&map, Outside::Free, cancel)?);
-        Ok(Self::with_field(map, field))
+        Self::with_field(map, field, cancel)
     }
 
     /// As [`Self::new_cancellable`] for a search that compares clearances only against
@@ -90,24 +90,29 @@ impl MapObstacles {
         crate::map::distance::squared_distance_rows(map.blocked_cells(), w, h, cancel, |_, d2| {
             cells.extend(d2.iter().map(|&d| d.min(max * max).isqrt() as u8));
         })?;
-        Ok(Self::with_field(map, Clearance::Cells(cells)))
+        Self::with_field(map, Clearance::Cells(cells), cancel)
     }
 
-    fn with_field(map: OccupancyMap, field: Clearance) -> Self {
+    fn with_field(
+        map: OccupancyMap,
+        field: Clearance,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, Cancelled> {
         let costs = if map.has_cost_layer() {
-            CostLayer::new(
-                map.traversal_costs(),
+            CostLayer::new_cancellable(
+                map.traversal_costs_cancellable(cancel)?,
                 map.width() as usize,
                 map.height() as usize,
-            )
+                cancel,
+            )?
         } else {
             None
         };
-        Self {
+        Ok(Self {
             map: Arc::new(map),
             field,
             costs,
-        }
+        })
     }
 
     /// The map.

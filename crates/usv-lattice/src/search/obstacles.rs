@@ -1,7 +1,8 @@
 //! What the search needs of a map, and a plain grid that provides it.
 
+use crate::cancel::{Cancel, Cancelled, map_rows};
 use crate::map::Outside;
-use crate::map::distance::squared_distance_cells_with;
+use crate::map::distance::{squared_distance_cells_with, squared_distance_rows};
 
 /// Occupancy and clearance of the map cells the lattice lives on.
 ///
@@ -94,13 +95,32 @@ impl CostLayer {
     /// The layer of traversal costs, or `None` if no cell costs anything between 0 and
     /// [`BLOCKED`] (a binary grid).
     pub fn new(costs: Vec<u8>, width: usize, height: usize) -> Option<Self> {
-        if !costs.iter().any(|&c| c != 0 && c != BLOCKED) {
-            return None;
+        crate::cancel::never(Self::new_cancellable(costs, width, height, Cancel::NEVER))
+    }
+
+    /// As [`Self::new`], stopping with [`Cancelled`] once `cancel` is raised (each pass
+    /// over the cells, the distance field's among them, polls it once a row).
+    pub fn new_cancellable(
+        costs: Vec<u8>,
+        width: usize,
+        height: usize,
+        cancel: Cancel<'_>,
+    ) -> Result<Option<Self>, Cancelled> {
+        let mut graded = false;
+        for row in costs.chunks(width.max(1)) {
+            cancel.check()?;
+            if row.iter().any(|&c| c != 0 && c != BLOCKED) {
+                graded = true;
+                break;
+            }
         }
-        let mask: Vec<u8> = costs.iter().map(|&c| u8::from(c != 0)).collect();
-        let clearance = squared_distance_cells_with(&mask, width, height, Outside::Free)
-            .into_iter()
-            .map(|d2| {
+        if !graded {
+            return Ok(None);
+        }
+        let mask = map_rows(&costs, width, cancel, |_, &c| u8::from(c != 0))?;
+        let mut clearance = Vec::with_capacity(costs.len());
+        squared_distance_rows(&mask, width, height, cancel, |_, d2| {
+            clearance.extend(d2.iter().map(|&d2| {
                 if d2 == crate::map::distance::INF_SQ {
                     f32::INFINITY
                 } else {
@@ -109,9 +129,9 @@ impl CostLayer {
                     let f = d as f32;
                     if f64::from(f) > d { f.next_down() } else { f }
                 }
-            })
-            .collect();
-        Some(Self { costs, clearance })
+            }));
+        })?;
+        Ok(Some(Self { costs, clearance }))
     }
 
     #[inline]
