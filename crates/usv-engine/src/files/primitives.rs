@@ -110,12 +110,15 @@ pub(crate) fn read_file_polling(
     cancel: Cancel<'_>,
 ) -> Result<PrimitiveSet> {
     let kind = PrimitiveFileKind::of(path)?;
-    let cancelled = |_| crate::Error::Cancelled {
+    let cancelled = |_: usv_lattice::cancel::Cancelled| crate::Error::Cancelled {
         during: "reading the primitive set",
     };
     cancel.check().map_err(cancelled)?;
     let set = match kind {
-        PrimitiveFileKind::Usvp => format::read_usvp_file_cancellable(path, cancel)?,
+        PrimitiveFileKind::Usvp => match format::read_usvp_file_cancellable(path, cancel) {
+            Err(e) if e.is_cancelled() => return Err(cancelled(usv_lattice::cancel::Cancelled)),
+            read => read?,
+        },
         kind => read_file_as(path, kind, spec)?,
     };
     cancel.check().map_err(cancelled)?;

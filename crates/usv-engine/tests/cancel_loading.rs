@@ -1,0 +1,199 @@
+//! Cancelling the loading phases and the potential field mid-way: a sweep's maps and sets,
+//! an SBPL problem (its `.cfg` and grid), and the APF planner (its obstacles and its
+//! descent). A countdown flag ([`Cancel::after_polls`]) cancels at a chosen poll, so each
+//! test is the same on a busy machine: the polls of an uncancelled run are counted, the run
+//! is cancelled at polls spread over them (each must end with the cancelled error naming
+//! the phase) and, given all of them, it gives the uncancelled answer. Behaviour only,
+//! never timing.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use usv_engine::apf::{self, ApfOptions};
+use usv_engine::files::SbplProblem;
+use usv_engine::lattice::cancel::Cancel;
+use usv_engine::lattice::format::SbplFootprint;
+use usv_engine::sweep::Sweep;
+use usv_engine::{Error, ErrorKind, MapPose, bundled};
+
+fn polls_of<T>(run: impl Fn(Cancel<'_>) -> T) -> (u64, T) {
+    let left = AtomicU64::new(u64::MAX);
+    let out = run(Cancel::after_polls(&left));
+    (u64::MAX - left.load(Ordering::Relaxed), out)
+}
+
+fn spread(total: u64) -> Vec<u64> {
+    let mut at: Vec<u64> = (0..8).map(|k| k * total / 8).collect();
+    at.extend([1, total.saturating_sub(1)]);
+    at.retain(|&p| p < total);
+    at.sort_unstable();
+    at.dedup();
+    at
+}
+
+fn at_poll<T>(at: u64, run: impl Fn(Cancel<'_>) -> T) -> T {
+    let left = AtomicU64::new(at);
+    run(Cancel::after_polls(&left))
+}
+
+fn assert_cancelled(e: &Error, during: &[&str], at: u64) {
+    assert_eq!(e.kind(), ErrorKind::Cancelled, "poll {at}: {e}");
+    assert!(
+        matches!(e, Error::Cancelled { during: d } if during.contains(d)),
+        "poll {at}: {e}"
+    );
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let dir =
+        std::env::temp_dir().join(format!("usv-cancel-loading-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn shipped(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../..")
+        .join(rel)
+}
+
+#[test]
+fn a_sweep_is_cancelled_while_its_map_and_set_are_read() {
+    let dir = temp_dir("sweep");
+    let (w, h) = (500usize, 700usize);
+    let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
+    pgm.extend((0..w * h).map(|i| if (i / 13 + i / w) % 40 == 0 { 0u8 } else { 254 }));
+    std::fs::write(dir.join("open.pgm"), &pgm).unwrap();
+    let set = shipped("primitives/gunnerus.usvp");
+    let toml = format!(
+        "seed = 1\n[[map]]\npath = \"open.pgm\"\nresolution_m = 1.0\n[[primitives]]\npath = {:?}\n\
+         [scenarios.random]\npairs_per_map = 2\nseparation_m = 100.0\n",
+        set.display().to_string()
+    );
+    let path = dir.join("s.toml");
+    std::fs::write(&path, toml).unwrap();
+    let plain = Sweep::load(&path).unwrap().to_bytes().unwrap();
+    let (total, whole) = polls_of(|c| Sweep::load_cancellable(&path, c));
+    assert_eq!(whole.unwrap().to_bytes().unwrap(), plain);
+    // the map's rows and the set's primitives
+    assert!(total >= h as u64 + 100, "{total} polls");
+    let phases = [
+        "loading the sweep",
+        "reading the map",
+        "reading the primitive set",
+    ];
+    for at in spread(total) {
+        let e = at_poll(at, |c| Sweep::load_cancellable(&path, c))
+            .err()
+            .unwrap();
+        assert_cancelled(&e, &phases, at);
+    }
+    // early: in the map; late: in the set
+    let e = at_poll(h as u64 / 2, |c| Sweep::load_cancellable(&path, c))
+        .err()
+        .unwrap();
+    assert_cancelled(&e, &["reading the map"], h as u64 / 2);
+    let e = at_poll(total - 3, |c| Sweep::load_cancellable(&path, c))
+        .err()
+        .unwrap();
+    assert_cancelled(
+        &e,
+        &["reading the primitive set", "loading the sweep"],
+        total - 3,
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn an_sbpl_problem_is_cancelled_in_its_file_its_grid_and_its_map() {
+    let dir = temp_dir("sbpl");
+    let n = 400usize;
+    let mut cfg = format!(
+        "discretization(cells): {n} {n}\nobsthresh: 1\ncost_inscribed_thresh: 1\n\
+         cost_possibly_circumscribed_thresh: 0\ncellsize(meters): 0.025\n\
+         nominalvel(mpersecs): 1.0\ntimetoturn45degsinplace(secs): 2.0\n\
+         start(meters,rads): 0.11 0.11 0\nend(meters,rads): 9.5 9.5 0\nenvironment:\n"
+    );
+    for r in 0..n {
+        let row: Vec<&str> = (0..n)
+            .map(|c| {
+                if r % 50 == 25 && c % 100 < 60 {
+                    "1"
+                } else {
+                    "0"
+                }
+            })
+            .collect();
+        cfg.push_str(&row.join(" "));
+        cfg.push('\n');
+    }
+    let cfg_path = dir.join("big.cfg");
+    std::fs::write(&cfg_path, cfg).unwrap();
+    let mprim =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../usv-lattice/tests/data/sbpl_pr2.mprim");
+    let load = |c: Cancel<'_>| {
+        SbplProblem::load_cancellable(&cfg_path, &mprim, SbplFootprint::Point, None, c)
+    };
+    let plain = SbplProblem::load(&cfg_path, &mprim, SbplFootprint::Point).unwrap();
+    let (total, whole) = polls_of(load);
+    let whole = whole.unwrap();
+    assert_eq!(
+        (whole.map, whole.start, whole.goal),
+        (plain.map, plain.start, plain.goal)
+    );
+    // the grid's lines, then the cost map's passes
+    assert!(total >= 3 * n as u64, "{total} polls");
+    for at in spread(total) {
+        assert_cancelled(&load_err(load, at), &["reading the SBPL problem"], at);
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+fn load_err(load: impl Fn(Cancel<'_>) -> usv_engine::Result<SbplProblem>, at: u64) -> Error {
+    at_poll(at, load).err().unwrap()
+}
+
+#[test]
+fn the_potential_field_is_cancelled_in_its_obstacles_and_in_its_descent() {
+    let map = bundled::crossing().unwrap().map;
+    let start = MapPose::at_rest(300.0, 140.0, 1.57);
+    let goal = MapPose::at_rest(320.0, 420.0, 1.57);
+    let options = ApfOptions::default();
+    let plain = apf::plan_on_map(&map, &start, &goal, &options).unwrap();
+    let plan = |c: Cancel<'_>| apf::plan_on_map_cancellable(&map, &start, &goal, &options, c);
+    let (total, whole) = polls_of(plan);
+    let whole = whole.unwrap();
+    assert_eq!(
+        (&whole.points, whole.outcome),
+        (&plain.points, plain.outcome)
+    );
+    // the map's rows, then a poll a step
+    let steps = plain.steps() as u64;
+    assert!(steps > 50, "{steps} steps");
+    assert!(
+        total >= u64::from(map.height()) + steps,
+        "{total} polls, {steps} steps"
+    );
+    let during = ["descending the potential field"];
+    for at in spread(total) {
+        assert_cancelled(&at_poll(at, plan).unwrap_err(), &during, at);
+    }
+    // in the descent itself, a few steps before its end
+    assert_cancelled(&at_poll(total - 5, plan).unwrap_err(), &during, total - 5);
+    // the polygon scene's descent too
+    let scene = apf::PolygonScene::thesis();
+    let (s, g) = apf::PolygonScene::thesis_start_goal();
+    let (s, g) = (
+        MapPose::at_rest(s[0], s[1], 0.0),
+        MapPose::at_rest(g[0], g[1], 0.0),
+    );
+    let on_scene = |c: Cancel<'_>| apf::plan_on_polygons_cancellable(&scene, &s, &g, &options, c);
+    let (scene_polls, path) = polls_of(on_scene);
+    assert!(scene_polls as usize >= path.unwrap().steps());
+    assert_cancelled(
+        &at_poll(scene_polls / 2, on_scene).unwrap_err(),
+        &during,
+        scene_polls / 2,
+    );
+}
