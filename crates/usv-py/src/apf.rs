@@ -11,7 +11,8 @@ use crate::args::count_usize;
 use crate::arrays::rows_to_array;
 use crate::errors::{engine_error, invalid};
 use crate::map::PyMap;
-use crate::run::without_gil;
+use crate::run::interruptible;
+use usv_engine::lattice::cancel::Cancel;
 
 /// A descent of the potential field: its points and how it ended.
 #[pyclass(name = "ApfPath", module = "usv._usv", frozen)]
@@ -114,7 +115,8 @@ fn pose(values: &[f64], what: &str) -> PyResult<MapPose> {
 /// Descends the thesis' potential field (defaults: its gain 0.4 and width 14.4 pixels) on `map` from `start` to `goal` (map frame,
 /// headings in radians; the start heading matters with `kappa_max_rad_m`). With
 /// `thesis_polygons=True` it repels from the thesis' seven polygons instead of the map's
-/// cells. Bad input raises `InvalidInputError` as `Planner.plan` does.
+/// cells. Bad input raises `InvalidInputError` as `Planner.plan` does. The GIL is released
+/// and Ctrl-C stops the descent (`KeyboardInterrupt`).
 #[pyfunction]
 #[pyo3(signature = (map, start, goal, *, kappa_max_rad_m = None, step_m = 1.0, gain = 0.4,
     width_px = 14.4, metres_per_pixel = 1.0, goal_tolerance_m = 1.0, max_steps = 10_000,
@@ -154,11 +156,13 @@ pub fn apf(
         },
     };
     let map = map.map.clone();
-    let result = without_gil(py, move || {
+    let result = interruptible(py, move |flag| {
+        let cancel = Cancel::new(Some(&flag));
         if thesis_polygons {
-            field::plan_on_polygons(&PolygonScene::thesis(), &start, &goal, &options)
+            let scene = PolygonScene::thesis();
+            field::plan_on_polygons_cancellable(&scene, &start, &goal, &options, cancel)
         } else {
-            field::plan_on_map(&map, &start, &goal, &options)
+            field::plan_on_map_cancellable(&map, &start, &goal, &options, cancel)
         }
     })?;
     match result {

@@ -12,7 +12,8 @@ use usv_engine::lattice::format::SbplFootprint;
 use crate::errors::to_py;
 use crate::map::PyMap;
 use crate::primitives::PyPrimitiveSet;
-use crate::run::without_gil;
+use crate::run::interruptible;
+use usv_engine::lattice::cancel::Cancel;
 
 /// An SBPL environment and its primitives: the grid as a map, the primitives with SBPL's
 /// collision cells, the start and goal states and SBPL's turn time. Plan it with
@@ -26,7 +27,8 @@ pub struct PySbplProblem {
 #[pymethods]
 impl PySbplProblem {
     /// Reads `cfg` and `mprim`; `footprint` is SBPL's perimeter `[(x_m, y_m), ...]` (x ahead,
-    /// y to port), `None` for a point robot.
+    /// y to port), `None` for a point robot. The GIL is released and Ctrl-C stops the
+    /// reading (`KeyboardInterrupt`).
     #[staticmethod]
     #[pyo3(signature = (cfg, mprim, footprint = None))]
     fn load(
@@ -39,8 +41,10 @@ impl PySbplProblem {
             None => SbplFootprint::Point,
             Some(v) => SbplFootprint::Polygon(v.into_iter().map(|(x, y)| [x, y]).collect()),
         };
-        let problem =
-            without_gil(py, || SbplProblem::load(&cfg, &mprim, footprint))?.map_err(to_py)?;
+        let problem = interruptible(py, |cancel| {
+            SbplProblem::load_cancellable(&cfg, &mprim, footprint, None, Cancel::new(Some(&cancel)))
+        })?
+        .map_err(to_py)?;
         Ok(Self { problem })
     }
 

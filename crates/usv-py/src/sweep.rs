@@ -7,6 +7,7 @@ use std::sync::Arc;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyTuple};
 
+use usv_engine::lattice::cancel::Cancel;
 use usv_engine::sweep::{RunOptions, Sweep, SweepSpec, SweepTable, Value, read_table};
 
 use crate::arrays::rows_to_array;
@@ -71,25 +72,32 @@ fn columns(table: &SweepTable) -> Vec<PyColumn> {
 
 #[pymethods]
 impl PySweep {
-    /// Reads a sweep file (files it names are relative to its folder).
+    /// Reads a sweep file (files it names are relative to its folder). The GIL is released
+    /// and Ctrl-C stops the loading of its maps and sets (`KeyboardInterrupt`).
     #[staticmethod]
     fn load(py: Python<'_>, path: PathBuf) -> PyResult<Self> {
-        let sweep = py.detach(|| Sweep::load(&path)).map_err(to_py)?;
+        let sweep = interruptible(py, |cancel| {
+            Sweep::load_cancellable(&path, Cancel::new(Some(&cancel)))
+        })?
+        .map_err(to_py)?;
         Ok(Self {
             sweep: Arc::new(sweep),
         })
     }
 
     /// Parses sweep TOML; files it names are relative to `base_dir` (default: the current
-    /// folder).
+    /// folder). The GIL is released and Ctrl-C stops the loading (`KeyboardInterrupt`).
     #[staticmethod]
     #[pyo3(signature = (text, base_dir = None))]
     fn from_toml(py: Python<'_>, text: &str, base_dir: Option<PathBuf>) -> PyResult<Self> {
         let name = Path::new("<sweep>");
         let base = base_dir.unwrap_or_else(|| PathBuf::from("."));
-        let sweep = py
-            .detach(|| SweepSpec::parse(text, name).and_then(|s| Sweep::from_spec(s, &base, name)))
-            .map_err(to_py)?;
+        let sweep = interruptible(py, |cancel| {
+            SweepSpec::parse(text, name).and_then(|s| {
+                Sweep::from_spec_cancellable(s, &base, name, Cancel::new(Some(&cancel)))
+            })
+        })?
+        .map_err(to_py)?;
         Ok(Self {
             sweep: Arc::new(sweep),
         })

@@ -673,7 +673,8 @@ class SbplProblem:
         footprint: Sequence[tuple[float, float]] | None = None,
     ) -> SbplProblem:
         """`footprint`: SBPL's perimeter (x ahead, y to port; m), None for a point robot.
-        Raises `FileFormatError` for a malformed or unsupported file."""
+        Raises `FileFormatError` for a malformed or unsupported file. The GIL is released
+        and Ctrl-C stops the reading (`KeyboardInterrupt`)."""
     @property
     def map(self) -> Map: ...
     @property
@@ -743,16 +744,21 @@ def apf(
 ) -> ApfPath:
     """Descends the thesis' potential field on `map` from `start` to `goal` (map frame,
     (x_m, y_m[, heading_rad[, speed_m_s]])); bad input raises `InvalidInputError` as
-    `Planner.plan` does."""
+    `Planner.plan` does. The GIL is released and Ctrl-C stops the descent
+    (`KeyboardInterrupt`)."""
 
 @final
 class Sweep:
     """A sweep file expanded into jobs (one plan each; with `[follow]` each plan is sailed
     per vessel × controller × condition, a row each). Pickles as its bytes."""
     @staticmethod
-    def load(path: PathLike[str] | str) -> Sweep: ...
+    def load(path: PathLike[str] | str) -> Sweep:
+        """Reads a sweep file and the maps and sets it names (relative to its folder). The
+        GIL is released and Ctrl-C stops the loading (`KeyboardInterrupt`)."""
     @staticmethod
-    def from_toml(text: str, base_dir: PathLike[str] | str | None = None) -> Sweep: ...
+    def from_toml(text: str, base_dir: PathLike[str] | str | None = None) -> Sweep:
+        """As `load`, from TOML text; files relative to `base_dir` (default: the current
+        folder)."""
     @staticmethod
     def from_bytes(data: bytes) -> Sweep: ...
     def to_bytes(self) -> bytes:

@@ -1,0 +1,85 @@
+"""Ctrl-C stops the loading phases and the potential field from Python: a sweep's maps,
+an SBPL problem's grid and the APF descent raise KeyboardInterrupt while they run (the
+GIL released, the engine polling the flag), and work whole afterwards."""
+
+from __future__ import annotations
+
+import _thread
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import usv
+
+PR2 = Path(__file__).resolve().parents[2] / "usv-lattice" / "tests" / "data" / "sbpl_pr2.mprim"
+
+
+def _interrupted(call) -> bool:
+    """Runs `call` with a Ctrl-C (`interrupt_main`) 20 ms in; whether it raised
+    KeyboardInterrupt before returning."""
+    finished = False
+    timer = threading.Timer(0.02, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+            finished = True
+            time.sleep(5.0)  # a late interrupt lands here, not in another test
+    finally:
+        timer.cancel()
+    return not finished
+
+
+def test_ctrl_c_interrupts_loading_a_sweep(tmp_path):
+    # a sweep naming an 8000 × 8000 PGM (64 MB): its reading takes far longer than 20 ms
+    side = 8000
+    cells = np.full((side, side), 254, dtype=np.uint8)
+    cells[::9, :] = 0
+    with open(tmp_path / "large.pgm", "wb") as f:
+        f.write(f"P5\n{side} {side}\n255\n".encode())
+        f.write(cells.tobytes())
+    del cells
+    text = (
+        'name = "large"\nseed = 1\n[[map]]\npath = "large.pgm"\nresolution_m = 1.0\n'
+        "[scenarios.random]\npairs_per_map = 1\nseparation_m = 100.0\n"
+    )
+    (tmp_path / "s.toml").write_text(text)
+    assert _interrupted(lambda: usv.Sweep.load(tmp_path / "s.toml")), "load returned first"
+    assert _interrupted(lambda: usv.Sweep.from_toml(text, tmp_path)), "from_toml returned first"
+    # nothing left broken: a small sweep loads whole afterwards
+    small = usv.Sweep.from_toml(
+        'name = "small"\nseed = 1\n[[map]]\nbundled = "canal"\n'
+        "[scenarios.random]\npairs_per_map = 1\nseparation_m = 100.0\n"
+    )
+    assert small.job_count == 1
+
+
+def test_ctrl_c_interrupts_reading_an_sbpl_problem(tmp_path):
+    n = 3000  # 9 M grid values, 18 MB of text
+    header = (
+        f"discretization(cells): {n} {n}\nobsthresh: 1\ncost_inscribed_thresh: 1\n"
+        "cost_possibly_circumscribed_thresh: 0\ncellsize(meters): 0.025\n"
+        "nominalvel(mpersecs): 1.0\ntimetoturn45degsinplace(secs): 2.0\n"
+        "start(meters,rads): 0.11 0.11 0\nend(meters,rads): 9.5 9.5 0\nenvironment:\n"
+    )
+    cfg = tmp_path / "large.cfg"
+    cfg.write_text(header + ("0 " * n + "\n") * n)
+    assert _interrupted(lambda: usv.SbplProblem.load(cfg, PR2)), "load returned first"
+    small = tmp_path / "small.cfg"
+    small.write_text(header.replace(f"{n} {n}", "400 400") + ("0 " * 400 + "\n") * 400)
+    p = usv.SbplProblem.load(small, PR2)
+    assert (p.map.width, p.map.height) == (400, 400)
+
+
+def test_ctrl_c_interrupts_the_potential_field_descent():
+    # an open 3 km square crossed in 1 mm steps: millions of steps, far over 20 ms
+    water = usv.Map.from_array(np.zeros((3000, 3000), dtype=bool), 1.0)
+    far = dict(step_m=0.001, max_steps=10_000_000, stuck_window=10_000_000, stuck_progress_m=0.0)
+    assert _interrupted(
+        lambda: usv.apf(water, (1.0, 1.0), (2999.0, 2999.0), **far)
+    ), "apf returned first"
+    path = usv.apf(water, (1.0, 1.0), (60.0, 60.0))
+    assert path.reached
