@@ -21,11 +21,18 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 
+#[path = "support/adam7_png.rs"]
+mod adam7_png;
+
+use usv_engine::apf::{self, ApfOptions};
 use usv_engine::dynamics::{Model, Vessel};
-use usv_engine::files::{load_map_cancellable, read_file, read_file_cancellable};
+use usv_engine::files::{SbplProblem, load_map_cancellable, read_file, read_file_cancellable};
 use usv_engine::follow::{self, FollowOptions};
+use usv_engine::lattice::cancel::Cancel;
+use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_engine::lattice::search::HeuristicCache;
+use usv_engine::sweep::Sweep;
 use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
 
 const SIDE: u32 = 2000;
@@ -388,6 +395,7 @@ fn report_reading_and_suite(map: &OccupancyMap) {
         "reading an {side} × {side} PGM (offset 0-200 ms): {}",
         summary(large)
     );
+    report_loading(&dir, &graded);
     std::fs::remove_dir_all(&dir).expect("temp dir removed");
     let cases = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios/encounters");
     let set = usv_engine::bundled::gunnerus_primitives().expect("shipped set");
@@ -414,6 +422,122 @@ fn report_reading_and_suite(map: &OccupancyMap) {
     println!(
         "the encounter suite, plans among traffic (offset 0-1000 ms): {}",
         summary(suite)
+    );
+}
+
+/// Cancellation latency of the loading phases and passes polled since: an interlaced PNG,
+/// `Planner::new` on the graded map (its cost layer), a sweep naming the large PGM (in
+/// `dir`), an SBPL environment of 3000 × 3000 cells, and the potential field's descent.
+fn report_loading(dir: &std::path::Path, graded: &OccupancyMap) {
+    let side = 4000usize;
+    let px: Vec<u8> = (0..side * side)
+        .map(|i| if (i / 97 + i / side) % 9 == 0 { 0 } else { 254 })
+        .collect();
+    let png = dir.join("interlaced.png");
+    std::fs::write(&png, adam7_png::interlaced_grey_png(side, side, &px)).expect("png written");
+    drop(px);
+    let interlaced: Vec<f64> = offsets(7, 0.0, 150.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                load_map_cancellable(&png, Some(1.0), None, Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "reading a {side} × {side} interlaced PNG (offset 0-150 ms): {}",
+        summary(interlaced)
+    );
+    let set = usv_engine::bundled::gunnerus_primitives().expect("shipped set");
+    let costed: Vec<f64> = offsets(8, 0.0, 300.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            let (map, set) = (graded.clone(), set.clone());
+            phase_latency_ms(after, |flag| {
+                Planner::new_cancellable(map, set, &PlannerOptions::default(), Some(flag)).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "Planner::new on the graded {SIDE} × {SIDE} map, its cost layer (offset 0-300 ms): {}",
+        summary(costed)
+    );
+    let sweep = dir.join("large.toml");
+    std::fs::write(
+        &sweep,
+        "seed = 1\n[[map]]\npath = \"large.pgm\"\nresolution_m = 1.0\n\
+         [scenarios.random]\npairs_per_map = 1\nseparation_m = 100.0\n",
+    )
+    .expect("sweep written");
+    let sweeping: Vec<f64> = offsets(9, 0.0, 200.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                Sweep::load_cancellable(&sweep, Cancel::new(Some(flag))).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "Sweep::load of a sweep naming the 8000 × 8000 PGM (offset 0-200 ms): {}",
+        summary(sweeping)
+    );
+    let n = 3000usize;
+    let mut cfg = format!(
+        "discretization(cells): {n} {n}\nobsthresh: 1\ncost_inscribed_thresh: 1\n\
+         cost_possibly_circumscribed_thresh: 0\ncellsize(meters): 0.025\n\
+         nominalvel(mpersecs): 1.0\ntimetoturn45degsinplace(secs): 2.0\n\
+         start(meters,rads): 0.11 0.11 0\nend(meters,rads): 9.5 9.5 0\nenvironment:\n"
+    );
+    for r in 0..n {
+        cfg.extend((0..n).map(|c| {
+            if (c / 40 + r / 40) % 7 == 0 {
+                "1 "
+            } else {
+                "0 "
+            }
+        }));
+        cfg.push('\n');
+    }
+    let cfg_path = dir.join("large.cfg");
+    std::fs::write(&cfg_path, cfg).expect("cfg written");
+    let mprim = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("crates/usv-lattice/tests/data/sbpl_pr2.mprim");
+    let sbpl: Vec<f64> = offsets(10, 0.0, 300.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                let point = SbplFootprint::Point;
+                let cancel = Cancel::new(Some(flag));
+                SbplProblem::load_cancellable(&cfg_path, &mprim, point, None, cancel).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "SbplProblem::load of a {n} × {n} environment (offset 0-300 ms): {}",
+        summary(sbpl)
+    );
+    let water = OccupancyMap::filled(SIDE, SIDE, 1.0, Origin::default(), Occupancy::Free)
+        .expect("open water");
+    let options = ApfOptions {
+        step_m: 0.001,
+        max_steps: 10_000_000,
+        stuck_window: 10_000_000,
+        stuck_progress_m: 0.0,
+        ..ApfOptions::default()
+    };
+    let descending: Vec<f64> = offsets(11, 0.0, 300.0, SAMPLES)
+        .into_iter()
+        .map(|after| {
+            phase_latency_ms(after, |flag| {
+                let (start, goal) = (pose(1.0, 1.0), pose(1999.0, 1999.0));
+                let cancel = Cancel::new(Some(flag));
+                apf::plan_on_map_cancellable(&water, &start, &goal, &options, cancel).is_err()
+            })
+        })
+        .collect();
+    println!(
+        "the potential field's descent, 1 mm steps across open water (offset 0-300 ms): {}",
+        summary(descending)
     );
 }
 
