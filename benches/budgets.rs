@@ -431,7 +431,13 @@ fn report_reading_and_suite(map: &OccupancyMap) {
 fn report_loading(dir: &std::path::Path, graded: &OccupancyMap) {
     let side = 4000usize;
     let px: Vec<u8> = (0..side * side)
-        .map(|i| if (i / 97 + i / side) % 9 == 0 { 0 } else { 254 })
+        .map(|i| {
+            if (i / 97 + i / side).is_multiple_of(9) {
+                0
+            } else {
+                254
+            }
+        })
         .collect();
     let png = dir.join("interlaced.png");
     std::fs::write(&png, adam7_png::interlaced_grey_png(side, side, &px)).expect("png written");
@@ -490,7 +496,7 @@ fn report_loading(dir: &std::path::Path, graded: &OccupancyMap) {
     );
     for r in 0..n {
         cfg.extend((0..n).map(|c| {
-            if (c / 40 + r / 40) % 7 == 0 {
+            if (c / 40 + r / 40).is_multiple_of(7) {
                 "1 "
             } else {
                 "0 "

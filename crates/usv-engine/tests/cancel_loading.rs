@@ -63,7 +63,13 @@ fn a_sweep_is_cancelled_while_its_map_and_set_are_read() {
     let dir = temp_dir("sweep");
     let (w, h) = (500usize, 700usize);
     let mut pgm = format!("P5\n{w} {h}\n255\n").into_bytes();
-    pgm.extend((0..w * h).map(|i| if (i / 13 + i / w) % 40 == 0 { 0u8 } else { 254 }));
+    pgm.extend((0..w * h).map(|i| {
+        if (i / 13 + i / w).is_multiple_of(40) {
+            0u8
+        } else {
+            254
+        }
+    }));
     std::fs::write(dir.join("open.pgm"), &pgm).unwrap();
     let set = shipped("primitives/gunnerus.usvp");
     let toml = format!(

@@ -45,9 +45,9 @@ fn graded_costs() -> Vec<u8> {
     (0..W * H)
         .map(|i| {
             let (c, r) = (i % W, i / W);
-            if (c / 20 + r / 25) % 5 == 0 && c % 20 > 4 {
+            if (c / 20 + r / 25).is_multiple_of(5) && c % 20 > 4 {
                 254
-            } else if (c + r) % 7 == 0 {
+            } else if (c + r).is_multiple_of(7) {
                 ((c * 3 + r) % 200 + 1) as u8
             } else {
                 0
