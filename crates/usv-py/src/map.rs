@@ -17,14 +17,19 @@ use usv_engine::Field;
 use usv_engine::geo::{GeoPose, lat_lon, map_xy};
 use usv_engine::lattice::cancel::Cancel;
 use usv_engine::lattice::map::{
-    Georeference, Interpretation, MapError, Occupancy, OccupancyMap, Origin, Outside,
-    south_first_rows,
+    DistanceField, Georeference, Interpretation, MapError, Occupancy, OccupancyMap, Origin,
+    Outside, south_first_rows,
 };
 use usv_engine::memory_limit::map_within_cancellable;
 
 use crate::errors::{invalid, to_py};
 use crate::primitives::check_overwrite;
 use crate::run::interruptible;
+
+/// A cancelled pass: only `interruptible` raises the flag, on a signal it raises itself.
+fn interrupted() -> PyErr {
+    pyo3::exceptions::PyKeyboardInterrupt::new_err("cancelled")
+}
 
 /// An occupancy map: x east, y north, origin at the lower-left corner (as ROS).
 ///
@@ -219,7 +224,7 @@ impl PyMap {
                 ArrayKind::Costs => {
                     let costs =
                         south_first_rows(&bytes, width, |&c| c, cancel).map_err(cancelled)?;
-                    OccupancyMap::from_costs(w, h, resolution, origin, costs)
+                    OccupancyMap::from_costs_cancellable(w, h, resolution, origin, costs, cancel)
                 }
                 ArrayKind::Occupied | ArrayKind::Codes => {
                     let cell = |&v: &u8| match kind {
@@ -228,7 +233,7 @@ impl PyMap {
                         _ => occupancy_of_code(v),
                     };
                     let cells = south_first_rows(&bytes, width, cell, cancel).map_err(cancelled)?;
-                    OccupancyMap::from_cells(w, h, resolution, origin, cells)
+                    OccupancyMap::from_cells_cancellable(w, h, resolution, origin, cells, cancel)
                 }
             }
         })?
@@ -282,9 +287,10 @@ impl PyMap {
         cost_scaling_factor: f64,
     ) -> PyResult<Self> {
         let map = self.map.clone();
-        let out = py.detach(|| {
-            map.inflate_costs(inscribed_radius_m, inflation_radius_m, cost_scaling_factor)
-        });
+        let radii = (inscribed_radius_m, inflation_radius_m);
+        let out = interruptible(py, |flag| {
+            map.inflate_costs_cancellable(radii, cost_scaling_factor, Cancel::new(Some(&flag)))
+        })?;
         Ok(Self::new(out.map_err(invalid)?))
     }
 
@@ -393,7 +399,10 @@ impl PyMap {
             )));
         }
         let map = self.map.clone();
-        Ok(Self::new(py.detach(|| map.inflate(margin_m))))
+        let out = interruptible(py, |flag| {
+            map.inflate_cancellable(margin_m, Cancel::new(Some(&flag)))
+        })?;
+        Ok(Self::new(out.map_err(|_| interrupted())?))
     }
 
     /// A copy with every cell blocked whose square comes within `margin_m` of an obstacle
@@ -406,17 +415,23 @@ impl PyMap {
             )));
         }
         let map = self.map.clone();
-        Ok(Self::new(py.detach(|| map.inflate_clearance(margin_m))))
+        let out = interruptible(py, |flag| {
+            map.inflate_clearance_cancellable(margin_m, Cancel::new(Some(&flag)))
+        })?;
+        Ok(Self::new(out.map_err(|_| interrupted())?))
     }
 
     /// (height, width) exact Euclidean distance (m) from each cell to the nearest obstacle.
-    fn distance_field<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f32>> {
+    fn distance_field<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyArray2<f32>>> {
         let map = self.map.clone();
-        let field = py.detach(|| map.distance_field(Outside::Free));
+        let field = interruptible(py, |flag| {
+            DistanceField::new_cancellable(&map, Outside::Free, Cancel::new(Some(&flag)))
+        })?
+        .map_err(|_| interrupted())?;
         let (w, h) = (field.width() as usize, field.height() as usize);
-        Array2::from_shape_vec((h, w), flip_rows(field.values(), w))
+        Ok(Array2::from_shape_vec((h, w), flip_rows(field.values(), w))
             .expect("width × height values")
-            .into_pyarray(py)
+            .into_pyarray(py))
     }
 
     /// Writes a ROS map_server YAML and its PNG beside it (and, for a map with a cost

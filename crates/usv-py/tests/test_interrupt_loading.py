@@ -83,3 +83,19 @@ def test_ctrl_c_interrupts_the_potential_field_descent():
     ), "apf returned first"
     path = usv.apf(water, (1.0, 1.0), (60.0, 60.0))
     assert path.reached
+
+
+def test_ctrl_c_interrupts_the_passes_over_a_large_map():
+    # 6000 × 6000 cells: each distance field and inflation takes far longer than 20 ms
+    cells = np.zeros((6000, 6000), dtype=bool)
+    cells[::50, ::3] = True
+    big = usv.Map.from_array(cells, 1.0)
+    assert _interrupted(big.distance_field), "distance_field returned first"
+    assert _interrupted(lambda: big.inflate(3.0)), "inflate returned first"
+    assert _interrupted(lambda: big.inflate_clearance(3.0)), "inflate_clearance returned first"
+    assert _interrupted(lambda: big.inflate_costs(1.0, 5.0)), "inflate_costs returned first"
+    # the map is unchanged and the passes work whole on a small one
+    assert not big.is_free(0.5, 5999.5) and big.is_free(1.5, 5999.5)
+    small = usv.Map.from_array(cells[:100, :100], 1.0)
+    assert small.inflate(1.0) != small
+    assert small.distance_field().shape == (100, 100)

@@ -153,10 +153,6 @@ impl OccupancyMap {
         self.set_cost_layer_cancellable(costs, cancel)
     }
 
-    fn set_cost_layer(&mut self, costs: Vec<u8>) {
-        crate::cancel::never(self.set_cost_layer_cancellable(costs, Cancel::NEVER));
-    }
-
     fn set_cost_layer_cancellable(
         &mut self,
         costs: Vec<u8>,
@@ -297,6 +293,21 @@ impl OccupancyMap {
         inflation_radius_m: f64,
         cost_scaling_factor: f64,
     ) -> Result<OccupancyMap, MapError> {
+        let radii = (inscribed_radius_m, inflation_radius_m);
+        self.inflate_costs_cancellable(radii, cost_scaling_factor, Cancel::NEVER)
+    }
+
+    /// As [`Self::inflate_costs`] (`(inscribed, inflation)` radii), polling `cancel` once a
+    /// row of each pass (cancelled: [`MapError::Cancelled`] about `<inflation>`).
+    pub fn inflate_costs_cancellable(
+        &self,
+        (inscribed_radius_m, inflation_radius_m): (f64, f64),
+        cost_scaling_factor: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<OccupancyMap, MapError> {
+        let cancelled = |_| MapError::Cancelled {
+            path: Path::new("<inflation>").to_path_buf(),
+        };
         for (name, v) in [
             ("inscribed_radius", inscribed_radius_m),
             ("inflation_radius", inflation_radius_m),
@@ -306,13 +317,20 @@ impl OccupancyMap {
                 return Err(MapError::BadInflation { name, value: v });
             }
         }
-        let d2 = distance::squared_distance_cells(
+        let (w, h) = (self.width as usize, self.height as usize);
+        let d2 = distance::squared_distance_cells_cancellable(
             &self.blocked,
-            self.width as usize,
-            self.height as usize,
-        );
+            w,
+            h,
+            super::Outside::Free,
+            cancel,
+        )
+        .map_err(cancelled)?;
         let mut costs = self.costs();
         for (i, &d) in d2.iter().enumerate() {
+            if i % w.max(1) == 0 {
+                cancel.check().map_err(cancelled)?;
+            }
             if d == distance::INF_SQ || self.blocked[i] != 0 {
                 continue;
             }
@@ -324,7 +342,8 @@ impl OccupancyMap {
             costs[i] = costs[i].max(c);
         }
         let mut out = self.clone();
-        out.set_cost_layer(costs);
+        out.set_cost_layer_cancellable(costs, cancel)
+            .map_err(cancelled)?;
         Ok(out)
     }
 }

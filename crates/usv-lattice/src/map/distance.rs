@@ -184,6 +184,7 @@ pub(crate) fn squared_distance_cells_cancellable(
 
 /// Squared distances, in cells², from each cell centre to the nearest cell with
 /// `blocked != 0`; [`INF_SQ`] if there is none.
+#[cfg(test)]
 pub(crate) fn squared_distance_cells(blocked: &[u8], w: usize, h: usize) -> Vec<u64> {
     crate::cancel::never(squared_cells(blocked, w, h, Cancel::NEVER))
 }

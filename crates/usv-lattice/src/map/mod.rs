@@ -406,29 +406,9 @@ pub(crate) fn cancelled_in(path: &Path, cancel: Cancel<'_>) -> Result<(), MapErr
 }
 
 impl OccupancyMap {
-    fn build(
-        width: u32,
-        height: u32,
-        resolution: f64,
-        origin: Origin,
-        cells: Vec<Occupancy>,
-        values: Option<Vec<i8>>,
-        unknown_is_occupied: bool,
-    ) -> Self {
-        let layers = (cells, values);
-        crate::cancel::never(Self::build_cancellable(
-            width,
-            height,
-            resolution,
-            origin,
-            layers,
-            unknown_is_occupied,
-            Cancel::NEVER,
-        ))
-    }
-
-    /// As [`Self::build`], the pass over the cells polling `cancel` once a row.
-    fn build_cancellable(
+    /// A map of these cells (and ROS values), its blocked cells computed in a pass that
+    /// polls `cancel` once a row.
+    pub(crate) fn build_cancellable(
         width: u32,
         height: u32,
         resolution: f64,
@@ -482,6 +462,19 @@ impl OccupancyMap {
         origin: Origin,
         cells: Vec<Occupancy>,
     ) -> Result<Self, MapError> {
+        Self::from_cells_cancellable(width, height, resolution_m, origin, cells, Cancel::NEVER)
+    }
+
+    /// As [`Self::from_cells`], the pass over the cells polling `cancel` once a row
+    /// (cancelled: [`MapError::Cancelled`] about `<cells>`).
+    pub fn from_cells_cancellable(
+        width: u32,
+        height: u32,
+        resolution_m: f64,
+        origin: Origin,
+        cells: Vec<Occupancy>,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, MapError> {
         let here = Path::new("<cells>");
         check_resolution(here, resolution_m)?;
         check_origin(here, origin)?;
@@ -492,15 +485,12 @@ impl OccupancyMap {
                 len: cells.len(),
             });
         }
-        Ok(Self::build(
-            width,
-            height,
-            resolution_m,
-            origin,
-            cells,
-            None,
-            true,
-        ))
+        let layers = (cells, None);
+        Self::build_cancellable(width, height, resolution_m, origin, layers, true, cancel).map_err(
+            |_| MapError::Cancelled {
+                path: here.to_path_buf(),
+            },
+        )
     }
 
     /// A map of `width × height` cells, all in state `fill`.
@@ -708,18 +698,34 @@ impl OccupancyMap {
     /// blocked cell centre is occupied. Only obstacles inside the map inflate; a margin that
     /// is ≤ 0 or NaN leaves the map as it is.
     pub fn inflate(&self, margin_m: f64) -> OccupancyMap {
+        crate::cancel::never(self.inflate_cancellable(margin_m, Cancel::NEVER))
+    }
+
+    /// As [`Self::inflate`], stopping with [`Cancelled`](crate::cancel::Cancelled) once
+    /// `cancel` is raised (polled once a row of each pass).
+    pub fn inflate_cancellable(
+        &self,
+        margin_m: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<OccupancyMap, crate::cancel::Cancelled> {
         let mut out = self.clone();
         if margin_m.is_nan() || margin_m <= 0.0 {
-            return out;
+            return Ok(out);
         }
         let limit = margin_m / self.resolution;
         let limit2 = limit * limit;
-        let d2 = distance::squared_distance_cells(
+        let (w, h) = (self.width as usize, self.height as usize);
+        let d2 = distance::squared_distance_cells_cancellable(
             &self.blocked,
-            self.width as usize,
-            self.height as usize,
-        );
+            w,
+            h,
+            Outside::Free,
+            cancel,
+        )?;
         for (i, &d) in d2.iter().enumerate() {
+            if i % w.max(1) == 0 {
+                cancel.check()?;
+            }
             if d != distance::INF_SQ && (d as f64) <= limit2 && self.blocked[i] == 0 {
                 out.cells[i] = Occupancy::Occupied;
                 out.blocked[i] = 1;
@@ -731,7 +737,7 @@ impl OccupancyMap {
                 }
             }
         }
-        out
+        Ok(out)
     }
 }
 

@@ -221,15 +221,15 @@ impl Canvas {
     }
 
     fn into_map(self) -> OccupancyMap {
-        OccupancyMap::build(
+        crate::cancel::never(OccupancyMap::build_cancellable(
             self.w as u32,
             self.h as u32,
             self.res,
             Origin::default(),
-            self.cells,
-            None,
+            (self.cells, None),
             true,
-        )
+            crate::cancel::Cancel::NEVER,
+        ))
     }
 }
 
