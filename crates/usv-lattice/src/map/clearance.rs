@@ -74,4 +74,50 @@ impl OccupancyMap {
         }
         Ok(out)
     }
+
+    /// A copy in which every cell whose centre lies within `margin_m` (inclusive) of a
+    /// blocked cell centre is occupied. Only obstacles inside the map inflate; a margin that
+    /// is ≤ 0 or NaN leaves the map as it is.
+    pub fn inflate(&self, margin_m: f64) -> OccupancyMap {
+        crate::cancel::never(self.inflate_cancellable(margin_m, Cancel::NEVER))
+    }
+
+    /// As [`Self::inflate`], stopping with [`Cancelled`] once
+    /// `cancel` is raised (polled once a row of each pass).
+    pub fn inflate_cancellable(
+        &self,
+        margin_m: f64,
+        cancel: Cancel<'_>,
+    ) -> Result<OccupancyMap, Cancelled> {
+        let mut out = self.clone();
+        if margin_m.is_nan() || margin_m <= 0.0 {
+            return Ok(out);
+        }
+        let limit = margin_m / self.resolution;
+        let limit2 = limit * limit;
+        let (w, h) = (self.width as usize, self.height as usize);
+        let d2 = super::distance::squared_distance_cells_cancellable(
+            &self.blocked,
+            w,
+            h,
+            super::Outside::Free,
+            cancel,
+        )?;
+        for (i, &d) in d2.iter().enumerate() {
+            if i % w.max(1) == 0 {
+                cancel.check()?;
+            }
+            if d != INF_SQ && (d as f64) <= limit2 && self.blocked[i] == 0 {
+                out.cells[i] = Occupancy::Occupied;
+                out.blocked[i] = 1;
+                if let Some(v) = &mut out.values {
+                    v[i] = 100;
+                }
+                if let Some(c) = &mut out.costs {
+                    c[i] = super::LETHAL_COST;
+                }
+            }
+        }
+        Ok(out)
+    }
 }
