@@ -100,14 +100,25 @@ pub fn read_file_cancellable(
     spec: Option<&LatticeSpec>,
     cancel: Option<&AtomicBool>,
 ) -> Result<PrimitiveSet> {
+    read_file_polling(path, spec, Cancel::new(cancel))
+}
+
+/// As [`read_file_cancellable`], polling any [`Cancel`].
+pub(crate) fn read_file_polling(
+    path: &Path,
+    spec: Option<&LatticeSpec>,
+    cancel: Cancel<'_>,
+) -> Result<PrimitiveSet> {
     let kind = PrimitiveFileKind::of(path)?;
-    let cancel = Cancel::new(cancel);
-    let cancelled = |_| crate::Error::Cancelled {
+    let cancelled = |_: usv_lattice::cancel::Cancelled| crate::Error::Cancelled {
         during: "reading the primitive set",
     };
     cancel.check().map_err(cancelled)?;
     let set = match kind {
-        PrimitiveFileKind::Usvp => format::read_usvp_file_cancellable(path, cancel)?,
+        PrimitiveFileKind::Usvp => match format::read_usvp_file_cancellable(path, cancel) {
+            Err(e) if e.is_cancelled() => return Err(cancelled(usv_lattice::cancel::Cancelled)),
+            read => read?,
+        },
         kind => read_file_as(path, kind, spec)?,
     };
     cancel.check().map_err(cancelled)?;

@@ -406,15 +406,17 @@ pub(crate) fn cancelled_in(path: &Path, cancel: Cancel<'_>) -> Result<(), MapErr
 }
 
 impl OccupancyMap {
-    fn build(
+    /// A map of these cells (and ROS values), its blocked cells computed in a pass that
+    /// polls `cancel` once a row.
+    pub(crate) fn build_cancellable(
         width: u32,
         height: u32,
         resolution: f64,
         origin: Origin,
-        cells: Vec<Occupancy>,
-        values: Option<Vec<i8>>,
+        (cells, values): (Vec<Occupancy>, Option<Vec<i8>>),
         unknown_is_occupied: bool,
-    ) -> Self {
+        cancel: Cancel<'_>,
+    ) -> Result<Self, crate::cancel::Cancelled> {
         let mut map = OccupancyMap {
             width,
             height,
@@ -429,21 +431,26 @@ impl OccupancyMap {
             blocked: Vec::new(),
             georeference: None,
         };
-        map.rebuild_blocked();
-        map
+        map.rebuild_blocked_cancellable(cancel)?;
+        Ok(map)
     }
 
     fn rebuild_blocked(&mut self) {
+        crate::cancel::never(self.rebuild_blocked_cancellable(Cancel::NEVER));
+    }
+
+    fn rebuild_blocked_cancellable(
+        &mut self,
+        cancel: Cancel<'_>,
+    ) -> Result<(), crate::cancel::Cancelled> {
         let unknown = self.unknown_is_occupied;
-        self.blocked = self
-            .cells
-            .iter()
-            .map(|&c| match c {
-                Occupancy::Free => 0,
-                Occupancy::Occupied => 1,
-                Occupancy::Unknown => u8::from(unknown),
-            })
-            .collect();
+        let width = self.width as usize;
+        self.blocked = crate::cancel::map_rows(&self.cells, width, cancel, |_, &c| match c {
+            Occupancy::Free => 0,
+            Occupancy::Occupied => 1,
+            Occupancy::Unknown => u8::from(unknown),
+        })?;
+        Ok(())
     }
 
     /// A map from cells given row by row from the south-west corner (`cells[row·width + col]`).
@@ -455,6 +462,19 @@ impl OccupancyMap {
         origin: Origin,
         cells: Vec<Occupancy>,
     ) -> Result<Self, MapError> {
+        Self::from_cells_cancellable(width, height, resolution_m, origin, cells, Cancel::NEVER)
+    }
+
+    /// As [`Self::from_cells`], the pass over the cells polling `cancel` once a row
+    /// (cancelled: [`MapError::Cancelled`] about `<cells>`).
+    pub fn from_cells_cancellable(
+        width: u32,
+        height: u32,
+        resolution_m: f64,
+        origin: Origin,
+        cells: Vec<Occupancy>,
+        cancel: Cancel<'_>,
+    ) -> Result<Self, MapError> {
         let here = Path::new("<cells>");
         check_resolution(here, resolution_m)?;
         check_origin(here, origin)?;
@@ -465,15 +485,12 @@ impl OccupancyMap {
                 len: cells.len(),
             });
         }
-        Ok(Self::build(
-            width,
-            height,
-            resolution_m,
-            origin,
-            cells,
-            None,
-            true,
-        ))
+        let layers = (cells, None);
+        Self::build_cancellable(width, height, resolution_m, origin, layers, true, cancel).map_err(
+            |_| MapError::Cancelled {
+                path: here.to_path_buf(),
+            },
+        )
     }
 
     /// A map of `width × height` cells, all in state `fill`.
@@ -675,36 +692,6 @@ impl OccupancyMap {
     /// The exact Euclidean distance field of the blocked cells.
     pub fn distance_field(&self, outside: Outside) -> DistanceField {
         DistanceField::new(self, outside)
-    }
-
-    /// A copy in which every cell whose centre lies within `margin_m` (inclusive) of a
-    /// blocked cell centre is occupied. Only obstacles inside the map inflate; a margin that
-    /// is ≤ 0 or NaN leaves the map as it is.
-    pub fn inflate(&self, margin_m: f64) -> OccupancyMap {
-        let mut out = self.clone();
-        if margin_m.is_nan() || margin_m <= 0.0 {
-            return out;
-        }
-        let limit = margin_m / self.resolution;
-        let limit2 = limit * limit;
-        let d2 = distance::squared_distance_cells(
-            &self.blocked,
-            self.width as usize,
-            self.height as usize,
-        );
-        for (i, &d) in d2.iter().enumerate() {
-            if d != distance::INF_SQ && (d as f64) <= limit2 && self.blocked[i] == 0 {
-                out.cells[i] = Occupancy::Occupied;
-                out.blocked[i] = 1;
-                if let Some(v) = &mut out.values {
-                    v[i] = 100;
-                }
-                if let Some(c) = &mut out.costs {
-                    c[i] = LETHAL_COST;
-                }
-            }
-        }
-        out
     }
 }
 
