@@ -231,12 +231,19 @@ fn report(setup: &Setup) {
             .collect();
         let mut cache = HeuristicCache::new(1);
         setup.overshoot_ms(&options, Duration::from_secs(3), &mut cache);
+        // raised half-way through a warm plan: a fixed offset outlived the faster searches
+        let started = Instant::now();
+        let _ = setup
+            .planner
+            .plan_with_cache(&setup.start, &setup.goal, &options, &mut cache);
+        let half = started.elapsed() / 2;
         let warm: Vec<f64> = (0..SAMPLES)
-            .map(|_| setup.cancel_latency_ms(&options, Duration::from_millis(300), &mut cache))
+            .map(|_| setup.cancel_latency_ms(&options, half, &mut cache))
             .collect();
         println!(
-            "{name:18} in the set-up (5 ms): {}; in the search (300 ms, warm): {}",
+            "{name:18} in the set-up (5 ms): {}; in the search (at {:.0} ms, half a warm plan): {}",
             summary(cold),
+            half.as_secs_f64() * 1e3,
             summary(warm)
         );
     }

@@ -359,10 +359,10 @@ fn the_hard_passing_distance_lies_between_r_col_and_r_min() {
     // what a plan keeps between hulls at least: the hard distance, the footprint's margin
     // and the prediction's base uncertainty
     let kept = options.min_passing_distance_m + fp.margin_m + options.uncertainty.base_m;
-    assert!((kept - 54.0).abs() < 1e-9);
+    assert!((kept - 55.0).abs() < 1e-9);
     // its centres: abeam (the least) and end on (the most), Gunnerus-sized targets
     let (abeam, end_on) = (kept + 2.0 * half_beam, kept + 2.0 * half_length);
-    assert!((abeam - 63.6).abs() < 1e-9 && (end_on - 85.2).abs() < 1e-9);
+    assert!((abeam - 64.6).abs() < 1e-9 && (end_on - 86.2).abs() < 1e-9);
     assert!(abeam > R_COLLISION_M && end_on < R_MIN_M && abeam < R_NEAR_MISS_M);
     assert!(safety_score(abeam) > 0.43 && safety_score(end_on) < 1.0);
     // two hulls abeam with centres r_min apart keep more than the hard distance

@@ -106,14 +106,22 @@ fn imazu_19_and_21_brake_straight_first_and_keep_the_hard_distance() {
         let decel = (4.5f64.powi(2) - 2.0f64.powi(2)) / (2.0 * first.length_m);
         assert!(decel <= 0.038, "{name}: {decel}");
         // the whole plan, sampled against the targets' true motion: the hard distance (the
-        // plan also kept the footprint's 2 m margin and the prediction's uncertainty)
+        // plan also kept the footprint's margin and the prediction's uncertainty)
         let least = least_distance_m(&planner, &case, &path, 0.0);
         assert!(least >= hard_m, "{name}: {least} m");
-        // and what the plan kept: the margin (2 m) and the uncertainty (2 m + 0.05 m/s from
-        // the start, also after the braking: the prediction is the start's)
+        // and what the plan kept: the footprint's margin and the uncertainty (2 m + 0.05 m/s
+        // from the start, also after the braking: the prediction is the start's)
         let u = TrafficOptions::default().uncertainty;
+        let margin_m = usv_engine::bundled::gunnerus_primitives()
+            .unwrap()
+            .spec
+            .footprint
+            .margin_m;
         let kept = least_distance_m(&planner, &case, &path, u.growth_m_per_s);
-        assert!(kept >= hard_m + 2.0 + u.base_m - 0.1, "{name}: {kept} m");
+        assert!(
+            kept >= hard_m + margin_m + u.base_m - 0.1,
+            "{name}: {kept} m"
+        );
         // and it reaches the goal gate at cruise
         let end = path.path.poses.last().unwrap();
         assert!(

@@ -44,9 +44,9 @@
 //! The two measure different things and are kept apart on purpose. The score's ranges are
 //! between reference points (centres) and grade conduct: r_min is the smallest *acceptable*
 //! CPA. The planner's `min_passing_distance_m` (50 m) is between hulls and is a hard floor
-//! it never plans through; with the footprint's 2 m margin and the prediction's 2 m base
-//! uncertainty, a plan keeps at least 54 m hull to hull, so its centres are at least
-//! 54 + 4.8 + 4.8 = 63.6 m apart (abeam) and up to 85 m (end on): above r_col (20 m) always,
+//! it never plans through; with the footprint's 3 m margin and the prediction's 2 m base
+//! uncertainty, a plan keeps at least 55 m hull to hull, so its centres are at least
+//! 55 + 4.8 + 4.8 = 64.6 m apart (abeam) and up to 86 m (end on): above r_col (20 m) always,
 //! in the near-miss band at worst (s_r ≥ 0.44 there). What lifts a plan's CPA to r_min and
 //! beyond is the soft ship domain (Coldwell's ellipse: 1.75 L = 55 m to port, 3.25 L =
 //! 102 m to starboard, 6.1 L = 191 m ahead), where it is cheap; a hard 100 m would make
