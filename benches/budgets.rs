@@ -21,8 +21,6 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 
-#[path = "support/adam7_png.rs"]
-mod adam7_png;
 
 use usv_engine::apf::{self, ApfOptions};
 use usv_engine::dynamics::{Model, Vessel};
@@ -447,7 +445,7 @@ fn report_loading(dir: &std::path::Path, graded: &OccupancyMap) {
         })
         .collect();
     let png = dir.join("interlaced.png");
-    std::fs::write(&png, adam7_png::interlaced_grey_png(side, side, &px)).expect("png written");
+    std::fs::write(&png, usv_engine::lattice::map::interlaced_png::interlaced_grey_png(side, side, &px)).expect("png written");
     drop(px);
     let interlaced: Vec<f64> = offsets(7, 0.0, 150.0, SAMPLES)
         .into_iter()

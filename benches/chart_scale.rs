@@ -20,7 +20,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 use usv_engine::files as primitive_files;
 use usv_engine::{MapPose, PlanOptions, Planner, PlannerOptions};
-use usv_lattice::map::{Occupancy, OccupancyMap, Origin};
+use usv_lattice::map::OccupancyMap;
 use usv_lattice::search::HeuristicCache;
 
 #[path = "support/peak_alloc.rs"]
@@ -37,43 +37,11 @@ const CORNER_M: f64 = 100.0;
 /// A `side_m` × `side_m` chart at 1 m with seeded round islands (about one per 0.4 km², radii
 /// 15–150 m), none within 250 m of the route ends (the corners' diagonal points).
 fn chart(side_m: u32, seed: u64) -> OccupancyMap {
-    let n = side_m as usize;
-    let mut cells = vec![Occupancy::Free; n * n];
-    let mut s = seed;
-    let mut next = |k: u64| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        s % k
-    };
-    let islands = (side_m as u64 * side_m as u64) / 400_000;
     let ends: Vec<[f64; 2]> = route_ends(side_m)
         .iter()
         .flat_map(|&(a, b)| [a, b])
         .collect();
-    for _ in 0..islands {
-        let (cx, cy) = (
-            next(u64::from(side_m)) as f64,
-            next(u64::from(side_m)) as f64,
-        );
-        let r = 15.0 + next(136) as f64;
-        if ends
-            .iter()
-            .any(|e| (e[0] - cx).hypot(e[1] - cy) < r + 250.0)
-        {
-            continue;
-        }
-        let (x0, x1) = ((cx - r).max(0.0) as usize, ((cx + r) as usize).min(n - 1));
-        let (y0, y1) = ((cy - r).max(0.0) as usize, ((cy + r) as usize).min(n - 1));
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                if (x as f64 - cx).hypot(y as f64 - cy) <= r {
-                    cells[y * n + x] = Occupancy::Occupied;
-                }
-            }
-        }
-    }
-    OccupancyMap::from_cells(side_m, side_m, 1.0, Origin::new(0.0, 0.0), cells).expect("chart")
+    usv_lattice::map::scenes::seeded_chart(side_m, seed, &ends)
 }
 
 /// The (start, goal) points of the routes planned on a chart of side `side_m`: on the 8 km

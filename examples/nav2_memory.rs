@@ -14,7 +14,7 @@
 //! Counts and bytes do not depend on the machine or its load.
 
 use usv_engine::cost::nav2_cost_model;
-use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
+use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::search::synthetic::sbpl_like_set;
 use usv_engine::lattice::search::{
     CellCostRule, CostModel, HeuristicCache, LatticeGraph, Nav2Cost,
@@ -32,39 +32,8 @@ static ALLOC: PeakAlloc = PeakAlloc::new();
 /// `side_m` × `side_m` cells at 1 m with seeded round islands (15–150 m), none within 250 m
 /// of the corners the route joins.
 fn chart(side_m: u32, seed: u64) -> OccupancyMap {
-    let n = side_m as usize;
-    let mut cells = vec![Occupancy::Free; n * n];
-    let mut s = seed;
-    let mut next = |k: u64| {
-        s ^= s << 13;
-        s ^= s >> 7;
-        s ^= s << 17;
-        s % k
-    };
     let far = f64::from(side_m) - 100.0;
-    for _ in 0..(u64::from(side_m) * u64::from(side_m)) / 400_000 {
-        let (cx, cy) = (
-            next(u64::from(side_m)) as f64,
-            next(u64::from(side_m)) as f64,
-        );
-        let r = 15.0 + next(136) as f64;
-        if [100.0, far]
-            .iter()
-            .any(|&e| (e - cx).hypot(e - cy) < r + 250.0)
-        {
-            continue;
-        }
-        let (x0, x1) = ((cx - r).max(0.0) as usize, ((cx + r) as usize).min(n - 1));
-        let (y0, y1) = ((cy - r).max(0.0) as usize, ((cy + r) as usize).min(n - 1));
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                if (x as f64 - cx).hypot(y as f64 - cy) <= r {
-                    cells[y * n + x] = Occupancy::Occupied;
-                }
-            }
-        }
-    }
-    OccupancyMap::from_cells(side_m, side_m, 1.0, Origin::new(0.0, 0.0), cells).expect("chart")
+    usv_engine::lattice::map::scenes::seeded_chart(side_m, seed, &[[100.0, 100.0], [far, far]])
 }
 
 fn pose(x_m: f64, y_m: f64, heading_deg: f64) -> MapPose {

@@ -96,22 +96,21 @@ fn a_plan_from_latitude_and_longitude_is_the_plan_from_the_same_map_poses() {
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
-#[test]
-fn bad_positions_exit_4_naming_the_flag_and_the_field() {
-    let dir = temp_dir("bad");
+/// `run` (`usv plan` or `usv apf`) refuses each bad geographic start of `cases` (the start,
+/// words its error must name), a geographic start on a map without a CRS, and both forms of
+/// one end, each with exit 4 naming the flag and never a panic.
+fn refuses_bad_positions(
+    run: fn(&std::path::Path, &[&str], Option<&std::path::Path>) -> Output,
+    dir_name: &str,
+    cases: &[(&str, &str)],
+    start_m: &str,
+    goal_m: &str,
+) {
+    let dir = temp_dir(dir_name);
     let (yaml, map) = georeferenced_canal(&dir);
     let goal = geo_text(&map, 880.0, 150.0, 32.0);
-    for (start, names) in [
-        ("nan,9.9,0", "latitude"),
-        ("57.05,nan,0", "longitude"),
-        ("91,9.9,0", "latitude"),
-        ("57.05,9.9,inf", "course"),
-        // 9.9° W: a sign error, far outside zone 32
-        ("57.05,-9.9,0", "EPSG:25832"),
-        ("57.05,9.9", "LAT,LON,COURSE_DEG"),
-        ("57.05,abc,0", "LAT,LON,COURSE_DEG"),
-    ] {
-        let out = plan(&yaml, &["--start-geo", start, "--goal-geo", &goal], None);
+    for (start, names) in cases {
+        let out = run(&yaml, &["--start-geo", start, "--goal-geo", &goal], None);
         let err = String::from_utf8_lossy(&out.stderr);
         assert_eq!(out.status.code(), Some(4), "{start}: {err}");
         assert!(
@@ -121,9 +120,9 @@ fn bad_positions_exit_4_naming_the_flag_and_the_field() {
         assert!(!err.contains("panicked"), "{err}");
     }
     // a map without a CRS cannot take positions on the Earth
-    let out = plan(
+    let out = run(
         &data("maps/canal.yaml"),
-        &["--start-geo", "57.05,9.9,0", "--goal", "880,150,32"],
+        &["--start-geo", "57.05,9.9,0", "--goal", goal_m],
         None,
     );
     let err = String::from_utf8_lossy(&out.stderr);
@@ -133,20 +132,33 @@ fn bad_positions_exit_4_naming_the_flag_and_the_field() {
         "{err}"
     );
     // both forms of one end are refused by the argument parser (exit 4, not 2)
-    let out = plan(
+    let out = run(
         &yaml,
-        &[
-            "--start",
-            "120,100,10",
-            "--start-geo",
-            "57.05,9.9,0",
-            "--goal",
-            "880,150,32",
-        ],
+        &["--start", start_m, "--start-geo", "57.05,9.9,0", "--goal", goal_m],
         None,
     );
     assert_eq!(out.status.code(), Some(4), "{out:?}");
     std::fs::remove_dir_all(&dir).unwrap();
+}
+
+#[test]
+fn bad_positions_exit_4_naming_the_flag_and_the_field() {
+    refuses_bad_positions(
+        plan,
+        "bad",
+        &[
+            ("nan,9.9,0", "latitude"),
+            ("57.05,nan,0", "longitude"),
+            ("91,9.9,0", "latitude"),
+            ("57.05,9.9,inf", "course"),
+            // 9.9° W: a sign error, far outside zone 32
+            ("57.05,-9.9,0", "EPSG:25832"),
+            ("57.05,9.9", "LAT,LON,COURSE_DEG"),
+            ("57.05,abc,0", "LAT,LON,COURSE_DEG"),
+        ],
+        "120,100,10",
+        "880,150,32",
+    );
 }
 
 fn apf(map: &std::path::Path, poses: &[&str], json: Option<&std::path::Path>) -> Output {
@@ -227,46 +239,15 @@ fn a_potential_field_descent_from_latitude_and_longitude_is_the_one_from_the_sam
 
 #[test]
 fn bad_positions_for_the_potential_field_exit_4_naming_the_flag() {
-    let dir = temp_dir("apf_bad");
-    let (yaml, map) = georeferenced_canal(&dir);
-    let goal = geo_text(&map, 880.0, 150.0, 32.0);
-    for (start, names) in [
-        ("91,9.9,0", "latitude"),
-        ("57.05,nan,0", "longitude"),
-        ("57.05,9.9", "LAT,LON,COURSE_DEG"),
-    ] {
-        let out = apf(&yaml, &["--start-geo", start, "--goal-geo", &goal], None);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(4), "{start}: {err}");
-        assert!(
-            err.contains("--start-geo") && err.contains(names),
-            "{start}: {err}"
-        );
-    }
-    // no CRS: refused naming the flag; both forms of one end: refused by the parser
-    let out = apf(
-        &data("maps/canal.yaml"),
-        &["--start-geo", "57.05,9.9,0", "--goal", "880,150"],
-        None,
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(4), "{err}");
-    assert!(
-        err.contains("--start-geo") && err.contains("no CRS"),
-        "{err}"
-    );
-    let out = apf(
-        &yaml,
+    refuses_bad_positions(
+        apf,
+        "apf_bad",
         &[
-            "--start",
-            "120,100",
-            "--start-geo",
-            "57.05,9.9,0",
-            "--goal",
-            "880,150",
+            ("91,9.9,0", "latitude"),
+            ("57.05,nan,0", "longitude"),
+            ("57.05,9.9", "LAT,LON,COURSE_DEG"),
         ],
-        None,
+        "120,100",
+        "880,150",
     );
-    assert_eq!(out.status.code(), Some(4), "{out:?}");
-    std::fs::remove_dir_all(&dir).unwrap();
 }

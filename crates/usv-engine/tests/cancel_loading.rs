@@ -12,29 +12,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use usv_engine::apf::{self, ApfOptions};
 use usv_engine::files::SbplProblem;
 use usv_engine::lattice::cancel::Cancel;
+use usv_engine::lattice::cancel::polls::{at as poll_at, count as count_polls, spread as spread_polls};
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::sweep::Sweep;
 use usv_engine::{Error, ErrorKind, MapPose, bundled};
-
-fn polls_of<T>(run: impl Fn(Cancel<'_>) -> T) -> (u64, T) {
-    let left = AtomicU64::new(u64::MAX);
-    let out = run(Cancel::after_polls(&left));
-    (u64::MAX - left.load(Ordering::Relaxed), out)
-}
-
-fn spread(total: u64) -> Vec<u64> {
-    let mut at: Vec<u64> = (0..8).map(|k| k * total / 8).collect();
-    at.extend([1, total.saturating_sub(1)]);
-    at.retain(|&p| p < total);
-    at.sort_unstable();
-    at.dedup();
-    at
-}
-
-fn at_poll<T>(at: u64, run: impl Fn(Cancel<'_>) -> T) -> T {
-    let left = AtomicU64::new(at);
-    run(Cancel::after_polls(&left))
-}
 
 fn assert_cancelled(e: &Error, during: &[&str], at: u64) {
     assert_eq!(e.kind(), ErrorKind::Cancelled, "poll {at}: {e}");
@@ -80,7 +61,7 @@ fn a_sweep_is_cancelled_while_its_map_and_set_are_read() {
     let path = dir.join("s.toml");
     std::fs::write(&path, toml).unwrap();
     let plain = Sweep::load(&path).unwrap().to_bytes().unwrap();
-    let (total, whole) = polls_of(|c| Sweep::load_cancellable(&path, c));
+    let (total, whole) = count_polls(|c| Sweep::load_cancellable(&path, c));
     assert_eq!(whole.unwrap().to_bytes().unwrap(), plain);
     // the map's rows and the set's primitives
     assert!(total >= h as u64 + 100, "{total} polls");
@@ -89,18 +70,18 @@ fn a_sweep_is_cancelled_while_its_map_and_set_are_read() {
         "reading the map",
         "reading the primitive set",
     ];
-    for at in spread(total) {
-        let e = at_poll(at, |c| Sweep::load_cancellable(&path, c))
+    for at in spread_polls(total) {
+        let e = poll_at(at, |c| Sweep::load_cancellable(&path, c))
             .err()
             .unwrap();
         assert_cancelled(&e, &phases, at);
     }
     // early: in the map; late: in the set
-    let e = at_poll(h as u64 / 2, |c| Sweep::load_cancellable(&path, c))
+    let e = poll_at(h as u64 / 2, |c| Sweep::load_cancellable(&path, c))
         .err()
         .unwrap();
     assert_cancelled(&e, &["reading the map"], h as u64 / 2);
-    let e = at_poll(total - 3, |c| Sweep::load_cancellable(&path, c))
+    let e = poll_at(total - 3, |c| Sweep::load_cancellable(&path, c))
         .err()
         .unwrap();
     assert_cancelled(
@@ -142,7 +123,7 @@ fn an_sbpl_problem_is_cancelled_in_its_file_its_grid_and_its_map() {
         SbplProblem::load_cancellable(&cfg_path, &mprim, SbplFootprint::Point, None, c)
     };
     let plain = SbplProblem::load(&cfg_path, &mprim, SbplFootprint::Point).unwrap();
-    let (total, whole) = polls_of(load);
+    let (total, whole) = count_polls(load);
     let whole = whole.unwrap();
     assert_eq!(
         (whole.map, whole.start, whole.goal),
@@ -150,14 +131,14 @@ fn an_sbpl_problem_is_cancelled_in_its_file_its_grid_and_its_map() {
     );
     // the grid's lines, then the cost map's passes
     assert!(total >= 3 * n as u64, "{total} polls");
-    for at in spread(total) {
+    for at in spread_polls(total) {
         assert_cancelled(&load_err(load, at), &["reading the SBPL problem"], at);
     }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
 fn load_err(load: impl Fn(Cancel<'_>) -> usv_engine::Result<SbplProblem>, at: u64) -> Error {
-    at_poll(at, load).err().unwrap()
+    poll_at(at, load).err().unwrap()
 }
 
 #[test]
@@ -168,7 +149,7 @@ fn the_potential_field_is_cancelled_in_its_obstacles_and_in_its_descent() {
     let options = ApfOptions::default();
     let plain = apf::plan_on_map(&map, &start, &goal, &options).unwrap();
     let plan = |c: Cancel<'_>| apf::plan_on_map_cancellable(&map, &start, &goal, &options, c);
-    let (total, whole) = polls_of(plan);
+    let (total, whole) = count_polls(plan);
     let whole = whole.unwrap();
     assert_eq!(
         (&whole.points, whole.outcome),
@@ -182,11 +163,11 @@ fn the_potential_field_is_cancelled_in_its_obstacles_and_in_its_descent() {
         "{total} polls, {steps} steps"
     );
     let during = ["descending the potential field"];
-    for at in spread(total) {
-        assert_cancelled(&at_poll(at, plan).unwrap_err(), &during, at);
+    for at in spread_polls(total) {
+        assert_cancelled(&poll_at(at, plan).unwrap_err(), &during, at);
     }
     // in the descent itself, a few steps before its end
-    assert_cancelled(&at_poll(total - 5, plan).unwrap_err(), &during, total - 5);
+    assert_cancelled(&poll_at(total - 5, plan).unwrap_err(), &during, total - 5);
     // the polygon scene's descent too
     let scene = apf::PolygonScene::thesis();
     let (s, g) = apf::PolygonScene::thesis_start_goal();
@@ -195,10 +176,10 @@ fn the_potential_field_is_cancelled_in_its_obstacles_and_in_its_descent() {
         MapPose::at_rest(g[0], g[1], 0.0),
     );
     let on_scene = |c: Cancel<'_>| apf::plan_on_polygons_cancellable(&scene, &s, &g, &options, c);
-    let (scene_polls, path) = polls_of(on_scene);
+    let (scene_polls, path) = count_polls(on_scene);
     assert!(scene_polls as usize >= path.unwrap().steps());
     assert_cancelled(
-        &at_poll(scene_polls / 2, on_scene).unwrap_err(),
+        &poll_at(scene_polls / 2, on_scene).unwrap_err(),
         &during,
         scene_polls / 2,
     );

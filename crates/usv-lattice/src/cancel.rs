@@ -102,3 +102,42 @@ pub(crate) fn never<T>(r: Result<T, Cancelled>) -> T {
         Err(Cancelled) => unreachable!("cancelled without a flag"),
     }
 }
+
+/// Test aids over [`Cancel::after_polls`]: how often a phase polls, and the phase
+/// cancelled at a chosen poll, so that tests cancel mid-way whatever the machine's load.
+/// Scaffolding, compiled only with the crate's `test-support` feature.
+#[cfg(any(test, feature = "test-support"))]
+pub mod polls {
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    use super::Cancel;
+
+    /// The polls `run` makes when never cancelled, and its answer.
+    ///
+    /// ```
+    /// use usv_lattice::cancel::polls::count;
+    /// let (polls, answer) = count(|c| (0..3).try_for_each(|_| c.check()).map(|_| 7));
+    /// assert_eq!((polls, answer), (3, Ok(7)));
+    /// ```
+    pub fn count<T>(run: impl Fn(Cancel<'_>) -> T) -> (u64, T) {
+        let left = AtomicU64::new(u64::MAX);
+        let out = run(Cancel::after_polls(&left));
+        (u64::MAX - left.load(Ordering::Relaxed), out)
+    }
+
+    /// Polls spread over `0..total`: the first, the second, the last and every eighth.
+    pub fn spread(total: u64) -> Vec<u64> {
+        let mut at: Vec<u64> = (0..8).map(|k| k * total / 8).collect();
+        at.extend([1, total.saturating_sub(1)]);
+        at.retain(|&p| p < total);
+        at.sort_unstable();
+        at.dedup();
+        at
+    }
+
+    /// `run` cancelled at poll `at` (after `at` polls pass).
+    pub fn at<T>(at: u64, run: impl Fn(Cancel<'_>) -> T) -> T {
+        let left = AtomicU64::new(at);
+        run(Cancel::after_polls(&left))
+    }
+}

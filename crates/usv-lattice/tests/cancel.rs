@@ -9,27 +9,11 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use usv_lattice::cancel::Cancel;
+use usv_lattice::cancel::polls::{count as count_polls, spread as spread_polls};
 use usv_lattice::map::{
     Interpretation, LoadOptions, MapError, Occupancy, OccupancyMap, Origin, south_first_rows,
 };
 use usv_lattice::search::{FreeSpaceTable, TableError};
-
-/// Polls `read` makes when never cancelled, and its answer.
-fn polls_of<T>(read: impl Fn(Cancel<'_>) -> T) -> (u64, T) {
-    let left = AtomicU64::new(u64::MAX);
-    let out = read(Cancel::after_polls(&left));
-    (u64::MAX - left.load(Ordering::Relaxed), out)
-}
-
-/// Polls spread over `0..total` (the first, the last, and between).
-fn spread(total: u64) -> Vec<u64> {
-    let mut at: Vec<u64> = (0..8).map(|k| k * total / 8).collect();
-    at.extend([1, total.saturating_sub(1)]);
-    at.retain(|&p| p < total);
-    at.sort_unstable();
-    at.dedup();
-    at
-}
 
 /// A `width × height` P5 PGM whose grey levels make free, occupied and unknown cells.
 fn pgm(width: usize, height: usize) -> Vec<u8> {
@@ -65,11 +49,11 @@ fn a_pgm_is_cancelled_at_every_row_and_decodes_whole_when_not() {
     let (width, height) = (300, 2000);
     let bytes = pgm(width, height);
     let plain = decode(&bytes, Cancel::NEVER).unwrap();
-    let (total, whole) = polls_of(|c| decode(&bytes, c));
+    let (total, whole) = count_polls(|c| decode(&bytes, c));
     assert_eq!(whole.unwrap(), plain);
     // once a row at least: the wait after a raise is one row's work
     assert!(total >= height as u64, "{total} polls for {height} rows");
-    for at in spread(total) {
+    for at in spread_polls(total) {
         let left = AtomicU64::new(at);
         assert_cancelled_in(decode(&bytes, Cancel::after_polls(&left)), "big.pgm", at);
     }
@@ -91,11 +75,11 @@ fn a_plain_pgm_and_a_png_poll_once_a_row() {
         plain_pgm.extend(format!("{}\n", [254, 0, 205][i % 3]).bytes());
     }
     for bytes in [&png, &plain_pgm] {
-        let (total, whole) = polls_of(|c| decode(bytes, c));
+        let (total, whole) = count_polls(|c| decode(bytes, c));
         let whole = whole.unwrap();
         assert_eq!(whole.cells().len(), width * height);
         assert!(total >= height as u64, "{total} polls for {height} rows");
-        for at in spread(total) {
+        for at in spread_polls(total) {
             let left = AtomicU64::new(at);
             assert_cancelled_in(decode(bytes, Cancel::after_polls(&left)), "big.pgm", at);
         }
@@ -127,11 +111,11 @@ fn a_ros_map_with_a_cost_image_is_cancelled_in_the_file_the_image_and_the_costs(
     };
     let plain = OccupancyMap::load_ros_yaml(&yaml).unwrap();
     assert_eq!(plain.costs(), graded.costs());
-    let (total, whole) = polls_of(load);
+    let (total, whole) = count_polls(load);
     assert_eq!(whole.unwrap(), plain);
     // both images' rows
     assert!(total >= 2 * u64::from(height), "{total} polls");
-    for at in spread(total) {
+    for at in spread_polls(total) {
         let left = AtomicU64::new(at);
         assert!(
             matches!(
@@ -165,7 +149,7 @@ fn a_large_image_file_is_read_a_mib_at_a_time() {
         let plain = Interpretation::default();
         OccupancyMap::from_image_with(&path, 0.5, Origin::default(), &plain, &options)
     };
-    let (total, whole) = polls_of(load);
+    let (total, whole) = count_polls(load);
     assert_eq!(whole.unwrap(), decode(&bytes, Cancel::NEVER).unwrap());
     let mib = bytes.len() as u64 >> 20;
     assert!(total >= 2000 + mib, "{total} polls");
@@ -180,11 +164,11 @@ fn a_large_image_file_is_read_a_mib_at_a_time() {
 #[test]
 fn array_rows_are_flipped_with_a_poll_a_row() {
     let values: Vec<u16> = (0..50 * 400).map(|i| i as u16).collect();
-    let (total, rows) = polls_of(|c| south_first_rows(&values, 50, |&v| v, c));
+    let (total, rows) = count_polls(|c| south_first_rows(&values, 50, |&v| v, c));
     let rows = rows.unwrap();
     assert_eq!(&rows[..50], &values[values.len() - 50..]);
     assert!(total >= 400);
-    for at in spread(total) {
+    for at in spread_polls(total) {
         let left = AtomicU64::new(at);
         assert!(south_first_rows(&values, 50, |&v| v, Cancel::after_polls(&left)).is_err());
     }
@@ -199,7 +183,7 @@ fn a_free_space_table_is_cancelled_while_checksummed_and_decoded() {
         .free_space
         .expect("the shipped set has its table");
     let bytes = table.to_bytes();
-    let (total, whole) = polls_of(|c| FreeSpaceTable::parse_cancellable(&bytes, c));
+    let (total, whole) = count_polls(|c| FreeSpaceTable::parse_cancellable(&bytes, c));
     assert_eq!(&whole.unwrap(), &*table);
     // a poll per MiB checksummed and per MiB of values, and one before and after
     let mib = bytes.len() as u64 >> 20;
@@ -208,7 +192,7 @@ fn a_free_space_table_is_cancelled_while_checksummed_and_decoded() {
         "{total} polls for {} bytes",
         bytes.len()
     );
-    for at in spread(total) {
+    for at in spread_polls(total) {
         let left = AtomicU64::new(at);
         assert_eq!(
             FreeSpaceTable::parse_cancellable(&bytes, Cancel::after_polls(&left)),
@@ -218,90 +202,19 @@ fn a_free_space_table_is_cancelled_while_checksummed_and_decoded() {
     }
 }
 
-fn crc32(data: &[u8]) -> u32 {
-    let mut c = 0xFFFF_FFFFu32;
-    for &b in data {
-        c ^= u32::from(b);
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                0xEDB8_8320 ^ (c >> 1)
-            } else {
-                c >> 1
-            };
-        }
-    }
-    !c
-}
-
-fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend_from_slice(data);
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&crc32(&body).to_be_bytes());
-}
-
-/// An 8-bit grey, Adam7-interlaced PNG of `px` (the png crate writes none), in stored
-/// zlib blocks.
-fn interlaced_grey_png(w: usize, h: usize, px: &[u8]) -> Vec<u8> {
-    let passes = [
-        (0, 0, 8, 8),
-        (4, 0, 8, 8),
-        (0, 4, 4, 8),
-        (2, 0, 4, 4),
-        (0, 2, 2, 4),
-        (1, 0, 2, 2),
-        (0, 1, 1, 2),
-    ];
-    let mut raw = Vec::new();
-    for (x0, y0, dx, dy) in passes {
-        if x0 >= w || y0 >= h {
-            continue;
-        }
-        for y in (y0..h).step_by(dy) {
-            raw.push(0); // filter: none
-            raw.extend((x0..w).step_by(dx).map(|x| px[y * w + x]));
-        }
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for &v in &raw {
-        a = (a + u32::from(v)) % 65521;
-        b = (b + a) % 65521;
-    }
-    let mut z = vec![0x78, 0x01];
-    let blocks: Vec<&[u8]> = raw.chunks(65535).collect();
-    for (k, block) in blocks.iter().enumerate() {
-        z.push(u8::from(k + 1 == blocks.len()));
-        let len = block.len() as u16;
-        z.extend_from_slice(&len.to_le_bytes());
-        z.extend_from_slice(&(!len).to_le_bytes());
-        z.extend_from_slice(block);
-    }
-    z.extend_from_slice(&((b << 16) | a).to_be_bytes());
-    let mut out = vec![137, 80, 78, 71, 13, 10, 26, 10];
-    let mut ihdr = Vec::new();
-    ihdr.extend_from_slice(&(w as u32).to_be_bytes());
-    ihdr.extend_from_slice(&(h as u32).to_be_bytes());
-    ihdr.extend_from_slice(&[8, 0, 0, 0, 1]); // depth 8, grey, deflate, filter 0, Adam7
-    chunk(&mut out, b"IHDR", &ihdr);
-    chunk(&mut out, b"IDAT", &z);
-    chunk(&mut out, b"IEND", &[]);
-    out
-}
-
 #[test]
 fn an_interlaced_png_is_cancelled_in_its_passes_and_decodes_as_the_plain_image() {
     let (width, height) = (300, 400);
     let grey = pgm(width, height);
     let px = &grey[grey.len() - width * height..];
-    let bytes = interlaced_grey_png(width, height, px);
+    let bytes = usv_lattice::map::interlaced_png::interlaced_grey_png(width, height, px);
     let plain = decode(&grey, Cancel::NEVER).unwrap();
-    let (total, whole) = polls_of(|c| decode(&bytes, c));
+    let (total, whole) = count_polls(|c| decode(&bytes, c));
     assert_eq!(whole.unwrap(), plain);
     // Adam7's 15 rows per 8 image rows are each polled, then the image rows
     let pass_rows = (height as u64 * 15).div_ceil(8);
     assert!(total >= pass_rows + height as u64, "{total} polls");
-    for at in spread(total) {
+    for at in spread_polls(total) {
         let left = AtomicU64::new(at);
         assert_cancelled_in(decode(&bytes, Cancel::after_polls(&left)), "big.pgm", at);
     }

@@ -10,32 +10,10 @@
 use std::sync::atomic::{AtomicU64, Ordering};
 
 use usv_lattice::cancel::{Cancel, Cancelled};
+use usv_lattice::cancel::polls::{at as poll_at, count as count_polls, spread as spread_polls};
 use usv_lattice::format::{read_sbpl_env, read_sbpl_env_cancellable, sbpl_env_to_string};
 use usv_lattice::map::{MapError, ObstacleComponents, OccupancyMap, Origin};
 use usv_lattice::search::MapObstacles;
-
-/// Polls `run` makes when never cancelled, and its answer.
-fn polls_of<T>(run: impl Fn(Cancel<'_>) -> T) -> (u64, T) {
-    let left = AtomicU64::new(u64::MAX);
-    let out = run(Cancel::after_polls(&left));
-    (u64::MAX - left.load(Ordering::Relaxed), out)
-}
-
-/// Polls spread over `0..total` (the first, the last, and between).
-fn spread(total: u64) -> Vec<u64> {
-    let mut at: Vec<u64> = (0..8).map(|k| k * total / 8).collect();
-    at.extend([1, total.saturating_sub(1)]);
-    at.retain(|&p| p < total);
-    at.sort_unstable();
-    at.dedup();
-    at
-}
-
-/// `run` cancelled at poll `at`.
-fn at_poll<T>(at: u64, run: impl Fn(Cancel<'_>) -> T) -> T {
-    let left = AtomicU64::new(at);
-    run(Cancel::after_polls(&left))
-}
 
 const W: u32 = 240;
 const H: u32 = 300;
@@ -71,17 +49,17 @@ fn from_costs(costs: &[u8], cancel: Cancel<'_>) -> Result<OccupancyMap, MapError
 fn a_map_from_costs_polls_in_each_pass_over_its_cells() {
     let costs = graded_costs();
     let plain = OccupancyMap::from_costs(W, H, 1.0, Origin::default(), costs.clone()).unwrap();
-    let (total, whole) = polls_of(|c| from_costs(&costs, c));
+    let (total, whole) = count_polls(|c| from_costs(&costs, c));
     assert_eq!(whole.unwrap(), plain);
     // the classes and the blocked cells: a poll a row each
     assert!(total >= 2 * u64::from(H), "{total} polls");
-    for at in spread(total) {
-        match at_poll(at, |c| from_costs(&costs, c)) {
+    for at in spread_polls(total) {
+        match poll_at(at, |c| from_costs(&costs, c)) {
             Err(MapError::Cancelled { path }) => assert!(path.ends_with("<costs>"), "{path:?}"),
             other => panic!("poll {at} of {total}: {:?}", other.map(|m| m.width())),
         }
     }
-    assert_eq!(at_poll(total, |c| from_costs(&costs, c)).unwrap(), plain);
+    assert_eq!(poll_at(total, |c| from_costs(&costs, c)).unwrap(), plain);
 }
 
 #[test]
@@ -90,18 +68,18 @@ fn the_cost_layer_the_search_prepares_is_polled_a_row_at_a_time() {
     let plain =
         OccupancyMap::from_costs(W, H, 1.0, Origin::default(), binary(&graded_costs())).unwrap();
     let prepare = |map: &OccupancyMap, c: Cancel<'_>| MapObstacles::new_cancellable(map.clone(), c);
-    let (binary_polls, _) = polls_of(|c| prepare(&plain, c).map(|_| ()));
-    let (graded_polls, whole) = polls_of(|c| prepare(&graded, c).map(|o| o.map().clone()));
+    let (binary_polls, _) = count_polls(|c| prepare(&plain, c).map(|_| ()));
+    let (graded_polls, whole) = count_polls(|c| prepare(&graded, c).map(|o| o.map().clone()));
     assert_eq!(whole.unwrap(), graded);
     // beyond the clearance field: the traversal costs, the mask and the cost field's passes
     assert!(
         graded_polls >= binary_polls + 3 * u64::from(H),
         "{graded_polls} polls graded, {binary_polls} binary"
     );
-    for at in spread(graded_polls) {
+    for at in spread_polls(graded_polls) {
         assert!(
             matches!(
-                at_poll(at, |c| prepare(&graded, c).map(|_| ())),
+                poll_at(at, |c| prepare(&graded, c).map(|_| ())),
                 Err(Cancelled)
             ),
             "poll {at} of {graded_polls}"
@@ -109,7 +87,7 @@ fn the_cost_layer_the_search_prepares_is_polled_a_row_at_a_time() {
     }
     // the last polls are in the cost layer, after the clearance field
     for at in [graded_polls - u64::from(H), graded_polls - u64::from(H) / 2] {
-        assert!(at_poll(at, |c| prepare(&graded, c).map(|_| ())).is_err());
+        assert!(poll_at(at, |c| prepare(&graded, c).map(|_| ())).is_err());
     }
 }
 
@@ -119,16 +97,16 @@ fn the_obstacles_of_a_potential_field_are_cancelled_in_the_map_and_in_each_obsta
         OccupancyMap::from_costs(W, H, 1.0, Origin::default(), binary(&graded_costs())).unwrap();
     let plain = ObstacleComponents::new(&map, 40.0);
     assert!(plain.len() > 10, "{} obstacles", plain.len());
-    let (total, whole) = polls_of(|c| ObstacleComponents::new_cancellable(&map, 40.0, c));
+    let (total, whole) = count_polls(|c| ObstacleComponents::new_cancellable(&map, 40.0, c));
     assert_eq!(whole.unwrap(), plain);
     // the map's rows, and each obstacle's closest-point field row by row
     assert!(
         total >= u64::from(H) + plain.len() as u64 * 3,
         "{total} polls"
     );
-    for at in spread(total) {
+    for at in spread_polls(total) {
         assert_eq!(
-            at_poll(at, |c| ObstacleComponents::new_cancellable(&map, 40.0, c)),
+            poll_at(at, |c| ObstacleComponents::new_cancellable(&map, 40.0, c)),
             Err(Cancelled),
             "poll {at} of {total}"
         );
@@ -163,21 +141,21 @@ fn an_sbpl_grid_is_cancelled_line_by_line_and_its_cost_map_row_by_row() {
         sbpl_env_to_string(&plain).lines().count(),
         text.lines().count()
     );
-    let (total, whole) = polls_of(|c| read_sbpl_env_cancellable(&text, c));
+    let (total, whole) = count_polls(|c| read_sbpl_env_cancellable(&text, c));
     let whole = whole.unwrap();
     assert_eq!(whole.cells, plain.cells);
     assert!(total >= h as u64, "{total} polls for {h} lines");
-    for at in spread(total) {
-        let e = at_poll(at, |c| read_sbpl_env_cancellable(&text, c)).unwrap_err();
+    for at in spread_polls(total) {
+        let e = poll_at(at, |c| read_sbpl_env_cancellable(&text, c)).unwrap_err();
         assert!(e.is_cancelled(), "poll {at} of {total}: {e}");
     }
     let map = plain.cost_map(false).unwrap();
-    let (total, built) = polls_of(|c| plain.cost_map_cancellable(false, c));
+    let (total, built) = count_polls(|c| plain.cost_map_cancellable(false, c));
     assert_eq!(built.unwrap(), map);
     // the values' pass, the classes' and the blocked cells'
     assert!(total >= 3 * h as u64, "{total} polls");
-    for at in spread(total) {
-        let e = at_poll(at, |c| plain.cost_map_cancellable(false, c)).unwrap_err();
+    for at in spread_polls(total) {
+        let e = poll_at(at, |c| plain.cost_map_cancellable(false, c)).unwrap_err();
         assert!(e.is_cancelled(), "poll {at} of {total}: {e}");
     }
 }

@@ -777,76 +777,6 @@ fn thesis_scene_keeps_the_thesis_geometry() {
     assert_eq!(buf[10 * 500 + 250], 254);
 }
 
-// ----- an interlaced (Adam7) PNG, built by hand: the png crate writes no interlaced files --
-
-fn crc32(data: &[u8]) -> u32 {
-    let mut c = 0xFFFF_FFFFu32;
-    for &b in data {
-        c ^= b as u32;
-        for _ in 0..8 {
-            c = if c & 1 != 0 {
-                0xEDB8_8320 ^ (c >> 1)
-            } else {
-                c >> 1
-            };
-        }
-    }
-    !c
-}
-
-fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
-    out.extend_from_slice(&(data.len() as u32).to_be_bytes());
-    let mut body = kind.to_vec();
-    body.extend_from_slice(data);
-    out.extend_from_slice(&body);
-    out.extend_from_slice(&crc32(&body).to_be_bytes());
-}
-
-/// An 8-bit grey, Adam7-interlaced PNG; zlib with one stored block.
-fn interlaced_grey_png(w: usize, h: usize, px: &[u8]) -> Vec<u8> {
-    let passes = [
-        (0, 0, 8, 8),
-        (4, 0, 8, 8),
-        (0, 4, 4, 8),
-        (2, 0, 4, 4),
-        (0, 2, 2, 4),
-        (1, 0, 2, 2),
-        (0, 1, 1, 2),
-    ];
-    let mut raw = Vec::new();
-    for (x0, y0, dx, dy) in passes {
-        if x0 >= w || y0 >= h {
-            continue;
-        }
-        for y in (y0..h).step_by(dy) {
-            raw.push(0); // filter: none
-            for x in (x0..w).step_by(dx) {
-                raw.push(px[y * w + x]);
-            }
-        }
-    }
-    let (mut a, mut b) = (1u32, 0u32);
-    for &v in &raw {
-        a = (a + v as u32) % 65521;
-        b = (b + a) % 65521;
-    }
-    let mut z = vec![0x78, 0x01, 0x01];
-    let len = raw.len() as u16;
-    z.extend_from_slice(&len.to_le_bytes());
-    z.extend_from_slice(&(!len).to_le_bytes());
-    z.extend_from_slice(&raw);
-    z.extend_from_slice(&((b << 16) | a).to_be_bytes());
-    let mut out = vec![137, 80, 78, 71, 13, 10, 26, 10];
-    let mut ihdr = Vec::new();
-    ihdr.extend_from_slice(&(w as u32).to_be_bytes());
-    ihdr.extend_from_slice(&(h as u32).to_be_bytes());
-    ihdr.extend_from_slice(&[8, 0, 0, 0, 1]); // depth 8, grey, deflate, filter 0, Adam7
-    chunk(&mut out, b"IHDR", &ihdr);
-    chunk(&mut out, b"IDAT", &z);
-    chunk(&mut out, b"IEND", &[]);
-    out
-}
-
 #[test]
 fn interlaced_png_reads_like_a_plain_one() {
     let (w, h) = (11usize, 9usize);
@@ -855,7 +785,7 @@ fn interlaced_png_reads_like_a_plain_one() {
     let opts = LoadOptions::default();
     let name = Path::new("adam7.png");
     let a = OccupancyMap::from_image_bytes(
-        &interlaced_grey_png(w, h, &px),
+        &usv_lattice::map::interlaced_png::interlaced_grey_png(w, h, &px),
         name,
         1.0,
         Origin::default(),

@@ -69,6 +69,25 @@ margin_m = 0.0
 """
 
 
+def interrupted(call) -> bool:
+    """Runs `call` with a Ctrl-C (`interrupt_main`) 20 ms in; whether it raised
+    KeyboardInterrupt before returning (`finished` tells an interrupt inside the call from
+    one after it returned)."""
+    import _thread
+
+    finished = False
+    timer = threading.Timer(0.02, _thread.interrupt_main)
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            call()
+            finished = True
+            time.sleep(5.0)  # a late interrupt lands here, not in another test
+    finally:
+        timer.cancel()
+    return not finished
+
+
 def deg(d: float) -> float:
     return math.radians(d)
 

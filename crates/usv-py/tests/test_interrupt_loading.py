@@ -4,33 +4,15 @@ GIL released, the engine polling the flag), and work whole afterwards."""
 
 from __future__ import annotations
 
-import _thread
-import threading
-import time
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import usv
+from conftest import interrupted
 
 PR2 = Path(__file__).resolve().parents[2] / "usv-lattice" / "tests" / "data" / "sbpl_pr2.mprim"
-
-
-def _interrupted(call) -> bool:
-    """Runs `call` with a Ctrl-C (`interrupt_main`) 20 ms in; whether it raised
-    KeyboardInterrupt before returning."""
-    finished = False
-    timer = threading.Timer(0.02, _thread.interrupt_main)
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            call()
-            finished = True
-            time.sleep(5.0)  # a late interrupt lands here, not in another test
-    finally:
-        timer.cancel()
-    return not finished
 
 
 def test_ctrl_c_interrupts_loading_a_sweep(tmp_path):
@@ -47,8 +29,8 @@ def test_ctrl_c_interrupts_loading_a_sweep(tmp_path):
         "[scenarios.random]\npairs_per_map = 1\nseparation_m = 100.0\n"
     )
     (tmp_path / "s.toml").write_text(text)
-    assert _interrupted(lambda: usv.Sweep.load(tmp_path / "s.toml")), "load returned first"
-    assert _interrupted(lambda: usv.Sweep.from_toml(text, tmp_path)), "from_toml returned first"
+    assert interrupted(lambda: usv.Sweep.load(tmp_path / "s.toml")), "load returned first"
+    assert interrupted(lambda: usv.Sweep.from_toml(text, tmp_path)), "from_toml returned first"
     # nothing left broken: a small sweep loads whole afterwards
     small = usv.Sweep.from_toml(
         'name = "small"\nseed = 1\n[[map]]\nbundled = "canal"\n'
@@ -67,7 +49,7 @@ def test_ctrl_c_interrupts_reading_an_sbpl_problem(tmp_path):
     )
     cfg = tmp_path / "large.cfg"
     cfg.write_text(header + ("0 " * n + "\n") * n)
-    assert _interrupted(lambda: usv.SbplProblem.load(cfg, PR2)), "load returned first"
+    assert interrupted(lambda: usv.SbplProblem.load(cfg, PR2)), "load returned first"
     small = tmp_path / "small.cfg"
     small.write_text(header.replace(f"{n} {n}", "400 400") + ("0 " * 400 + "\n") * 400)
     p = usv.SbplProblem.load(small, PR2)
@@ -78,7 +60,7 @@ def test_ctrl_c_interrupts_the_potential_field_descent():
     # an open 3 km square crossed in 1 mm steps: millions of steps, far over 20 ms
     water = usv.Map.from_array(np.zeros((3000, 3000), dtype=bool), 1.0)
     far = dict(step_m=0.001, max_steps=10_000_000, stuck_window=10_000_000, stuck_progress_m=0.0)
-    assert _interrupted(
+    assert interrupted(
         lambda: usv.apf(water, (1.0, 1.0), (2999.0, 2999.0), **far)
     ), "apf returned first"
     path = usv.apf(water, (1.0, 1.0), (60.0, 60.0))
@@ -90,10 +72,10 @@ def test_ctrl_c_interrupts_the_passes_over_a_large_map():
     cells = np.zeros((6000, 6000), dtype=bool)
     cells[::50, ::3] = True
     big = usv.Map.from_array(cells, 1.0)
-    assert _interrupted(big.distance_field), "distance_field returned first"
-    assert _interrupted(lambda: big.inflate(3.0)), "inflate returned first"
-    assert _interrupted(lambda: big.inflate_clearance(3.0)), "inflate_clearance returned first"
-    assert _interrupted(lambda: big.inflate_costs(1.0, 5.0)), "inflate_costs returned first"
+    assert interrupted(big.distance_field), "distance_field returned first"
+    assert interrupted(lambda: big.inflate(3.0)), "inflate returned first"
+    assert interrupted(lambda: big.inflate_clearance(3.0)), "inflate_clearance returned first"
+    assert interrupted(lambda: big.inflate_costs(1.0, 5.0)), "inflate_costs returned first"
     # the map is unchanged and the passes work whole on a small one
     assert not big.is_free(0.5, 5999.5) and big.is_free(1.5, 5999.5)
     small = usv.Map.from_array(cells[:100, :100], 1.0)

@@ -8,7 +8,7 @@ import re
 import numpy as np
 import pytest
 import usv
-from conftest import CROSSING_YAML, MAPS
+from conftest import CROSSING_YAML, MAPS, interrupted
 
 SHAPE_2D = re.compile(r"2-?d|two-dim|\(height, width\)|ndim", re.IGNORECASE)
 
@@ -239,27 +239,6 @@ def test_pickle_round_trip(crossing_map):
     assert back != crossing_map
 
 
-def _interrupted(call):
-    """Runs `call` with a Ctrl-C (`interrupt_main`) 20 ms in; whether it raised
-    KeyboardInterrupt before returning (`finished` tells an interrupt inside the call from
-    one after it returned)."""
-    import _thread
-    import threading
-    import time
-
-    finished = False
-    timer = threading.Timer(0.02, _thread.interrupt_main)
-    timer.start()
-    try:
-        with pytest.raises(KeyboardInterrupt):
-            call()
-            finished = True
-            time.sleep(5.0)  # a late interrupt lands here, not in another test
-    finally:
-        timer.cancel()
-    return not finished
-
-
 @pytest.fixture(scope="module")
 def large_pgm(tmp_path_factory):
     # 8000 × 8000 cells (64 MB): reading and decoding take far longer than 20 ms
@@ -280,8 +259,8 @@ def large_pgm(tmp_path_factory):
 
 def test_ctrl_c_interrupts_reading_a_map(large_pgm):
     pgm, yaml = large_pgm
-    assert _interrupted(lambda: usv.Map.from_image(str(pgm), 1.0)), "from_image returned first"
-    assert _interrupted(lambda: usv.Map.from_yaml(str(yaml))), "from_yaml returned first"
+    assert interrupted(lambda: usv.Map.from_image(str(pgm), 1.0)), "from_image returned first"
+    assert interrupted(lambda: usv.Map.from_yaml(str(yaml))), "from_yaml returned first"
     # Nothing is left broken: the map reads whole afterwards.
     m = usv.Map.from_yaml(str(yaml))
     assert (m.width, m.height) == (8000, 8000)
@@ -290,6 +269,6 @@ def test_ctrl_c_interrupts_reading_a_map(large_pgm):
 
 def test_ctrl_c_interrupts_building_a_map_from_an_array():
     cells = np.zeros((12000, 12000), dtype=bool)
-    assert _interrupted(lambda: usv.Map.from_array(cells, 1.0)), "from_array returned first"
+    assert interrupted(lambda: usv.Map.from_array(cells, 1.0)), "from_array returned first"
     small = usv.Map.from_array(cells[:10, :10], 1.0)
     assert (small.width, small.height) == (10, 10)

@@ -78,6 +78,8 @@ pub mod thesis;
 // Test and bench scaffolding (the bundled maps' generators), not part of the API.
 #[cfg(feature = "test-support")]
 pub mod scenes;
+#[cfg(feature = "test-support")]
+pub mod interlaced_png;
 
 use std::path::Path;
 

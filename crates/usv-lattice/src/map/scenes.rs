@@ -569,3 +569,48 @@ mod tests {
         assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
     }
 }
+
+/// A `side_m` × `side_m` chart at 1 m with seeded round islands (about one per 0.4 km²,
+/// radii 15–150 m, places from a xorshift generator seeded with `seed`), none within
+/// 250 m of any point of `clear_of` (the routes' ends): the benches' and examples' large
+/// open-water maps.
+///
+/// ```
+/// let chart = usv_lattice::map::scenes::seeded_chart(1000, 7, &[[100.0, 100.0]]);
+/// assert_eq!((chart.width(), chart.height()), (1000, 1000));
+/// assert!(!chart.occupied(100, 100));
+/// ```
+pub fn seeded_chart(side_m: u32, seed: u64, clear_of: &[[f64; 2]]) -> OccupancyMap {
+    let n = side_m as usize;
+    let mut cells = vec![Occupancy::Free; n * n];
+    let mut s = seed;
+    let mut next = |k: u64| {
+        s ^= s << 13;
+        s ^= s >> 7;
+        s ^= s << 17;
+        s % k
+    };
+    for _ in 0..(u64::from(side_m) * u64::from(side_m)) / 400_000 {
+        let (cx, cy) = (
+            next(u64::from(side_m)) as f64,
+            next(u64::from(side_m)) as f64,
+        );
+        let r = 15.0 + next(136) as f64;
+        if clear_of
+            .iter()
+            .any(|e| (e[0] - cx).hypot(e[1] - cy) < r + 250.0)
+        {
+            continue;
+        }
+        let (x0, x1) = ((cx - r).max(0.0) as usize, ((cx + r) as usize).min(n - 1));
+        let (y0, y1) = ((cy - r).max(0.0) as usize, ((cy + r) as usize).min(n - 1));
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                if (x as f64 - cx).hypot(y as f64 - cy) <= r {
+                    cells[y * n + x] = Occupancy::Occupied;
+                }
+            }
+        }
+    }
+    OccupancyMap::from_cells(side_m, side_m, 1.0, Origin::new(0.0, 0.0), cells).expect("chart")
+}

@@ -1,5 +1,6 @@
-//! An 8-bit grey, Adam7-interlaced PNG written by hand (the png crate writes none), in
-//! stored zlib blocks: the interlaced reading the benches time.
+//! An 8-bit grey, Adam7-interlaced PNG written by hand, in stored zlib blocks: the png
+//! crate writes no interlaced files, and the readers' interlaced path needs some. Test and
+//! bench scaffolding, compiled only with the crate's `test-support` feature.
 
 fn crc32(data: &[u8]) -> u32 {
     let mut c = 0xFFFF_FFFFu32;
@@ -25,6 +26,11 @@ fn chunk(out: &mut Vec<u8>, kind: &[u8; 4], data: &[u8]) {
 }
 
 /// `px` (`w × h` grey levels, row 0 the image's top) as an interlaced PNG.
+///
+/// ```
+/// let png = usv_lattice::map::interlaced_png::interlaced_grey_png(2, 2, &[0, 255, 255, 0]);
+/// assert_eq!(&png[1..4], b"PNG");
+/// ```
 pub fn interlaced_grey_png(w: usize, h: usize, px: &[u8]) -> Vec<u8> {
     let passes = [
         (0, 0, 8, 8),
