@@ -21,7 +21,6 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, SamplingMode};
 
-
 use usv_engine::apf::{self, ApfOptions};
 use usv_engine::dynamics::{Model, Vessel};
 use usv_engine::files::{SbplProblem, load_map_cancellable, read_file, read_file_cancellable};
@@ -445,7 +444,11 @@ fn report_loading(dir: &std::path::Path, graded: &OccupancyMap) {
         })
         .collect();
     let png = dir.join("interlaced.png");
-    std::fs::write(&png, usv_engine::lattice::map::interlaced_png::interlaced_grey_png(side, side, &px)).expect("png written");
+    std::fs::write(
+        &png,
+        usv_engine::lattice::map::interlaced_png::interlaced_grey_png(side, side, &px),
+    )
+    .expect("png written");
     drop(px);
     let interlaced: Vec<f64> = offsets(7, 0.0, 150.0, SAMPLES)
         .into_iter()

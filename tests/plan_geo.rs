@@ -134,7 +134,14 @@ fn refuses_bad_positions(
     // both forms of one end are refused by the argument parser (exit 4, not 2)
     let out = run(
         &yaml,
-        &["--start", start_m, "--start-geo", "57.05,9.9,0", "--goal", goal_m],
+        &[
+            "--start",
+            start_m,
+            "--start-geo",
+            "57.05,9.9,0",
+            "--goal",
+            goal_m,
+        ],
         None,
     );
     assert_eq!(out.status.code(), Some(4), "{out:?}");

@@ -7,12 +7,13 @@
 //! never timing.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use usv_engine::apf::{self, ApfOptions};
 use usv_engine::files::SbplProblem;
 use usv_engine::lattice::cancel::Cancel;
-use usv_engine::lattice::cancel::polls::{at as poll_at, count as count_polls, spread as spread_polls};
+use usv_engine::lattice::cancel::polls::{
+    at as poll_at, count as count_polls, spread as spread_polls,
+};
 use usv_engine::lattice::format::SbplFootprint;
 use usv_engine::sweep::Sweep;
 use usv_engine::{Error, ErrorKind, MapPose, bundled};

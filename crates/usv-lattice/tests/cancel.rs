@@ -6,7 +6,7 @@
 //! given all its polls it gives the uncancelled answer. Behaviour only, never timing.
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::AtomicU64;
 
 use usv_lattice::cancel::Cancel;
 use usv_lattice::cancel::polls::{count as count_polls, spread as spread_polls};

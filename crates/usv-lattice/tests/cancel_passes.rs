@@ -7,10 +7,8 @@
 //! cancelled error) and given all of them it gives the uncancelled answer. Behaviour only,
 //! never timing.
 
-use std::sync::atomic::{AtomicU64, Ordering};
-
-use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::cancel::polls::{at as poll_at, count as count_polls, spread as spread_polls};
+use usv_lattice::cancel::{Cancel, Cancelled};
 use usv_lattice::format::{read_sbpl_env, read_sbpl_env_cancellable, sbpl_env_to_string};
 use usv_lattice::map::{MapError, ObstacleComponents, OccupancyMap, Origin};
 use usv_lattice::search::MapObstacles;

@@ -77,9 +77,9 @@ mod ros;
 pub mod thesis;
 // Test and bench scaffolding (the bundled maps' generators), not part of the API.
 #[cfg(feature = "test-support")]
-pub mod scenes;
-#[cfg(feature = "test-support")]
 pub mod interlaced_png;
+#[cfg(feature = "test-support")]
+pub mod scenes;
 
 use std::path::Path;
 

@@ -540,36 +540,6 @@ pub fn thesis_scene() -> Scene {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn polygon_fill_uses_cell_centres() {
-        let mut cv = Canvas::new(10, 10, 1.0, Occupancy::Free);
-        cv.polygon(
-            &[(2.0, 2.0), (5.0, 2.0), (5.0, 4.0), (2.0, 4.0)],
-            Occupancy::Occupied,
-        );
-        let n = cv
-            .cells
-            .iter()
-            .filter(|&&c| c == Occupancy::Occupied)
-            .count();
-        assert_eq!(n, 6); // columns 2..5, rows 2..4
-        assert_eq!(cv.cells[2 * 10 + 2], Occupancy::Occupied);
-        assert_eq!(cv.cells[4 * 10 + 2], Occupancy::Free);
-    }
-
-    #[test]
-    fn splitmix_is_fixed() {
-        let mut r = SplitMix64::new(0);
-        // Reference values of SplitMix64 with seed 0.
-        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
-        assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
-    }
-}
-
 /// A `side_m` × `side_m` chart at 1 m with seeded round islands (about one per 0.4 km²,
 /// radii 15–150 m, places from a xorshift generator seeded with `seed`), none within
 /// 250 m of any point of `clear_of` (the routes' ends): the benches' and examples' large
@@ -613,4 +583,34 @@ pub fn seeded_chart(side_m: u32, seed: u64, clear_of: &[[f64; 2]]) -> OccupancyM
         }
     }
     OccupancyMap::from_cells(side_m, side_m, 1.0, Origin::new(0.0, 0.0), cells).expect("chart")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn polygon_fill_uses_cell_centres() {
+        let mut cv = Canvas::new(10, 10, 1.0, Occupancy::Free);
+        cv.polygon(
+            &[(2.0, 2.0), (5.0, 2.0), (5.0, 4.0), (2.0, 4.0)],
+            Occupancy::Occupied,
+        );
+        let n = cv
+            .cells
+            .iter()
+            .filter(|&&c| c == Occupancy::Occupied)
+            .count();
+        assert_eq!(n, 6); // columns 2..5, rows 2..4
+        assert_eq!(cv.cells[2 * 10 + 2], Occupancy::Occupied);
+        assert_eq!(cv.cells[4 * 10 + 2], Occupancy::Free);
+    }
+
+    #[test]
+    fn splitmix_is_fixed() {
+        let mut r = SplitMix64::new(0);
+        // Reference values of SplitMix64 with seed 0.
+        assert_eq!(r.next_u64(), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(r.next_u64(), 0x6E78_9E6A_A1B9_65F4);
+    }
 }
