@@ -411,10 +411,7 @@ fn report_reading_and_suite(map: &OccupancyMap) {
                     cancel: Some(flag.clone()),
                     ..PlanOptions::default()
                 };
-                let among = usv_engine::encounters::AmongTraffic {
-                    options: plan,
-                    ..Default::default()
-                };
+                let among = usv_engine::encounters::AmongTraffic { options: plan };
                 let options = usv_engine::encounters::SuiteOptions {
                     cancel: Some(flag.clone()),
                     ..Default::default()

@@ -30,7 +30,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use usv_engine::dynamics::{Model, Vessel};
 use usv_engine::encounters::{AmongTraffic, Case, CasePlanner, SuiteOptions, sail_among};
 use usv_engine::files::load_map;
-use usv_engine::traffic::{Traffic, TrafficOptions};
+use usv_engine::traffic::Traffic;
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
 fn data(path: &str) -> PathBuf {
@@ -101,7 +101,7 @@ fn bench_traffic(c: &mut Criterion) {
     let cases = Case::load_dir(&data("scenarios/encounters")).expect("encounter cases");
     let map = load_map(&cases[0].map_path, None).expect("open-water map");
     let planner = Planner::new(map.clone(), set, &PlannerOptions::default()).expect("planner");
-    let (options, traffic_options) = (PlanOptions::default(), TrafficOptions::default());
+    let options = PlanOptions::default();
     let table_only = std::env::var_os("TRAFFIC_TABLE_ONLY").is_some();
     let closed_loop = std::env::var_os("TRAFFIC_NO_CLOSED_LOOP").is_none();
     let only = std::env::var("TRAFFIC_CASE").unwrap_or_default();
@@ -112,16 +112,8 @@ fn bench_traffic(c: &mut Criterion) {
     let mut three: Vec<(&Case, PlannedPath)> = Vec::new();
     for case in cases.iter().filter(|c| c.name.contains(&only)) {
         let traffic = case.prediction_at(0.0);
-        let plan = |p: &Planner| {
-            p.plan_in_traffic(
-                &case.start,
-                &case.goal,
-                &traffic,
-                0.0,
-                &options,
-                &traffic_options,
-            )
-        };
+        let plan =
+            |p: &Planner| p.plan_in_traffic(&case.start, &case.goal, &traffic, 0.0, &options);
         let static_plan = planner
             .plan(&case.start, &case.goal, &options)
             .expect("static plan");
@@ -226,7 +218,6 @@ fn bench_traffic(c: &mut Criterion) {
                         &r.traffic,
                         r.start_time_s,
                         &options,
-                        &traffic_options,
                     ))
                 })
             });

@@ -240,3 +240,57 @@ fn a_plan_among_traffic_is_sailed_among_the_targets() {
     assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The traffic file's `options` are the ones the plan keeps: a wider passing distance is
+/// reported and kept; one that takes in the start is refused as such.
+#[test]
+fn the_traffic_files_options_are_the_plans() {
+    let dir = scene("options");
+    let with = |options: &str| PASSING.replacen("]}", &format!("], \"options\": {options}}}"), 1);
+    let run = |name: &str, text: &str| {
+        let (traffic, out) = (
+            dir.join(format!("{name}.json")),
+            dir.join(format!("{name}.out.json")),
+        );
+        std::fs::write(&traffic, text).unwrap();
+        let o = plan(
+            &dir,
+            &[
+                "--traffic",
+                traffic.to_str().unwrap(),
+                "--json",
+                out.to_str().unwrap(),
+            ],
+        );
+        (o, out)
+    };
+    let (o, default_out) = run("default", PASSING);
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let default_sep = json(&default_out)["traffic"]["min_separation_m"]
+        .as_f64()
+        .unwrap();
+    let (o, wide_out) = run("wide", &with(r#"{"min_passing_distance_m": 120}"#));
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let t = json(&wide_out)["traffic"].clone();
+    assert_eq!(t["min_passing_distance_m"].as_f64(), Some(120.0));
+    let sep = t["min_separation_m"].as_f64().unwrap();
+    assert!(sep >= 120.0, "passed at {sep} m < 120 m");
+    assert!(
+        default_sep < 120.0,
+        "the default plan passed at {default_sep} m: the test shows nothing"
+    );
+    let (o, _) = run("huge", &with(r#"{"min_passing_distance_m": 400}"#));
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("inside the predicted region of target `P`"),
+        "{}",
+        stderr(&o)
+    );
+    let (o, _) = run("typo", &with(r#"{"port_turn_wieght": 1}"#));
+    assert_eq!(o.status.code(), Some(4), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("options.port_turn_wieght"),
+        "{}",
+        stderr(&o)
+    );
+}

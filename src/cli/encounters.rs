@@ -79,7 +79,6 @@ pub fn run(args: &EncountersArgs) -> Result<u8, CliError> {
     };
     let among = AmongTraffic {
         options: plan.clone(),
-        ..AmongTraffic::default()
     };
     let blind = IgnoreTraffic { options: plan };
     let case_planner: &dyn CasePlanner = if args.baseline { &blind } else { &among };

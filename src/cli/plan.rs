@@ -24,7 +24,7 @@ use usv_engine::output::{
     write_plan_outputs_among,
 };
 use usv_engine::planner::TrafficPath;
-use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
+use usv_engine::traffic::{Traffic, check_plan_options};
 use usv_engine::{MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions};
 
 use super::end_pose::EndPose;
@@ -315,7 +315,6 @@ pub fn run(args: &PlanArgs) -> Result<u8, CliError> {
         let among = Among {
             traffic: &traffic,
             start_time_s: args.traffic_start_time,
-            options: &TrafficOptions::default(),
         };
         // the run is measured on the map as given, not the planner's inflated one
         let plain_map = sail.is_some().then(|| map.clone());
@@ -393,7 +392,6 @@ pub fn plan_and_write(
 struct Among<'a> {
     traffic: &'a Traffic,
     start_time_s: f64,
-    options: &'a TrafficOptions,
 }
 
 /// Plans among `among`'s targets (Ctrl-C cancels), writes the outputs with the targets (a
@@ -410,16 +408,10 @@ fn plan_among_and_write(
     let footprint = set.spec.footprint.clone();
     let cancel = options.cancel.get_or_insert_with(ctrl_c_flag).clone();
     let planner = Planner::new_cancellable(map, set, planner_options, Some(&cancel))?;
-    let result = planner.plan_in_traffic(
-        &start,
-        &goal,
-        among.traffic,
-        among.start_time_s,
-        &options,
-        among.options,
-    );
-    let report = PlanReport::in_traffic(&result, start, goal, among.options);
-    let layer = TrafficLayer::planned(among.traffic, among.start_time_s, among.options);
+    let result =
+        planner.plan_in_traffic(&start, &goal, among.traffic, among.start_time_s, &options);
+    let report = PlanReport::in_traffic(&result, start, goal, &among.traffic.options);
+    let layer = TrafficLayer::planned(among.traffic, among.start_time_s);
     write_plan_outputs_among(&report, planner.map(), &footprint, Some(&layer), outputs)?;
     let found = result?;
     print_found_among(&found);
@@ -481,7 +473,6 @@ impl SailAmong<'_> {
         };
         let case_planner = AmongTraffic {
             options: self.plan_options.clone(),
-            traffic: among.options.clone(),
         };
         let suite = SuiteOptions {
             closed_loop: true,
@@ -498,7 +489,7 @@ impl SailAmong<'_> {
         };
         suite.validate()?;
         let sailed = sail_among(&case, planner, &case_planner, self.model, map, &suite, path)?;
-        let layer = sailed.traffic_layer(&case, &case_planner);
+        let layer = sailed.traffic_layer(&case);
         write_follow_outputs_among(&sailed.run, map, Some(&layer), outputs)?;
         let code = report(&sailed.run);
         for t in &sailed.result.metrics.targets {

@@ -127,7 +127,6 @@ fn a_crossing_target_is_passed_clear_in_closed_loop() {
             &case.prediction_at(0.0),
             0.0,
             &PlanOptions::default(),
-            &among.traffic,
         )
         .unwrap()
         .path;
@@ -138,7 +137,7 @@ fn a_crossing_target_is_passed_clear_in_closed_loop() {
     assert_eq!(r.collisions, 0, "{r:?}");
     assert!(r.replans >= 20, "{r:?}");
     let hulls = r.metrics.min_hull_distance_m;
-    let kept = among.traffic.min_passing_distance_m;
+    let kept = case.truth.options.min_passing_distance_m;
     assert!(
         hulls > 0.8 * kept,
         "hulls {hulls} m apart, planned ≥ {kept} m"

@@ -440,6 +440,29 @@ mod suite {
         );
     }
 
+    /// A case's traffic may carry its own options: the suite's plans, predictions and
+    /// deviations keep them.
+    #[test]
+    fn a_cases_traffic_options_stay_with_it() {
+        let path = cases_dir().join("imazu_01.json");
+        let mut value: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        value["traffic"]["options"] = serde_json::json!({"min_passing_distance_m": 150});
+        let case = Case::parse(&value.to_string(), &path).unwrap();
+        assert_eq!(case.truth.options.min_passing_distance_m, 150.0);
+        assert_eq!(case.prediction_at(40.0).options, case.truth.options);
+        let d = Deviation {
+            target_id: "T1".into(),
+            at_s: 60.0,
+            turn_deg: -30.0,
+            speed_factor: 1.0,
+        };
+        assert_eq!(case.with_deviation(&d).unwrap().truth.options, case.truth.options);
+        value["traffic"]["options"] = serde_json::json!({"min_passing_distance_m": -1});
+        let e = Case::parse(&value.to_string(), &path).unwrap_err();
+        assert!(e.to_string().contains("options.min_passing_distance_m"), "{e}");
+    }
+
     /// The blind baseline runs into the head-on target, in plan and in closed loop: the
     /// suite measures what it must.
     #[test]

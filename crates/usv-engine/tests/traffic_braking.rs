@@ -31,7 +31,6 @@ fn plan_case(planner: &Planner, name: &str) -> (Case, TrafficPath) {
             &case.prediction_at(0.0),
             0.0,
             &PlanOptions::default(),
-            &TrafficOptions::default(),
         )
         .unwrap();
     (case, path)

@@ -60,7 +60,6 @@ fn plan_north(planner: &Planner, targets: Vec<Target>) -> TrafficPath {
             &Traffic::new(targets).unwrap(),
             0.0,
             &PlanOptions::default(),
-            &TrafficOptions::default(),
         )
         .unwrap()
 }
@@ -164,14 +163,7 @@ fn no_traffic_is_the_static_plan_exactly() {
     let options = PlanOptions::default();
     let plain = planner.plan(&start, &goal, &options).unwrap();
     let in_traffic = planner
-        .plan_in_traffic(
-            &start,
-            &goal,
-            &Traffic::default(),
-            0.0,
-            &options,
-            &TrafficOptions::default(),
-        )
+        .plan_in_traffic(&start, &goal, &Traffic::default(), 0.0, &options)
         .unwrap();
     let strip = |mut p: usv_engine::PlannedPath| {
         p.planning_time_s = 0.0;
@@ -188,14 +180,7 @@ fn start_inside_a_target_region_is_reported() {
     let goal = MapPose::at_rest(250.0, 250.0, 0.0);
     let traffic = Traffic::new(vec![cv("Near", 130.0, 100.0, 0.0, 2.0)]).unwrap();
     let e = planner
-        .plan_in_traffic(
-            &start,
-            &goal,
-            &traffic,
-            0.0,
-            &PlanOptions::default(),
-            &TrafficOptions::default(),
-        )
+        .plan_in_traffic(&start, &goal, &traffic, 0.0, &PlanOptions::default())
         .unwrap_err();
     assert!(
         matches!(&e, Error::StartInTargetRegion { target, .. } if target == "Near"),

@@ -13,9 +13,9 @@ use usv_engine::encounters::{Case, IgnoreTraffic, SuiteOptions, run_case};
 use usv_engine::lattice::map::{Occupancy, OccupancyMap, Origin};
 use usv_engine::output::traffic::{TARGETS_TOPIC, TrafficLayer, grid_times, message_times};
 use usv_engine::output::{PlanOutputs, PlanReport, write_plan_outputs_among};
+use usv_engine::traffic::Traffic;
 use usv_engine::traffic::geometry::point_segment_distance;
 use usv_engine::traffic::predict::hull_capsule;
-use usv_engine::traffic::{Traffic, TrafficOptions};
 use usv_engine::{Error, MapPose, PlanOptions, Planner, PlannerOptions};
 
 fn temp_dir(name: &str) -> PathBuf {
@@ -78,18 +78,10 @@ fn a_plan_among_traffic_logs_its_targets_hulls_and_regions() {
         MapPose::at_rest(150.0, 30.0, FRAC_PI_2),
         MapPose::at_rest(150.0, 270.0, FRAC_PI_2),
     );
-    let options = TrafficOptions::default();
-    let result = planner.plan_in_traffic(
-        &start,
-        &goal,
-        &traffic,
-        0.0,
-        &PlanOptions::default(),
-        &options,
-    );
-    let report = PlanReport::in_traffic(&result, start, goal, &options);
+    let result = planner.plan_in_traffic(&start, &goal, &traffic, 0.0, &PlanOptions::default());
+    let report = PlanReport::in_traffic(&result, start, goal, &traffic.options);
     let found = result.unwrap();
-    let layer = TrafficLayer::planned(&traffic, 0.0, &options);
+    let layer = TrafficLayer::planned(&traffic, 0.0);
     let dir = temp_dir("plan");
     let write = |name: &str, layer: Option<&TrafficLayer>| {
         let path = dir.join(name);
@@ -125,7 +117,7 @@ fn a_plan_among_traffic_logs_its_targets_hulls_and_regions() {
         log.windows(2).all(|w| w[0].2 <= w[1].2),
         "messages out of time order"
     );
-    let clearance = options.min_passing_distance_m + 0.5 * 9.6;
+    let clearance = traffic.options.min_passing_distance_m + 0.5 * 9.6;
     for (topic, schema, t_ns, m) in &log {
         if topic != TARGETS_TOPIC {
             continue;

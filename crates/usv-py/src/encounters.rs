@@ -52,7 +52,6 @@ pub fn encounters(
         };
         let among = AmongTraffic {
             options: plan.clone(),
-            ..AmongTraffic::default()
         };
         let blind = IgnoreTraffic { options: plan };
         let planner: &dyn CasePlanner = if baseline { &blind } else { &among };

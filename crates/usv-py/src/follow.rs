@@ -17,7 +17,7 @@ use usv_engine::follow::{FollowerChoice, environment_from_compass};
 use usv_engine::lattice::map::OccupancyMap;
 use usv_engine::lattice::primitive::Pose;
 use usv_engine::output::{FollowOutputs, TrafficLayer, write_follow_outputs_among};
-use usv_engine::traffic::{Traffic, TrafficOptions};
+use usv_engine::traffic::Traffic;
 
 use crate::arrays::rows_to_array;
 use crate::errors::{invalid, to_py};
@@ -265,8 +265,7 @@ struct Among {
 impl Among {
     /// The targets for the pictures and logs.
     fn layer(&self, run: &FollowRun) -> TrafficLayer {
-        let o = TrafficOptions::default();
-        TrafficLayer::sailed(&self.truth, run, o.min_passing_distance_m, o.uncertainty)
+        TrafficLayer::sailed(&self.truth, run)
     }
 }
 

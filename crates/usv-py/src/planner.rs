@@ -17,7 +17,7 @@ use usv_engine::lattice::primitive::Pose;
 use usv_engine::lattice::search::HeuristicCache;
 use usv_engine::options::validate_pose;
 use usv_engine::output::{PlanOutputs, PlanReport, TrafficLayer, write_plan_outputs_among};
-use usv_engine::traffic::{Traffic, TrafficOptions, check_plan_options};
+use usv_engine::traffic::{Traffic, check_plan_options};
 use usv_engine::{Field, MapPose, PlanOptions, PlannedPath, Planner, PlannerOptions, TrafficPath};
 
 use crate::args::count;
@@ -249,13 +249,7 @@ impl PyPath {
         let traffic = traffic_json
             .map(|text| Traffic::parse(text, std::path::Path::new("<pickle>")).map_err(to_py))
             .transpose()?
-            .map(|t| {
-                Arc::new(TrafficLayer::planned(
-                    &t,
-                    traffic_start_time_s,
-                    &TrafficOptions::default(),
-                ))
-            });
+            .map(|t| Arc::new(TrafficLayer::planned(&t, traffic_start_time_s)));
         Ok(Self {
             report: serde_json::from_str(report_json).map_err(invalid)?,
             map: map.map.clone(),
@@ -366,7 +360,6 @@ impl PyPlanner {
                     cancel: Some(cancel),
                     ..options
                 },
-                &TrafficOptions::default(),
             )
         })?;
         match result {
@@ -383,14 +376,9 @@ impl PyPlanner {
         traffic: &Traffic,
         start_time_s: f64,
     ) -> PyPath {
-        let traffic_options = TrafficOptions::default();
         let mut path = self.path(&found.path, start, goal);
-        path.report = PlanReport::in_traffic(&Ok(found), start, goal, &traffic_options);
-        path.traffic = Some(Arc::new(TrafficLayer::planned(
-            traffic,
-            start_time_s,
-            &traffic_options,
-        )));
+        path.report = PlanReport::in_traffic(&Ok(found), start, goal, &traffic.options);
+        path.traffic = Some(Arc::new(TrafficLayer::planned(traffic, start_time_s)));
         path
     }
 
@@ -603,14 +591,7 @@ impl PyPlanner {
                 };
                 jobs.par_iter()
                     .map(|(start, goal)| {
-                        planner.plan_in_traffic(
-                            start,
-                            goal,
-                            &among,
-                            traffic_start_time_s,
-                            &options,
-                            &TrafficOptions::default(),
-                        )
+                        planner.plan_in_traffic(start, goal, &among, traffic_start_time_s, &options)
                     })
                     .collect()
             })?;
@@ -770,7 +751,6 @@ impl PyPlanner {
         suite.validate().map_err(to_py)?;
         let case_planner = AmongTraffic {
             options: plan_options,
-            traffic: TrafficOptions::default(),
         };
         let sailed = interruptible(py, move |cancel| {
             let (mut suite, mut case_planner) = (suite, case_planner);

@@ -10,7 +10,7 @@ use pyo3::types::{PyBool, PyDict, PyFloat, PyInt, PyList, PyString, PyTuple};
 use serde_json::Value;
 
 use usv_engine::output::TrafficReport;
-use usv_engine::traffic::{Target, TargetMotion, Traffic, compass_deg_to_map_rad};
+use usv_engine::traffic::{Target, TargetMotion, Traffic, TrafficOptions, compass_deg_to_map_rad};
 
 use crate::errors::{invalid, to_py};
 
@@ -183,6 +183,27 @@ impl PyTraffic {
         Ok(Self {
             traffic: Arc::new(from_array(&array, ids)?),
         })
+    }
+
+    /// The same targets treated with `options` (a dict of the traffic file's `options`
+    /// keys: passing distance, uncertainty, ship domain, COLREGs weights; the keys not given
+    /// take their defaults, not this traffic's).
+    fn with_options(&self, options: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let value = to_json(options, "options", 0)?;
+        let options = TrafficOptions::from_api_value(&value).map_err(to_py)?;
+        let traffic = Traffic::clone(&self.traffic)
+            .with_options(options)
+            .map_err(to_py)?;
+        Ok(Self {
+            traffic: Arc::new(traffic),
+        })
+    }
+
+    /// How the planner treats these targets: every field of the traffic file's `options`
+    /// (the defaults where the input gave none), as a dict.
+    #[getter]
+    fn options<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        crate::spec::from_json_text(py, &self.traffic.options.to_json_value().to_string())
     }
 
     /// The targets' ids, in order.

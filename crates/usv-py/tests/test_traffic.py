@@ -276,3 +276,46 @@ def test_imazu_19_brakes_straight_first_as_the_cli_does(tmp_path):
     cli = json.loads(out.read_text())
     assert np.array_equal(np.array(cli["poses"]), path.poses)
     assert cli["traffic"]["braking_s"] == summary.braking_s
+
+
+def test_the_traffic_options_reach_the_plan_as_from_the_cli(sea, tmp_path):
+    _, pgm, planner = sea
+    wide = {"min_passing_distance_m": 120.0, "domain": {"ahead_l": 7.0}}
+    path = planner.plan(START, GOAL, traffic={"targets": [PASSING], "options": wide})
+    summary = path.traffic
+    assert summary.min_passing_distance_m == 120.0
+    assert summary.min_separation_m >= 120.0
+    assert planner.plan(START, GOAL, traffic=[PASSING]).traffic.min_separation_m < 120.0
+    # the same options given to a Traffic, and read back
+    traffic = usv.Traffic([PASSING]).with_options(wide)
+    assert traffic.options["min_passing_distance_m"] == 120.0
+    assert traffic.options["domain"]["ahead_l"] == 7.0
+    assert traffic.options["port_turn_weight"] == usv.Traffic([PASSING]).options["port_turn_weight"]
+    assert np.array_equal(planner.plan(START, GOAL, traffic=traffic).poses, path.poses)
+    # the CLI reads them from the file and plans the same
+    traffic_file = tmp_path / "traffic.json"
+    traffic_file.write_text(json.dumps({"targets": [PASSING], "options": wide}))
+    out = tmp_path / "cli.json"
+    r = run_cli(
+        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
+        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
+        "--json", out,
+    )
+    assert r.returncode == 0, r.stderr
+    assert np.array_equal(np.array(json.loads(out.read_text())["poses"]), path.poses)
+
+
+@pytest.mark.parametrize(
+    "options, kind, field",
+    [
+        ({"port_turn_wieght": 1.0}, usv.FileFormatError, "options.port_turn_wieght"),
+        ({"stand_on_weight": -1.0}, usv.InvalidInputError, "options.stand_on_weight"),
+        ({"domain_weight": float("nan")}, usv.InvalidInputError, "options.domain_weight"),
+        ({"domain": {"ahead_l": 0.0}}, usv.InvalidInputError, "options.domain.ahead_l"),
+    ],
+)
+def test_bad_traffic_options_raise_naming_the_field(options, kind, field):
+    with pytest.raises(kind, match=field.replace(".", r"\.")):
+        usv.Traffic([PASSING]).with_options(options)
+    with pytest.raises(kind, match=field.replace(".", r"\.")):
+        usv.Traffic({"targets": [PASSING], "options": options})

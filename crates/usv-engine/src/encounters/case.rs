@@ -166,7 +166,7 @@ impl Case {
                 y_m: s1.y_m + speed * course.sin() * 10_000.0,
             },
         ]);
-        case.truth = Traffic::new(case.truth.targets)?;
+        case.truth = Traffic::new(case.truth.targets)?.with_options(case.truth.options)?;
         case.name = format!("{}+{}", self.name, d.label());
         Ok(case)
     }

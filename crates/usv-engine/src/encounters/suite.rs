@@ -30,8 +30,7 @@ use crate::output::{
     write_plan_outputs_among,
 };
 use crate::planner::{MapPose, PlannedPath, Planner};
-use crate::traffic::predict::Uncertainty;
-use crate::traffic::{Traffic, TrafficOptions};
+use crate::traffic::Traffic;
 
 /// Plans among traffic: from `start` to `goal` given `traffic`'s predictions, the start
 /// at `start_time_s` on the traffic clock.
@@ -47,15 +46,6 @@ pub trait CasePlanner: Sync {
     ) -> Result<PlannedPath>;
     /// Its name in tables.
     fn name(&self) -> &'static str;
-    /// The minimum passing distance it keeps from a target's hull (m; for the logs'
-    /// regions). The default: [`TrafficOptions`]'s.
-    fn passing_distance_m(&self) -> f64 {
-        TrafficOptions::default().min_passing_distance_m
-    }
-    /// The prediction uncertainty it plans with (for the logs' regions).
-    fn uncertainty(&self) -> Uncertainty {
-        TrafficOptions::default().uncertainty
-    }
 }
 
 /// The static planner, blind to the targets: the baseline.
@@ -82,13 +72,11 @@ impl CasePlanner for IgnoreTraffic {
 }
 
 /// The lattice planner among the targets (`Planner::plan_in_traffic`: the space-time
-/// swath test, safe-interval search, COLREGs costs).
+/// swath test, safe-interval search, COLREGs costs, with the case's traffic options).
 #[derive(Debug, Clone, Default)]
 pub struct AmongTraffic {
     /// The search's options.
     pub options: PlanOptions,
-    /// The traffic options (passing distance, uncertainty, domain, COLREGs weights).
-    pub traffic: TrafficOptions,
 }
 
 impl CasePlanner for AmongTraffic {
@@ -101,24 +89,11 @@ impl CasePlanner for AmongTraffic {
         start_time_s: f64,
     ) -> Result<PlannedPath> {
         planner
-            .plan_in_traffic(
-                start,
-                goal,
-                traffic,
-                start_time_s,
-                &self.options,
-                &self.traffic,
-            )
+            .plan_in_traffic(start, goal, traffic, start_time_s, &self.options)
             .map(|p| p.path)
     }
     fn name(&self) -> &'static str {
         "lattice among traffic (SIPP, COLREGs costs)"
-    }
-    fn passing_distance_m(&self) -> f64 {
-        self.traffic.min_passing_distance_m
-    }
-    fn uncertainty(&self) -> Uncertainty {
-        self.traffic.uncertainty
     }
 }
 
@@ -369,8 +344,8 @@ pub fn run_case(
             truth: case.truth.clone(),
             predictions: vec![(0.0, case.prediction_at(0.0))],
             start_time_s: 0.0,
-            clearance_m: case_planner.passing_distance_m(),
-            uncertainty: case_planner.uncertainty(),
+            clearance_m: case.truth.options.min_passing_distance_m,
+            uncertainty: case.truth.options.uncertainty,
         };
         write_plan_outputs_among(
             &PlanReport::new(&Ok(plan.clone()), case.start, case.goal),
@@ -409,13 +384,8 @@ pub struct SailedAmong {
 impl SailedAmong {
     /// The targets of the run for its pictures and logs: the truth, and the prediction
     /// each plan was made with.
-    pub fn traffic_layer(&self, case: &Case, case_planner: &dyn CasePlanner) -> TrafficLayer {
-        TrafficLayer::sailed(
-            &case.truth,
-            &self.run,
-            case_planner.passing_distance_m(),
-            case_planner.uncertainty(),
-        )
+    pub fn traffic_layer(&self, case: &Case) -> TrafficLayer {
+        TrafficLayer::sailed(&case.truth, &self.run)
     }
 }
 
@@ -500,7 +470,7 @@ pub fn sail_case(
         write_follow_outputs_among(
             &sailed.run,
             planner.map(),
-            Some(&sailed.traffic_layer(case, case_planner)),
+            Some(&sailed.traffic_layer(case)),
             FollowOutputs {
                 mcap: Some(&run_log),
                 ..FollowOutputs::default()

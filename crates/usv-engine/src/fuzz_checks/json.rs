@@ -129,10 +129,11 @@ pub fn traffic_json(data: &[u8]) {
     }
 }
 
-/// The same targets, at the same places over the first minute (courses pass through
+/// The same targets and options, the targets at the same places over the first minute (courses pass through
 /// compass degrees: equal to within rounding).
 fn assert_same_motion(a: &crate::traffic::Traffic, b: &crate::traffic::Traffic) {
     assert_eq!(a.ids(), b.ids());
+    assert_eq!(a.options, b.options);
     for (p, q) in a.targets.iter().zip(&b.targets) {
         assert_eq!((p.length_m, p.beam_m), (q.length_m, q.beam_m));
         for t_s in [0.0, 60.0] {

@@ -79,10 +79,10 @@ impl TrafficReport {
 ///
 /// ```
 /// use usv_engine::output::traffic::TrafficLayer;
-/// use usv_engine::traffic::{Traffic, TrafficOptions};
+/// use usv_engine::traffic::Traffic;
 /// let traffic = Traffic::parse(r#"{"targets": [{"id": "T1", "x_m": 0, "y_m": 0,
 ///     "course_deg": 90, "speed_m_s": 2, "length_m": 30, "beam_m": 10}]}"#, "t.json".as_ref()).unwrap();
-/// let layer = TrafficLayer::planned(&traffic, 0.0, &TrafficOptions::default());
+/// let layer = TrafficLayer::planned(&traffic, 0.0);
 /// // east at 2 m/s; the region's radius: half the beam + 50 m + 2 m + 0.05 m/s · 10 s
 /// let region = &layer.regions_at(10.0)[0];
 /// assert!((region.a.0 - 5.0).abs() < 1e-9 && (region.radius_m - 57.5).abs() < 1e-9);
@@ -105,24 +105,23 @@ pub struct TrafficLayer {
 impl TrafficLayer {
     /// The layer of one plan among `traffic` (its truth is its prediction), the plan's
     /// start at `start_time_s` on the traffic clock.
-    pub fn planned(traffic: &Traffic, start_time_s: f64, options: &TrafficOptions) -> Self {
+    pub fn planned(traffic: &Traffic, start_time_s: f64) -> Self {
         Self {
             truth: traffic.clone(),
             predictions: vec![(0.0, traffic.clone())],
             start_time_s,
-            clearance_m: options.min_passing_distance_m,
-            uncertainty: options.uncertainty,
+            clearance_m: traffic.options.min_passing_distance_m,
+            uncertainty: traffic.options.uncertainty,
         }
     }
 
     /// The layer of a closed-loop run among `truth` (clock 0 at the run's start), each of
     /// its plans made with the prediction from the targets' state when its schedule starts.
-    pub fn sailed(
-        truth: &Traffic,
-        run: &crate::follow::FollowRun,
-        clearance_m: f64,
-        uncertainty: Uncertainty,
-    ) -> Self {
+    pub fn sailed(truth: &Traffic, run: &crate::follow::FollowRun) -> Self {
+        let (clearance_m, uncertainty) = (
+            truth.options.min_passing_distance_m,
+            truth.options.uncertainty,
+        );
         Self {
             truth: truth.clone(),
             predictions: run
@@ -376,11 +375,7 @@ mod tests {
                 speed_m_s: 2.0,
             },
         };
-        TrafficLayer::planned(
-            &Traffic::new(vec![t]).unwrap(),
-            0.0,
-            &TrafficOptions::default(),
-        )
+        TrafficLayer::planned(&Traffic::new(vec![t]).unwrap(), 0.0)
     }
 
     /// A target that sails off the map is drawn inside a group clipped to the plot's

@@ -192,8 +192,10 @@ impl TimeObstacles for Moving<'_> {
 }
 
 impl Planner {
-    /// Plans from `start` to `goal` among `traffic` (the start is at `start_time_s` on the
-    /// traffic clock). With no targets it is [`Planner::plan`], exactly.
+    /// Plans from `start` to `goal` among `traffic`, treated as its
+    /// [`options`](Traffic::options) ask (passing distance, uncertainty, domain, COLREGs
+    /// weights); the start is at `start_time_s` on the traffic clock. With no targets it is
+    /// [`Planner::plan`], exactly.
     ///
     /// The search is SIPP over the lattice ([`usv_lattice::search::SippSearch`]): moves are
     /// checked against each target's predicted region with the sound space-time test
@@ -216,9 +218,8 @@ impl Planner {
         traffic: &Traffic,
         start_time_s: f64,
         options: &PlanOptions,
-        traffic_options: &TrafficOptions,
     ) -> Result<TrafficPath> {
-        traffic_options.validate()?;
+        traffic.options.validate()?;
         if !(start_time_s.is_finite() && start_time_s.abs() <= crate::traffic::MAX_ABS_COORDINATE) {
             return Err(TrafficError::new(
                 None,
@@ -230,19 +231,12 @@ impl Planner {
             .into());
         }
         if traffic.is_empty() {
-            return self.search_in_traffic(
-                start,
-                goal,
-                traffic,
-                start_time_s,
-                options,
-                traffic_options,
-            );
+            return self.search_in_traffic(start, goal, traffic, start_time_s, options);
         }
         let started = std::time::Instant::now();
-        match self.search_in_traffic(start, goal, traffic, start_time_s, options, traffic_options) {
+        match self.search_in_traffic(start, goal, traffic, start_time_s, options) {
             Err(e) if e.kind() == crate::ErrorKind::NoPath => self
-                .brake_then_plan(start, goal, traffic, start_time_s, options, traffic_options)
+                .brake_then_plan(start, goal, traffic, start_time_s, options)
                 .map(|mut p| {
                     // the whole call: the search that found nothing, and the plan after
                     p.path.planning_time_s = started.elapsed().as_secs_f64();
@@ -264,12 +258,11 @@ impl Planner {
         traffic: &Traffic,
         start_time_s: f64,
         options: &PlanOptions,
-        traffic_options: &TrafficOptions,
     ) -> Option<TrafficPath> {
         let footprint = Footprint::new(&self.set.spec.footprint).ok()?;
         let s = self.to_lattice(start);
         let braking = self.braking_from(s.x_m, s.y_m, s.heading_rad, start.speed_m_s)?;
-        let targets = self.framed_targets(traffic, start_time_s, traffic_options);
+        let targets = self.framed_targets(traffic, start_time_s);
         if !self.braking_clear(&braking, &footprint, &targets) {
             return None;
         }
@@ -285,16 +278,19 @@ impl Planner {
         let t_b = braking.duration_s;
         // The prediction is still the one made at the start: its uncertainty keeps growing
         // from there, not afresh from the end of the braking.
-        let u = traffic_options.uncertainty;
-        let later = TrafficOptions {
-            uncertainty: crate::traffic::predict::Uncertainty {
-                base_m: u.base_m + u.growth_m_per_s * t_b,
-                ..u
+        let u = traffic.options.uncertainty;
+        let later = Traffic {
+            options: TrafficOptions {
+                uncertainty: crate::traffic::predict::Uncertainty {
+                    base_m: u.base_m + u.growth_m_per_s * t_b,
+                    ..u
+                },
+                ..traffic.options.clone()
             },
-            ..traffic_options.clone()
+            ..traffic.clone()
         };
         let next = self
-            .plan_in_traffic(&end, goal, traffic, start_time_s + t_b, options, &later)
+            .plan_in_traffic(&end, goal, &later, start_time_s + t_b, options)
             .ok()?;
         let rest = next.path;
         poses.extend(rest.poses.iter().skip(1).map(|q| Pose {
@@ -335,14 +331,10 @@ impl Planner {
     }
 
     /// Each target's prediction in the lattice frame.
-    fn framed_targets<'a>(
-        &self,
-        traffic: &'a Traffic,
-        start_time_s: f64,
-        traffic_options: &TrafficOptions,
-    ) -> Vec<FramedTarget<'a>> {
+    fn framed_targets<'a>(&self, traffic: &'a Traffic, start_time_s: f64) -> Vec<FramedTarget<'a>> {
         let yaw = self.obstacles.map().origin().yaw_rad;
         let o = self.to_lattice(&MapPose::at_rest(0.0, 0.0, 0.0));
+        let traffic_options = &traffic.options;
         traffic
             .targets
             .iter()
@@ -369,8 +361,8 @@ impl Planner {
         traffic: &Traffic,
         start_time_s: f64,
         options: &PlanOptions,
-        traffic_options: &TrafficOptions,
     ) -> Result<TrafficPath> {
+        let traffic_options = &traffic.options;
         if traffic.is_empty() {
             let path = self.plan(start, goal, options)?;
             return Ok(TrafficPath {

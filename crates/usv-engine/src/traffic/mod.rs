@@ -186,11 +186,15 @@ fn route_state(points: &[Waypoint], t_s: f64) -> ShipState {
     }
 }
 
-/// The targets of one plan.
+/// The targets of one plan, and how the planner treats them.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Traffic {
     /// The targets, in the order given.
     pub targets: Vec<Target>,
+    /// How the planner treats them: passing distance, prediction uncertainty, ship domain,
+    /// COLREGs weights (the file's `options`, else the defaults). Every plan among this
+    /// traffic uses these.
+    pub options: TrafficOptions,
 }
 
 impl Traffic {
@@ -207,7 +211,25 @@ impl Traffic {
     /// ```
     pub fn new(targets: Vec<Target>) -> Result<Traffic> {
         error::validate(&targets, None)?;
-        Ok(Traffic { targets })
+        Ok(Traffic {
+            targets,
+            options: TrafficOptions::default(),
+        })
+    }
+
+    /// The same targets, treated with `options` (validated: the error names the field).
+    ///
+    /// ```
+    /// use usv_engine::traffic::{Traffic, TrafficOptions};
+    /// let wide = TrafficOptions { min_passing_distance_m: 200.0, ..TrafficOptions::default() };
+    /// let traffic = Traffic::default().with_options(wide).unwrap();
+    /// assert_eq!(traffic.options.min_passing_distance_m, 200.0);
+    /// let bad = TrafficOptions { port_turn_weight: -1.0, ..TrafficOptions::default() };
+    /// assert!(Traffic::default().with_options(bad).unwrap_err().to_string().contains("port_turn_weight"));
+    /// ```
+    pub fn with_options(self, options: TrafficOptions) -> Result<Traffic> {
+        options.validate()?;
+        Ok(Traffic { options, ..self })
     }
 
     /// Parses a traffic file's text (`path` only names it in errors).
@@ -283,6 +305,7 @@ impl Traffic {
                     }
                 })
                 .collect(),
+            options: self.options.clone(),
         }
     }
 
@@ -361,6 +384,7 @@ impl Traffic {
         };
         Ok(Traffic {
             targets: self.targets.iter().map(shifted).collect(),
+            options: self.options.clone(),
         })
     }
 }

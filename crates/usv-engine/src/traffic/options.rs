@@ -79,6 +79,29 @@ impl Default for TrafficOptions {
 }
 
 impl TrafficOptions {
+    /// The traffic file's `options` object (docs/traffic-format.md) from a value an API
+    /// built (Python's dicts): any of the fields by name, the others at their defaults, the
+    /// non-finite numbers as the strings `"NaN"`, `"inf"`, `"-inf"` (refused as invalid
+    /// values). Errors name `options.<field>`.
+    ///
+    /// ```
+    /// use usv_engine::traffic::TrafficOptions;
+    /// let v = serde_json::json!({"port_turn_weight": 30, "domain": {"ahead_l": 7}});
+    /// let o = TrafficOptions::from_api_value(&v).unwrap();
+    /// assert_eq!((o.port_turn_weight, o.domain.ahead_l), (30.0, 7.0));
+    /// assert_eq!(TrafficOptions::from_api_value(&o.to_json_value()).unwrap(), o);
+    /// let e = TrafficOptions::from_api_value(&serde_json::json!({"port_turn": 1})).unwrap_err();
+    /// assert!(e.to_string().contains("options.port_turn"));
+    /// ```
+    pub fn from_api_value(value: &serde_json::Value) -> crate::Result<Self> {
+        super::parse::parse_api_options(value)
+    }
+
+    /// The options as the traffic file's `options` object, every field written.
+    pub fn to_json_value(&self) -> serde_json::Value {
+        super::write::options_value(self)
+    }
+
     /// Checks every number: finite and ≥ 0 (the wait grid > 0, the domain's reaches > 0).
     ///
     /// ```
@@ -144,6 +167,53 @@ impl TrafficOptions {
         Ok(())
     }
 }
+
+/// A number of the options in the traffic file's `options` object (docs/traffic-format.md):
+/// its key, and its field (one table for the reader and the writer).
+pub(super) type OptionNumber = (&'static str, fn(&mut TrafficOptions) -> &mut f64);
+
+/// The options' top-level numbers.
+pub(super) const JSON_NUMBERS: &[OptionNumber] = &[
+    ("min_passing_distance_m", |o| &mut o.min_passing_distance_m),
+    ("domain_weight", |o| &mut o.domain_weight),
+    ("cross_ahead_weight", |o| &mut o.cross_ahead_weight),
+    ("head_on_starboard_weight", |o| {
+        &mut o.head_on_starboard_weight
+    }),
+    ("port_turn_weight", |o| &mut o.port_turn_weight),
+    ("stand_on_weight", |o| &mut o.stand_on_weight),
+    ("stand_on_free_range_m", |o| &mut o.stand_on_free_range_m),
+    ("rules_range_m", |o| &mut o.rules_range_m),
+    ("wait_step_s", |o| &mut o.wait_step_s),
+    ("max_wait_s", |o| &mut o.max_wait_s),
+];
+
+/// The options' nested objects and their numbers.
+pub(super) const JSON_GROUPS: &[(&str, &[OptionNumber])] = &[
+    (
+        "uncertainty",
+        &[
+            ("base_m", |o| &mut o.uncertainty.base_m),
+            ("growth_m_per_s", |o| &mut o.uncertainty.growth_m_per_s),
+        ],
+    ),
+    (
+        "domain",
+        &[
+            ("ahead_l", |o| &mut o.domain.ahead_l),
+            ("astern_l", |o| &mut o.domain.astern_l),
+            ("starboard_l", |o| &mut o.domain.starboard_l),
+            ("port_l", |o| &mut o.domain.port_l),
+        ],
+    ),
+    (
+        "risk",
+        &[
+            ("dcpa_m", |o| &mut o.risk.dcpa_m),
+            ("tcpa_s", |o| &mut o.risk.tcpa_s),
+        ],
+    ),
+];
 
 /// Refuses the search options a plan among traffic does not apply (so that no face lets
 /// them pass silently): a time limit, a stored-state or memory budget (its expansion budget

@@ -6,13 +6,14 @@ use std::path::Path;
 use serde_json::{Map, Value};
 
 use super::error::{TrafficError, TrafficProblem, validate};
-use super::{Target, TargetMotion, Traffic, Waypoint, compass_deg_to_map_rad};
+use super::options::{JSON_GROUPS, JSON_NUMBERS};
+use super::{Target, TargetMotion, Traffic, TrafficOptions, Waypoint, compass_deg_to_map_rad};
 use crate::Result;
 
 /// The largest traffic file read (bytes).
 pub const MAX_FILE_BYTES: u64 = 16 << 20;
 
-const TOP_KEYS: &[&str] = &["description", "targets"];
+const TOP_KEYS: &[&str] = &["description", "targets", "options"];
 const TARGET_KEYS: &[&str] = &[
     "id",
     "length_m",
@@ -62,14 +63,14 @@ impl Ctx<'_> {
         &self,
         object: &Map<String, Value>,
         key: &str,
-        target: &str,
+        target: Option<&str>,
         prefix: &str,
     ) -> Result<f64> {
         let field = format!("{prefix}{key}");
         match object.get(key) {
-            None => Err(self.malformed(Some(target), Some(&field), "missing".into())),
+            None => Err(self.malformed(target, Some(&field), "missing".into())),
             Some(Value::Number(n)) => n.as_f64().ok_or_else(|| {
-                self.malformed(Some(target), Some(&field), format!("{n} is not a number"))
+                self.malformed(target, Some(&field), format!("{n} is not a number"))
             }),
             Some(Value::String(s))
                 if self.non_finite_strings && NON_FINITE.contains(&s.as_str()) =>
@@ -80,11 +81,9 @@ impl Ctx<'_> {
                     _ => f64::NEG_INFINITY,
                 })
             }
-            Some(other) => Err(self.malformed(
-                Some(target),
-                Some(&field),
-                format!("{other} is not a number"),
-            )),
+            Some(other) => {
+                Err(self.malformed(target, Some(&field), format!("{other} is not a number")))
+            }
         }
     }
 }
@@ -140,6 +139,16 @@ pub(super) fn parse_api_value(value: &Value) -> Result<Traffic> {
     )
 }
 
+pub(super) fn parse_api_options(value: &Value) -> Result<TrafficOptions> {
+    parse_options(
+        &Ctx {
+            path: None,
+            non_finite_strings: true,
+        },
+        value,
+    )
+}
+
 fn parse_with(value: &Value, ctx: Ctx<'_>) -> Result<Traffic> {
     let Value::Object(top) = value else {
         return Err(ctx.malformed(None, None, "expected an object with `targets`".into()));
@@ -162,7 +171,74 @@ fn parse_with(value: &Value, ctx: Ctx<'_>) -> Result<Traffic> {
         .map(|(i, v)| parse_target(&ctx, i, v))
         .collect::<Result<Vec<_>>>()?;
     validate(&targets, ctx.path)?;
-    Ok(Traffic { targets })
+    let options = match top.get("options") {
+        Some(value) => parse_options(&ctx, value)?,
+        None => TrafficOptions::default(),
+    };
+    Ok(Traffic { targets, options })
+}
+
+/// The `options` object: any of [`TrafficOptions`]' fields by name (the nested
+/// `uncertainty`, `domain` and `risk` as objects), the others at their defaults; every key
+/// checked, every value validated, errors naming `options.<field>`.
+fn parse_options(ctx: &Ctx<'_>, value: &Value) -> Result<TrafficOptions> {
+    const PREFIX: &str = "options.";
+    let Value::Object(object) = value else {
+        return Err(ctx.malformed(None, Some("options"), "must be an object".into()));
+    };
+    let mut o = TrafficOptions::default();
+    let keys: Vec<&str> = JSON_NUMBERS
+        .iter()
+        .map(|(k, _)| *k)
+        .chain(JSON_GROUPS.iter().map(|(k, _)| *k))
+        .chain(["exact_under_way"])
+        .collect();
+    ctx.check_keys(object, &keys, None, PREFIX)?;
+    for (key, field) in JSON_NUMBERS {
+        if object.contains_key(*key) {
+            *field(&mut o) = ctx.number(object, key, None, PREFIX)?;
+        }
+    }
+    for (group, fields) in JSON_GROUPS {
+        let Some(inner) = object.get(*group) else {
+            continue;
+        };
+        let prefix = format!("{PREFIX}{group}.");
+        let Value::Object(inner) = inner else {
+            return Err(ctx.malformed(
+                None,
+                Some(&format!("{PREFIX}{group}")),
+                "must be an object".into(),
+            ));
+        };
+        let names: Vec<&str> = fields.iter().map(|(k, _)| *k).collect();
+        ctx.check_keys(inner, &names, None, &prefix)?;
+        for (key, field) in *fields {
+            if inner.contains_key(*key) {
+                *field(&mut o) = ctx.number(inner, key, None, &prefix)?;
+            }
+        }
+    }
+    match object.get("exact_under_way") {
+        None => {}
+        Some(Value::Bool(b)) => o.exact_under_way = *b,
+        Some(other) => {
+            return Err(ctx.malformed(
+                None,
+                Some("options.exact_under_way"),
+                format!("{other} is not true or false"),
+            ));
+        }
+    }
+    o.validate().map_err(|e| match e {
+        crate::Error::Traffic(mut t) => {
+            t.path = ctx.path.map(Path::to_path_buf);
+            t.field = t.field.map(|f| format!("{PREFIX}{f}"));
+            crate::Error::Traffic(t)
+        }
+        other => other,
+    })?;
+    Ok(o)
 }
 
 fn parse_target(ctx: &Ctx<'_>, index: usize, value: &Value) -> Result<Target> {
@@ -183,8 +259,8 @@ fn parse_target(ctx: &Ctx<'_>, index: usize, value: &Value) -> Result<Target> {
     };
     let name = if id.is_empty() { &anonymous } else { &id };
     ctx.check_keys(object, TARGET_KEYS, Some(name), "")?;
-    let length_m = ctx.number(object, "length_m", name, "")?;
-    let beam_m = ctx.number(object, "beam_m", name, "")?;
+    let length_m = ctx.number(object, "length_m", Some(name), "")?;
+    let beam_m = ctx.number(object, "beam_m", Some(name), "")?;
     let motion = match object.get("route") {
         Some(route) => {
             if let Some(key) = CV_KEYS.iter().find(|k| object.contains_key(**k)) {
@@ -212,19 +288,19 @@ fn parse_target(ctx: &Ctx<'_>, index: usize, value: &Value) -> Result<Target> {
                     };
                     ctx.check_keys(p, WAYPOINT_KEYS, Some(name), &prefix)?;
                     Ok(Waypoint {
-                        t_s: ctx.number(p, "t_s", name, &prefix)?,
-                        x_m: ctx.number(p, "x_m", name, &prefix)?,
-                        y_m: ctx.number(p, "y_m", name, &prefix)?,
+                        t_s: ctx.number(p, "t_s", Some(name), &prefix)?,
+                        x_m: ctx.number(p, "x_m", Some(name), &prefix)?,
+                        y_m: ctx.number(p, "y_m", Some(name), &prefix)?,
                     })
                 })
                 .collect::<Result<Vec<_>>>()?;
             TargetMotion::Route(waypoints)
         }
         None => TargetMotion::ConstantVelocity {
-            x_m: ctx.number(object, "x_m", name, "")?,
-            y_m: ctx.number(object, "y_m", name, "")?,
-            course_rad: compass_deg_to_map_rad(ctx.number(object, "course_deg", name, "")?),
-            speed_m_s: ctx.number(object, "speed_m_s", name, "")?,
+            x_m: ctx.number(object, "x_m", Some(name), "")?,
+            y_m: ctx.number(object, "y_m", Some(name), "")?,
+            course_rad: compass_deg_to_map_rad(ctx.number(object, "course_deg", Some(name), "")?),
+            speed_m_s: ctx.number(object, "speed_m_s", Some(name), "")?,
         },
     };
     Ok(Target {

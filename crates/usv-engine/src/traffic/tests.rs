@@ -354,3 +354,109 @@ fn encounters_are_classified_by_the_stated_thresholds() {
     let (d, t) = cpa(&own, &ship(0.0, 1000.0, 180.0, 4.0));
     assert!(d.abs() < 1e-9 && (t - 125.0).abs() < 1e-9);
 }
+
+fn with_options(options: &str) -> String {
+    format!(
+        r#"{{"targets": [{{"id": "T1", "length_m": 31.25, "beam_m": 9.6, {CV}}}], "options": {options}}}"#
+    )
+}
+
+#[test]
+fn options_override_the_named_fields_and_keep_the_other_defaults() {
+    let t = parse(&with_options(
+        r#"{"min_passing_distance_m": 80, "port_turn_weight": 0, "exact_under_way": true,
+            "domain": {"ahead_l": 8}, "uncertainty": {"growth_m_per_s": 0.1},
+            "risk": {"tcpa_s": 600}}"#,
+    ))
+    .unwrap();
+    let expected = TrafficOptions {
+        min_passing_distance_m: 80.0,
+        port_turn_weight: 0.0,
+        exact_under_way: true,
+        domain: DomainShape {
+            ahead_l: 8.0,
+            ..DomainShape::default()
+        },
+        uncertainty: Uncertainty {
+            growth_m_per_s: 0.1,
+            ..Uncertainty::default()
+        },
+        risk: colregs::RiskThresholds {
+            tcpa_s: 600.0,
+            ..colregs::RiskThresholds::default()
+        },
+        ..TrafficOptions::default()
+    };
+    assert_eq!(t.options, expected);
+    // no options: the defaults, and none written back (the file's bytes as before)
+    let plain = parse(&one(CV)).unwrap();
+    assert_eq!(plain.options, TrafficOptions::default());
+    assert!(!plain.to_json().contains("options"));
+}
+
+#[test]
+fn options_written_read_back_equal() {
+    let t = parse(&with_options(
+        r#"{"stand_on_weight": 15.5, "wait_step_s": 2.5, "domain": {"port_l": 2}}"#,
+    ))
+    .unwrap();
+    let again = parse(&t.to_json()).unwrap();
+    assert_eq!(again.options, t.options);
+    // a shifted clock and a prediction keep them
+    assert_eq!(t.from_clock(30.0).unwrap().options, t.options);
+    assert_eq!(t.predicted_at(30.0).options, t.options);
+}
+
+#[test]
+fn bad_options_name_the_field() {
+    for (options, field, kind) in [
+        (
+            r#"{"port_turn_wieght": 1}"#,
+            "options.port_turn_wieght",
+            ErrorKind::FileFormat,
+        ),
+        (
+            r#"{"domain": {"bow_l": 1}}"#,
+            "options.domain.bow_l",
+            ErrorKind::FileFormat,
+        ),
+        (r#"{"domain": 3}"#, "options.domain", ErrorKind::FileFormat),
+        (
+            r#"{"stand_on_weight": "x"}"#,
+            "options.stand_on_weight",
+            ErrorKind::FileFormat,
+        ),
+        (
+            r#"{"exact_under_way": 1}"#,
+            "options.exact_under_way",
+            ErrorKind::FileFormat,
+        ),
+        (r#"[1]"#, "options", ErrorKind::FileFormat),
+        (
+            r#"{"port_turn_weight": -1}"#,
+            "options.port_turn_weight",
+            ErrorKind::InvalidInput,
+        ),
+        (
+            r#"{"wait_step_s": 0}"#,
+            "options.wait_step_s",
+            ErrorKind::InvalidInput,
+        ),
+        (
+            r#"{"uncertainty": {"base_m": 1e12}}"#,
+            "options.uncertainty.base_m",
+            ErrorKind::InvalidInput,
+        ),
+    ] {
+        let e = parse(&with_options(options)).unwrap_err();
+        assert_eq!(e.kind(), kind, "{options}: {e}");
+        let t = traffic_error(Err(e));
+        assert_eq!(t.field.as_deref(), Some(field), "{options}");
+        assert_eq!(t.path.as_deref(), Some(Path::new("t.json")), "{options}");
+    }
+    // from an API: NaN as a string is an invalid value, naming the field
+    let v = serde_json::json!({"targets": [], "options": {"domain_weight": "NaN"}});
+    let e = traffic_error(Traffic::from_api_value(&v));
+    assert_eq!(e.problem, TrafficProblem::InvalidValue);
+    assert_eq!(e.field.as_deref(), Some("options.domain_weight"));
+}

@@ -4,7 +4,8 @@
 
 use serde_json::{Value, json};
 
-use super::{TargetMotion, Traffic, map_rad_to_compass_deg};
+use super::options::{JSON_GROUPS, JSON_NUMBERS};
+use super::{TargetMotion, Traffic, TrafficOptions, map_rad_to_compass_deg};
 
 /// The traffic as the file's JSON value.
 pub(super) fn to_value(traffic: &Traffic) -> Value {
@@ -29,5 +30,27 @@ pub(super) fn to_value(traffic: &Traffic) -> Value {
             }),
         })
         .collect();
-    json!({ "targets": targets })
+    if traffic.options == TrafficOptions::default() {
+        json!({ "targets": targets })
+    } else {
+        json!({ "targets": targets, "options": options_value(&traffic.options) })
+    }
+}
+
+/// The `options` object with every field.
+pub(super) fn options_value(options: &TrafficOptions) -> Value {
+    let mut o = options.clone();
+    let mut object = serde_json::Map::new();
+    for (key, field) in JSON_NUMBERS {
+        object.insert((*key).into(), json!(*field(&mut o)));
+    }
+    for (group, fields) in JSON_GROUPS {
+        let inner: serde_json::Map<String, Value> = fields
+            .iter()
+            .map(|(key, field)| ((*key).into(), json!(*field(&mut o))))
+            .collect();
+        object.insert((*group).into(), Value::Object(inner));
+    }
+    object.insert("exact_under_way".into(), json!(options.exact_under_way));
+    Value::Object(object)
 }

@@ -840,6 +840,13 @@ class Traffic:
         """Constant-velocity targets from an (N, 6) float array, one row a target:
         `[x_m, y_m, course_deg, speed_m_s, length_m, beam_m]` (course in compass degrees,
         the direction it moves towards); `ids` names them (default T1, T2, ...)."""
+    def with_options(self, options: Mapping[str, Any]) -> Traffic:
+        """The same targets treated with `options` (the traffic file's `options` keys:
+        passing distance, uncertainty, ship domain, COLREGs weights; keys not given take
+        their defaults); a bad key or value raises naming `options.<field>`."""
+    @property
+    def options(self) -> dict[str, Any]:
+        """How the planner treats these targets: every `options` field, as a dict."""
     @property
     def ids(self) -> list[str]: ...
     def states_at(self, t_s: float) -> list[tuple[float, float, float, float]]:
