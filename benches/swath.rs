@@ -100,6 +100,7 @@ fn realistic_set() -> PrimitiveSet {
         spec: thesis.spec,
         primitives,
         free_space: None,
+        sbpl_collision: None,
     }
 }
 

@@ -10,7 +10,8 @@ use crate::options::non_negative;
 
 /// SBPL's cost rule for `set` (SBPL's xytheta environment: `ceil(1000 · max(length /
 /// nominal speed, Δθ · t45 / (π/4))) · additionalactioncostmult`): the nominal speed is the
-/// set's first moving speed level, and each primitive's multiplier its `cost_multiplier`.
+/// set's first moving speed level, and each primitive's multiplier its `cost_multiplier`;
+/// a set's SBPL polygon test ([`PrimitiveSet::sbpl_collision`]) comes with it.
 ///
 /// ```
 /// use usv_engine::cost::sbpl_costs;
@@ -28,6 +29,8 @@ pub fn sbpl_costs(set: &PrimitiveSet, time_to_turn_45_deg_s: f64) -> CostModel {
     let mut costs = CostModel::sbpl(nominal, time_to_turn_45_deg_s);
     if let Some(sbpl) = costs.sbpl.as_mut() {
         sbpl.multipliers = set.primitives.iter().map(|p| p.cost_multiplier).collect();
+        // A set read with an SBPL environment and a polygon: SBPL's own test of it.
+        sbpl.collision = set.sbpl_collision.clone();
     }
     costs
 }

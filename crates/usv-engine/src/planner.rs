@@ -171,11 +171,17 @@ impl Planner {
             });
         }
         // Start and goal are checked against the footprint itself at each heading (the
-        // search's default, the cells every move from a state touches, is larger).
+        // search's default, the cells every move from a state touches, is larger); under
+        // SBPL's polygon test against their cell, as SBPL does (its footprint test of a
+        // start or goal only warns; its actions test their end cells).
         let footprint = Footprint::new(&set.spec.footprint)?;
         let headings = set.spec.heading_set()?;
+        let sbpl_cell_only = costs.sbpl.as_ref().is_some_and(|s| s.collision.is_some());
         let per_heading: Vec<Vec<[i32; 2]>> = (0..headings.len())
             .map(|h| {
+                if sbpl_cell_only {
+                    return vec![[0, 0]];
+                }
                 let at = Pose::from_array([0.0, 0.0, headings.angle_rad(h), 0.0, 0.0, 0.0]);
                 swath(&[at], &footprint, swath_m)
             })

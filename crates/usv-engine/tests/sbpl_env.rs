@@ -173,37 +173,44 @@ fn graded_and_random_sbpl_grids_cost_what_sbpl_finds() {
 }
 
 #[test]
-fn mismatched_files_and_unsupported_polygons_are_refused_by_name() {
+fn mismatched_files_are_refused_and_polygons_on_graded_grids_plan() {
     let env = read_sbpl_env_file(&data("sbpl_env1.cfg")).unwrap();
     let mprim = read_mprim_file(&data("sbpl_pr2.mprim")).unwrap();
     let thesis = read_mprim_file(&data("thesis_test1.mprim")).unwrap();
     let e = SbplProblem::new(env.clone(), &thesis, SbplFootprint::Point).unwrap_err();
     assert!(e.to_string().contains("resolution"), "{e}");
-    let mut graded = env.clone();
-    graded.obsthresh = 5;
-    graded.cost_inscribed_thresh = 5;
-    graded.cells[0] = 3;
     let square = SbplFootprint::Polygon(vec![
         [0.01, 0.01],
         [-0.01, 0.01],
         [-0.01, -0.01],
         [0.01, -0.01],
     ]);
-    let e = SbplProblem::new(graded, &mprim, square.clone()).unwrap_err();
-    assert!(e.to_string().contains("graded"), "{e}");
+    let plan = |env: SbplEnvironment| {
+        let problem = SbplProblem::new(env, &mprim, square.clone()).unwrap();
+        let planner = Planner::new(problem.map, problem.set, &problem.planner_options).unwrap();
+        let options = PlanOptions {
+            goal_tolerance_m: Some(0.0),
+            ..PlanOptions::default()
+        };
+        planner
+            .plan(&problem.start, &problem.goal, &options)
+            .unwrap()
+            .cost
+    };
+    // On env1 a small polygon plans, at least at the point's cost.
+    let on_env1 = plan(env.clone());
+    assert!(on_env1 >= usv_cost(env.clone(), &mprim).unwrap());
+    // Once refused: a graded grid (env1's walls at 5 = obsthresh, its start cell at 3, so
+    // the first action costs × 4), and cost_inscribed_thresh below obsthresh (the walls
+    // then only refuse centres: the footprint may lie on them, never at a higher cost).
+    let mut graded = env.clone();
+    graded.obsthresh = 5;
+    graded.cost_inscribed_thresh = 5;
+    graded.cells.iter_mut().for_each(|v| *v *= 5);
+    let start = env.start_cell();
+    graded.cells[(start.y * env.width + start.x) as usize] = 3;
+    assert!(plan(graded) > on_env1);
     let mut inscribed = env.clone();
     inscribed.obsthresh = 2;
-    let e = SbplProblem::new(inscribed, &mprim, square.clone()).unwrap_err();
-    assert!(e.to_string().contains("cost_inscribed_thresh"), "{e}");
-    // On env1 itself a small polygon plans, and its path is at least the point's cost.
-    let problem = SbplProblem::new(env, &mprim, square).unwrap();
-    let planner = Planner::new(problem.map, problem.set, &problem.planner_options).unwrap();
-    let options = PlanOptions {
-        goal_tolerance_m: Some(0.0),
-        ..PlanOptions::default()
-    };
-    let path = planner
-        .plan(&problem.start, &problem.goal, &options)
-        .unwrap();
-    assert!(path.cost > 0.0);
+    assert!(plan(inscribed) <= on_env1);
 }

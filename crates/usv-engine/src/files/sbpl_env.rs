@@ -3,14 +3,15 @@
 //! map, its start and goal states, its cost rule (nominal speed and turn time from the
 //! file) and its collision test ([`usv_lattice::format::sbpl_cells`]).
 //!
-//! A point robot reproduces SBPL exactly. A polygon footprint is checked on the footprint's
-//! cells at every pose, as SBPL does; SBPL skips that check on actions whose centre cells
-//! cost less than `cost_possibly_circumscribed_thresh` (it trusts the map's inflation),
-//! usv checks every action, which gives the same plans on a map inflated as SBPL expects.
-//! Two cases SBPL treats in ways one cell test cannot are refused with
-//! [`FormatError::Unsupported`]: a polygon with `cost_inscribed_thresh < obsthresh` (SBPL
-//! refuses such cells under the centre only) and a polygon on a graded grid (SBPL prices by
-//! the centre cells, not the footprint's).
+//! A point robot is tested on its centre cells. A polygon footprint is tested as SBPL's
+//! `GetActionCost` tests it ([`usv_lattice::search::SbplCollision`]): the centre cells price
+//! the action and must be below `cost_inscribed_thresh`, and the footprint's cells over the
+//! motion must be below `obsthresh` where the centre cells reach
+//! `cost_possibly_circumscribed_thresh` (elsewhere SBPL trusts the map's inflation, and so
+//! does this). Start and goal are tested on their cells, as SBPL does (its footprint test
+//! of them only warns). The map keeps every value below `max(obsthresh,
+//! cost_inscribed_thresh)` for the polygon test; a value there above 252, which usv's cost
+//! layer cannot hold, is refused ([`FormatError::Unsupported`]).
 
 use std::f64::consts::TAU;
 use std::path::Path;
@@ -184,38 +185,6 @@ impl SbplProblem {
             ))
             .into());
         }
-        if polygon {
-            if env.cost_inscribed_thresh < env.obsthresh {
-                return Err(unsupported(format!(
-                    "a polygon footprint with cost_inscribed_thresh {} below obsthresh {}",
-                    env.cost_inscribed_thresh, env.obsthresh
-                ))
-                .into());
-            }
-            let block = env.blocking_value(true);
-            let mut first = None;
-            let mut other = None;
-            for row in env.cells.chunks((env.width as usize).max(1)) {
-                poll(cancel)?;
-                for &v in row.iter().filter(|&&v| i32::from(v) < block) {
-                    match first {
-                        None => first = Some(v),
-                        Some(f) if f != v => other = Some(v),
-                        Some(_) => {}
-                    }
-                }
-                if other.is_some() {
-                    break;
-                }
-            }
-            if let (Some(first), Some(other)) = (first, other) {
-                return Err(unsupported(format!(
-                    "a polygon footprint on a graded grid (values {first} and {other} below \
-                     obsthresh): SBPL prices by the centre cells only"
-                ))
-                .into());
-            }
-        }
         let mut options: ImportOptions = import_options(None);
         options.name = "sbpl".into();
         options.nominal_speed_m_s = env.nominal_speed_m_s;
@@ -229,7 +198,7 @@ impl SbplProblem {
             };
         }
         let mut set = format::mprim_to_primitive_set(mprim, &options)?;
-        format::apply_sbpl_collision(&mut set, mprim, &footprint)?;
+        format::apply_sbpl_rule(&mut set, mprim, &footprint, &env)?;
         poll(cancel)?;
         let map = env
             .cost_map_cancellable(polygon, cancel)

@@ -29,7 +29,7 @@ pub use mprim::{
     read_mprim, read_mprim_file, write_mprim, write_mprim_file,
 };
 pub use nav2::{Nav2Lattice, nav2_to_primitive_set, read_nav2_json, read_nav2_json_file};
-pub use sbpl_cells::{SbplFootprint, apply_sbpl_collision};
+pub use sbpl_cells::{SbplFootprint, apply_sbpl_collision, apply_sbpl_rule};
 pub use sbpl_env::{
     SbplCell, SbplEnvironment, read_sbpl_env, read_sbpl_env_cancellable, read_sbpl_env_file,
     read_sbpl_env_file_cancellable, sbpl_env_to_string,

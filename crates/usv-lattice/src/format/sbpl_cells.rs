@@ -13,16 +13,23 @@
 //!   the cells it encloses — less those of the footprint at the first pose: these must be
 //!   below `obsthresh`.
 //!
+//! Under SBPL's cost rule a polygon is tested as SBPL tests it ([`apply_sbpl_rule`],
+//! [`crate::search::SbplCollision`]): the centre cells price the action and must be below
+//! `cost_inscribed_thresh`, the motion cells are checked against `obsthresh` only where the
+//! centre cells reach `cost_possibly_circumscribed_thresh`.
+//!
 //! usv's own sweep (the default) takes every cell the footprint touches between the poses
 //! too, which is the safe test for a vessel; the SBPL test can slip a diagonal move between
 //! two cells that touch at a corner, as SBPL does.
 
 use std::collections::BTreeSet;
+use std::sync::Arc;
 
 use super::FormatError;
 use super::mprim::MprimSet;
-use super::sbpl_env::sbpl_cell_of;
+use super::sbpl_env::{SbplEnvironment, sbpl_cell_of};
 use crate::primitive::PrimitiveSet;
+use crate::search::SbplCollision;
 
 /// The robot as SBPL takes it.
 #[derive(Debug, Clone, PartialEq)]
@@ -200,12 +207,62 @@ pub fn sbpl_checked_cells(
 
 /// Gives each primitive of `set` — converted from `mprim` by
 /// [`super::mprim_to_primitive_set`] — the cells SBPL checks (from the file's own poses) as
-/// its swath, so that a search refuses and prices exactly the actions SBPL does.
+/// its swath, so that a search refuses and prices exactly the actions SBPL does for a point
+/// robot. For a polygon every cell SBPL may check is in the swath (a safe test under any
+/// cost model); SBPL's own test of a polygon is [`apply_sbpl_rule`]'s.
 pub fn apply_sbpl_collision(
     set: &mut PrimitiveSet,
     mprim: &MprimSet,
     footprint: &SbplFootprint,
 ) -> Result<(), FormatError> {
+    let order = matched_order(set, mprim, footprint)?;
+    let r = mprim.resolution_m;
+    for (p, k) in set.primitives.iter_mut().zip(order) {
+        let m = &mprim.primitives[k];
+        p.swath = sbpl_checked_cells(footprint, &m.poses, [m.end_dx, m.end_dy], r);
+    }
+    Ok(())
+}
+
+/// As [`apply_sbpl_collision`], and for a polygon also SBPL's own test of it with `env`'s
+/// thresholds ([`PrimitiveSet::sbpl_collision`]): under SBPL's cost rule a search then
+/// prices an action by its centre cells and checks the footprint's cells only where those
+/// reach `cost_possibly_circumscribed_thresh`, as SBPL's `GetActionCost` does.
+pub fn apply_sbpl_rule(
+    set: &mut PrimitiveSet,
+    mprim: &MprimSet,
+    footprint: &SbplFootprint,
+    env: &SbplEnvironment,
+) -> Result<(), FormatError> {
+    apply_sbpl_collision(set, mprim, footprint)?;
+    let SbplFootprint::Polygon(polygon) = footprint else {
+        set.sbpl_collision = None;
+        return Ok(());
+    };
+    let order = matched_order(set, mprim, footprint)?;
+    let r = mprim.resolution_m;
+    let (mut centre_cells, mut footprint_cells) = (Vec::new(), Vec::new());
+    for k in order {
+        let m = &mprim.primitives[k];
+        centre_cells.push(sbpl_centre_cells(&m.poses, r));
+        footprint_cells.push(sbpl_motion_cells(polygon, &m.poses, r));
+    }
+    set.sbpl_collision = Some(Arc::new(SbplCollision {
+        obstacle_cost: env.obsthresh,
+        inscribed_cost: env.cost_inscribed_thresh,
+        circumscribed_cost: env.cost_possibly_circumscribed_thresh,
+        centre_cells,
+        footprint_cells,
+    }));
+    Ok(())
+}
+
+/// For each primitive of `set`, the index of its primitive in `mprim`.
+fn matched_order(
+    set: &PrimitiveSet,
+    mprim: &MprimSet,
+    footprint: &SbplFootprint,
+) -> Result<Vec<usize>, FormatError> {
     if let SbplFootprint::Polygon(p) = footprint
         && (p.len() < 2 || p.iter().flatten().any(|v| !v.is_finite()))
     {
@@ -230,8 +287,7 @@ pub fn apply_sbpl_collision(
         (p.start_angle, p.end_dx, p.end_dy, p.end_angle)
     };
     order.sort_by_key(key);
-    let r = mprim.resolution_m;
-    for (p, k) in set.primitives.iter_mut().zip(order) {
+    for (p, &k) in set.primitives.iter().zip(&order) {
         let m = &mprim.primitives[k];
         let same = usize::from(p.start.heading) == m.start_angle
             && p.end.dx_cells == m.end_dx
@@ -248,9 +304,8 @@ pub fn apply_sbpl_collision(
                 ),
             });
         }
-        p.swath = sbpl_checked_cells(footprint, &m.poses, [m.end_dx, m.end_dy], r);
     }
-    Ok(())
+    Ok(order)
 }
 
 #[cfg(test)]

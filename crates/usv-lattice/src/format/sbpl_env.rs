@@ -115,12 +115,14 @@ impl SbplEnvironment {
         }
     }
 
-    /// The value below which a cell may hold the robot's centre and footprint: a point robot
-    /// is refused on cells at or above `min(obsthresh, cost_inscribed_thresh)` (SBPL checks its
-    /// centre cells against both), a polygon on cells at or above `obsthresh`.
+    /// The value from which a cell is lethal in [`Self::cost_map`]: for a point robot
+    /// `min(obsthresh, cost_inscribed_thresh)` (SBPL checks its centre cells against both);
+    /// for a polygon `max(obsthresh, cost_inscribed_thresh)`, a cell that fails both of
+    /// SBPL's tests — the cells below it keep their values, which SBPL's polygon test
+    /// ([`crate::search::SbplCollision`]) compares with each threshold.
     pub fn blocking_value(&self, polygon: bool) -> i32 {
         if polygon {
-            self.obsthresh
+            self.obsthresh.max(self.cost_inscribed_thresh)
         } else {
             self.obsthresh.min(self.cost_inscribed_thresh)
         }

@@ -17,6 +17,7 @@ use std::sync::Arc;
 use serde::{Deserialize, Serialize};
 
 use crate::lattice::LatticeSpec;
+use crate::search::SbplCollision;
 use free_space::FreeSpaceTable;
 
 /// A local motion state: indices into the lattice's heading set, into the curvature levels
@@ -147,6 +148,12 @@ pub struct PrimitiveSet {
     /// (so never under another cost model or after the primitives change); shared, since
     /// it can hold megabytes.
     pub free_space: Option<Arc<FreeSpaceTable>>,
+    /// SBPL's test of a polygon robot, for a set read with an SBPL environment and a polygon
+    /// footprint ([`crate::format::apply_sbpl_rule`]): a search under SBPL's cost rule tests
+    /// and prices its edges by it (see [`crate::search::SbplCollision`]); under any other
+    /// cost model the swaths, which hold every cell SBPL may check, are used. Not written to
+    /// files.
+    pub sbpl_collision: Option<Arc<SbplCollision>>,
 }
 
 impl PrimitiveSet {
@@ -156,6 +163,7 @@ impl PrimitiveSet {
             spec,
             primitives,
             free_space: None,
+            sbpl_collision: None,
         }
     }
 }

@@ -2,10 +2,12 @@
 //! SBPL's rule, plus curvature, reversing and proximity penalties).
 
 use std::f64::consts::FRAC_PI_4;
+use std::sync::Arc;
 
 use super::error::SearchError;
 use super::nav2_cost::Nav2Cost;
 use super::obstacles::Obstacles;
+use super::sbpl_rule::SbplCollision;
 use crate::lattice::HeadingSet;
 use crate::primitive::Primitive;
 
@@ -35,6 +37,10 @@ pub struct SbplCost {
     pub time_to_turn_45_deg_s: f64,
     /// `additionalactioncostmult` per primitive (index order of the set); empty means 1 for all.
     pub multipliers: Vec<u32>,
+    /// SBPL's test of a polygon robot ([`SbplCollision`]): the edges are then tested and
+    /// priced by their centre and footprint cells as SBPL's `GetActionCost` does, not by
+    /// their swaths. `None`: by the swaths (a point robot's swath is its centre cells).
+    pub collision: Option<Arc<SbplCollision>>,
 }
 
 /// How an edge is priced. Cost of an edge over primitive `p`:
@@ -143,6 +149,7 @@ impl CostModel {
                 nominal_speed_m_s,
                 time_to_turn_45_deg_s,
                 multipliers: Vec::new(),
+                collision: None,
             }),
             ..Self::default()
         }

@@ -19,6 +19,7 @@ use super::obstacles::Obstacles;
 use super::relaxation::{
     Relaxation, Relaxed, chain_costs, relaxed_displacements, swath_chain_length,
 };
+use super::sbpl_rule::SbplEdgeRule;
 use super::state::{LatticeState, StateKey};
 use super::swath_check::{SwathGroup, bbox_of, common_cells, group_swath, reach_of};
 
@@ -98,6 +99,9 @@ pub struct LatticeGraph {
     /// Per [`super::Nav2CellRule`] (row 3 unused), the multiplier of every cell cost: row 0 is
     /// [`CostModel::cell_multiplier`].
     cell_multipliers: Box<[[f64; 256]; 4]>,
+    /// SBPL's polygon test ([`super::SbplCollision`]), under SBPL's rule with one: the
+    /// swaths are then the centre cells.
+    sbpl_rule: Option<SbplEdgeRule>,
 }
 
 fn median_positive(costs: impl Iterator<Item = f64>) -> f64 {
@@ -174,6 +178,19 @@ impl LatticeGraph {
                 reason: "need one multiplier per primitive (or none)",
             });
         }
+        let (sbpl_rule, centre_cells) = match costs.sbpl.as_ref().and_then(|s| s.collision.as_ref())
+        {
+            Some(c) if m == 1 => {
+                let (rule, centres) = SbplEdgeRule::new(c, set.primitives.len())?;
+                (Some(rule), centres)
+            }
+            Some(_) => {
+                return Err(SearchError::InvalidSet(
+                    "SBPL's collision rule needs swaths at the lattice resolution".into(),
+                ));
+            }
+            None => (None, Vec::new()),
+        };
         let nh = headings.len();
         let speeds: Vec<f64> = spec.speeds.iter().map(|s| s.speed_m_s).collect();
         let curvatures: Vec<Vec<f64>> = spec
@@ -202,14 +219,19 @@ impl LatticeGraph {
         for (i, p) in set.primitives.iter().enumerate() {
             poll()?;
             let mut swath: Vec<[i16; 2]> = Vec::with_capacity(p.swath.len());
-            for &[x, y] in &p.swath {
-                let (Ok(x), Ok(y)) = (i16::try_from(x), i16::try_from(y)) else {
-                    return Err(invalid_set(i, "swath offset does not fit in 16 bits"));
-                };
-                swath.push([x, y]);
+            if let Some(centres) = centre_cells.get(i) {
+                // Under SBPL's polygon test the swath is the centre cells (sorted).
+                swath.clone_from(centres);
+            } else {
+                for &[x, y] in &p.swath {
+                    let (Ok(x), Ok(y)) = (i16::try_from(x), i16::try_from(y)) else {
+                        return Err(invalid_set(i, "swath offset does not fit in 16 bits"));
+                    };
+                    swath.push([x, y]);
+                }
+                swath.sort_unstable();
+                swath.dedup();
             }
-            swath.sort_unstable();
-            swath.dedup();
             let (Some(edx), Some(edy)) =
                 (p.end.dx_cells.checked_mul(m), p.end.dy_cells.checked_mul(m))
             else {
@@ -373,6 +395,7 @@ impl LatticeGraph {
             cost_model: costs.clone(),
             cell_multipliers,
             turn_class_slack,
+            sbpl_rule,
         })
     }
 
@@ -518,6 +541,47 @@ impl LatticeGraph {
         max
     }
 
+    /// Whether edges are tested and priced by cell cost ([`Self::edge_cell_cost`]) rather
+    /// than by [`Self::swath_free`]: on a graded map, and under SBPL's polygon test on any.
+    #[inline]
+    pub fn prices_cells<O: Obstacles>(&self, obstacles: &O) -> bool {
+        obstacles.graded() || self.sbpl_rule.is_some()
+    }
+
+    /// The highest cell cost that prices edge `e` from `(col, row)`, [`super::BLOCKED`] if
+    /// the edge is refused: [`Self::swath_cost`], or under SBPL's polygon test SBPL's own
+    /// (see [`super::SbplCollision`]). `cost_clearance` is the start cell's
+    /// [`Obstacles::cost_clearance_cells`] (0 reads every cell): within it no cell costs
+    /// anything. The edge's bounding box must lie inside the map. The one edge evaluation
+    /// of every search (A*, weighted A*, ARA*, SIPP) and of a path's cost.
+    #[inline]
+    pub fn edge_cell_cost<O: Obstacles>(
+        &self,
+        obstacles: &O,
+        col: i32,
+        row: i32,
+        e: &Edge,
+        cost_clearance: f64,
+    ) -> u8 {
+        let swath_max = if cost_clearance > e.reach {
+            0
+        } else {
+            self.swath_cost(obstacles, col, row, e)
+        };
+        match &self.sbpl_rule {
+            None => swath_max,
+            Some(rule) => rule.cost(
+                obstacles,
+                col,
+                row,
+                (e.dx, e.dy),
+                e.primitive,
+                swath_max,
+                cost_clearance,
+            ),
+        }
+    }
+
     /// [`CostModel::cell_multiplier`] of a cell cost, from a table.
     #[inline(always)]
     pub fn cell_multiplier(&self, c: u8) -> f64 {
@@ -582,7 +646,12 @@ impl LatticeGraph {
         let edges = self.edges.iter().map(|e| e.reach);
         let relaxed = self.relaxed.iter().map(|m| m.reach);
         let groups = self.groups.iter().map(|g| g.radius_cells);
-        edges.chain(relaxed).chain(groups).fold(0.0, f64::max)
+        let sbpl = self.sbpl_rule.iter().map(SbplEdgeRule::max_reach);
+        edges
+            .chain(relaxed)
+            .chain(groups)
+            .chain(sbpl)
+            .fold(0.0, f64::max)
     }
 
     pub(crate) fn median_edge_cost(&self) -> f64 {

@@ -393,7 +393,9 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
         let r = lattice.resolution_m();
         let cm = lattice.cost_model();
         let (prox_w, prox_d) = (cm.proximity_weight, cm.proximity_distance_m);
-        let graded = obstacles.graded();
+        // Edges tested and priced by cell cost (a graded map, SBPL's polygon test) or by
+        // swath occupancy.
+        let graded = lattice.prices_cells(obstacles);
         let nav2 = cm.nav2.is_some();
         loop {
             if self.expansions & self.check_mask == 0 {
@@ -519,11 +521,7 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                 // Most successors reach a state again at no lower cost: looking that up
                 // before the swath check spares them the check, with the same result.
                 if graded && !matches!(probe, Probe::NotBetter) {
-                    let cc = if cost_clearance > e.reach {
-                        0
-                    } else {
-                        lattice.swath_cost(obstacles, col, row, e)
-                    };
+                    let cc = lattice.edge_cell_cost(obstacles, col, row, e, cost_clearance);
                     if cc == super::obstacles::BLOCKED {
                         continue;
                     }
@@ -540,7 +538,8 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
                 // dominates is not stored (see `LatticeGraph::turn_class_sibling`).
                 if nav2
                     && !matches!(probe, Probe::NotBetter)
-                    && let Some((other, slack)) = lattice.turn_class_sibling(e.end_local, graded)
+                    && let Some((other, slack)) =
+                        lattice.turn_class_sibling(e.end_local, obstacles.graded())
                 {
                     let okey = StateKey::pack(nc, nr, other).0;
                     let nodes = &self.nodes;
@@ -734,8 +733,8 @@ impl<'s, 'a, O: Obstacles> Run<'s, 'a, O> {
             let e = &l.edges()[(n.edge_stamp & EDGE_MASK) as usize];
             let ps = l.unpack(StateKey(p.key));
             let mut c = e.cost;
-            if obstacles.graded() {
-                let cc = l.swath_cost(obstacles, ps.col, ps.row, e);
+            if l.prices_cells(obstacles) {
+                let cc = l.edge_cell_cost(obstacles, ps.col, ps.row, e, 0.0);
                 if cc > 0 {
                     c = e.cost * l.edge_cell_multiplier(e, cc);
                 }

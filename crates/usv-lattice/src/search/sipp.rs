@@ -453,11 +453,7 @@ impl<'a, O: Obstacles> SippSearch<'a, O> {
                 };
                 // As the static search does: a swath within the state's cost clearance
                 // holds no costly cell, so it is not read (the same answer).
-                let cc = if cost_clearance > e.reach {
-                    0
-                } else {
-                    l.swath_cost(obstacles, col, row, e)
-                };
+                let cc = l.edge_cell_cost(obstacles, col, row, e, cost_clearance);
                 if cc == BLOCKED {
                     continue;
                 }

@@ -402,6 +402,7 @@ pub fn read_usvp_contents_cancellable(
             spec,
             primitives,
             free_space,
+            sbpl_collision: None,
         },
         footprint_m,
         reach_m,

@@ -1,0 +1,337 @@
+//! A polygon robot on graded SBPL grids: usv's A* finds the cost SBPL finds. The oracle is a
+//! Dijkstra over SBPL's (x, y, θ) states that applies `GetActionCost` as SBPL's source
+//! states it, recomputed here from the raw grid values and the `.mprim`'s poses (only the
+//! rasterisation of the polygon at a pose, SBPL's `get_2d_footprint_cells`, is the crate's):
+//! centre cells price the action and must be below `cost_inscribed_thresh`; the footprint's
+//! cells over the motion (less those at its first pose) must be below `obsthresh` only
+//! where the centre cells reach `cost_possibly_circumscribed_thresh`.
+
+use std::cmp::Reverse;
+use std::collections::{BTreeSet, BinaryHeap};
+use std::f64::consts::{FRAC_PI_4, TAU};
+
+use usv_engine::files::SbplProblem;
+use usv_engine::lattice::format::sbpl_cells::sbpl_footprint_cells;
+use usv_engine::lattice::format::{
+    MprimSet, SbplEnvironment, SbplFootprint, read_mprim_file, read_sbpl_env, read_sbpl_env_file,
+    sbpl_env_to_string,
+};
+use usv_engine::{ErrorKind, PlanOptions, Planner};
+
+const DATA: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../usv-lattice/tests/data/");
+
+fn data(name: &str) -> std::path::PathBuf {
+    format!("{DATA}{name}").into()
+}
+
+/// SBPL's `CONTXY2DISC`.
+fn disc(x: f64, r: f64) -> i64 {
+    if x >= 0.0 {
+        (x / r) as i64
+    } else {
+        (x / r) as i64 - 1
+    }
+}
+
+/// When the oracle checks the footprint cells: as SBPL does, or always, or never (the two
+/// others show that the cases exercise the condition).
+#[derive(Clone, Copy, PartialEq)]
+enum FootprintCheck {
+    Sbpl,
+    Always,
+    Never,
+}
+
+/// Per primitive: its centre cells, its footprint cells and its action cost before the
+/// cell multiplier.
+struct Action {
+    start_angle: usize,
+    end: (i64, i64, usize),
+    centre: Vec<(i64, i64)>,
+    footprint: Vec<(i64, i64)>,
+    base_cost: u64,
+}
+
+fn actions(env: &SbplEnvironment, mprim: &MprimSet, polygon: &[[f64; 2]]) -> Vec<Action> {
+    let r = env.cellsize_m;
+    let n = env.num_theta_dirs;
+    mprim
+        .primitives
+        .iter()
+        .map(|p| {
+            let centre = p
+                .poses
+                .iter()
+                .map(|q| (disc(q[0] + r / 2.0, r), disc(q[1] + r / 2.0, r)))
+                .collect();
+            let mut first = BTreeSet::new();
+            sbpl_footprint_cells(polygon, p.poses[0], r, &mut first);
+            let mut all = BTreeSet::new();
+            for &q in &p.poses[1..] {
+                sbpl_footprint_cells(polygon, q, r, &mut all);
+            }
+            let footprint = all
+                .difference(&first)
+                .map(|c| (i64::from(c[0]), i64::from(c[1])))
+                .collect();
+            let linear: f64 = p
+                .poses
+                .windows(2)
+                .map(|q| (q[1][0] - q[0][0]).hypot(q[1][1] - q[0][1]))
+                .sum();
+            let angle = |k: usize| k as f64 * TAU / n as f64;
+            let mut dtheta = (angle(p.end_angle) - angle(p.start_angle)).abs();
+            if dtheta > std::f64::consts::PI {
+                dtheta = TAU - dtheta;
+            }
+            let angular = dtheta / (FRAC_PI_4 / env.time_to_turn_45_deg_s);
+            let base = (1000.0 * (linear / env.nominal_speed_m_s).max(angular)).ceil() as u64
+                * u64::from(p.cost_multiplier);
+            Action {
+                start_angle: p.start_angle,
+                end: (i64::from(p.end_dx), i64::from(p.end_dy), p.end_angle),
+                centre,
+                footprint,
+                base_cost: base,
+            }
+        })
+        .collect()
+}
+
+/// SBPL's `GetActionCost` of `a` from cell `(sx, sy)`, `None` for `INFINITECOST`.
+fn action_cost(
+    env: &SbplEnvironment,
+    a: &Action,
+    (sx, sy): (i64, i64),
+    check: FootprintCheck,
+) -> Option<u64> {
+    let (w, h) = (i64::from(env.width), i64::from(env.height));
+    let value = |x: i64, y: i64| -> Option<i32> {
+        (x >= 0 && y >= 0 && x < w && y < h).then(|| i32::from(env.cells[(y * w + x) as usize]))
+    };
+    let valid = |x: i64, y: i64| value(x, y).is_some_and(|v| v < env.obsthresh);
+    let (tx, ty) = (sx + a.end.0, sy + a.end.1);
+    if !valid(sx, sy) || !valid(tx, ty) || value(tx, ty)? >= env.cost_inscribed_thresh {
+        return None;
+    }
+    let mut max_cost = 0;
+    for &(cx, cy) in &a.centre {
+        max_cost = max_cost.max(value(sx + cx, sy + cy)?);
+        if max_cost >= env.cost_inscribed_thresh {
+            return None;
+        }
+    }
+    let checked = match check {
+        FootprintCheck::Sbpl => max_cost >= env.cost_possibly_circumscribed_thresh,
+        FootprintCheck::Always => true,
+        FootprintCheck::Never => false,
+    };
+    if checked && a.footprint.iter().any(|&(fx, fy)| !valid(sx + fx, sy + fy)) {
+        return None;
+    }
+    let max_cost = max_cost.max(value(sx, sy)?).max(value(tx, ty)?);
+    Some(a.base_cost * (max_cost as u64 + 1))
+}
+
+/// The optimum over SBPL's states from the file's start to its goal.
+fn sbpl_optimum(env: &SbplEnvironment, actions: &[Action], check: FootprintCheck) -> Option<u64> {
+    let (w, h, n) = (
+        i64::from(env.width),
+        i64::from(env.height),
+        env.num_theta_dirs,
+    );
+    let r = env.cellsize_m;
+    let bin = |theta: f64| {
+        let b = TAU / n as f64;
+        (((theta + b / 2.0).rem_euclid(TAU)) / TAU * n as f64) as usize % n
+    };
+    let start = (
+        disc(env.start[0], r),
+        disc(env.start[1], r),
+        bin(env.start[2]),
+    );
+    let goal = (disc(env.goal[0], r), disc(env.goal[1], r), bin(env.goal[2]));
+    let index = |(x, y, t): (i64, i64, usize)| ((y * w + x) as usize) * n + t;
+    let mut best = vec![u64::MAX; (w * h) as usize * n];
+    let mut open = BinaryHeap::new();
+    best[index(start)] = 0;
+    open.push(Reverse((0u64, start)));
+    while let Some(Reverse((g, s))) = open.pop() {
+        if g > best[index(s)] {
+            continue;
+        }
+        if s == goal {
+            return Some(g);
+        }
+        for a in actions.iter().filter(|a| a.start_angle == s.2) {
+            let Some(c) = action_cost(env, a, (s.0, s.1), check) else {
+                continue;
+            };
+            let t = (s.0 + a.end.0, s.1 + a.end.1, a.end.2);
+            if g + c < best[index(t)] {
+                best[index(t)] = g + c;
+                open.push(Reverse((g + c, t)));
+            }
+        }
+    }
+    None
+}
+
+/// usv's optimal cost, `None` when it finds no path.
+fn usv_cost(env: SbplEnvironment, mprim: &MprimSet, polygon: &[[f64; 2]]) -> Option<f64> {
+    let problem = SbplProblem::new(env, mprim, SbplFootprint::Polygon(polygon.to_vec())).unwrap();
+    let planner = Planner::new(problem.map, problem.set, &problem.planner_options).unwrap();
+    let options = PlanOptions {
+        goal_tolerance_m: Some(0.0),
+        ..PlanOptions::default()
+    };
+    match planner.plan(&problem.start, &problem.goal, &options) {
+        Ok(path) => Some(path.cost),
+        Err(e) if e.kind() == ErrorKind::NoPath => None,
+        Err(e) => panic!("{e}"),
+    }
+}
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> u32 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 33) as u32
+    }
+    fn below(&mut self, n: u32) -> u32 {
+        self.next() % n.max(1)
+    }
+}
+
+/// A graded grid with random thresholds (inscribed below, at or above obsthresh; the
+/// circumscribed threshold anywhere from 0 up), values on every side of each.
+fn random_env(base: &SbplEnvironment, rng: &mut Lcg) -> SbplEnvironment {
+    let mut env = base.clone();
+    let (w, h) = (24u32, 18u32);
+    env.width = w;
+    env.height = h;
+    env.obsthresh = 20 + rng.below(30) as i32;
+    env.cost_inscribed_thresh = env.obsthresh - 6 + rng.below(10) as i32;
+    env.cost_possibly_circumscribed_thresh =
+        rng.below(env.cost_inscribed_thresh as u32 + 2) as i32 - 1;
+    let lo = env.obsthresh.min(env.cost_inscribed_thresh);
+    let hi = env.obsthresh.max(env.cost_inscribed_thresh);
+    env.cells = (0..w * h)
+        .map(|_| match rng.below(100) {
+            0..=54 => 0,
+            55..=79 => 1 + rng.below(lo as u32 - 1) as u8,
+            80..=87 if hi > lo => (lo as u32 + rng.below((hi - lo) as u32)) as u8,
+            _ => (hi as u32 + rng.below(3)) as u8,
+        })
+        .collect();
+    let r = env.cellsize_m;
+    let mut cell = |rng: &mut Lcg| {
+        let (x, y) = (rng.below(w), rng.below(h));
+        env.cells[(y * w + x) as usize] = 0;
+        let theta = f64::from(rng.below(16)) * TAU / 16.0;
+        [(f64::from(x) + 0.5) * r, (f64::from(y) + 0.5) * r, theta]
+    };
+    let start = cell(rng);
+    let goal = cell(rng);
+    env.start = start;
+    env.goal = goal;
+    // Through the writer and reader, as a file made with these tools would be.
+    read_sbpl_env(&sbpl_env_to_string(&env)).unwrap()
+}
+
+const POLYGONS: [&[[f64; 2]]; 3] = [
+    // 3 × 1.6 cells, centred.
+    &[
+        [0.0375, 0.02],
+        [-0.0375, 0.02],
+        [-0.0375, -0.02],
+        [0.0375, -0.02],
+    ],
+    // A triangle ahead of the centre.
+    &[[0.05, 0.0], [-0.015, 0.025], [-0.015, -0.025]],
+    // Off centre, longer to the back.
+    &[[0.02, 0.015], [-0.06, 0.015], [-0.06, -0.02], [0.02, -0.02]],
+];
+
+#[test]
+fn polygons_on_graded_grids_cost_what_sbpl_finds() {
+    let base = read_sbpl_env_file(&data("sbpl_env1.cfg")).unwrap();
+    let mprim = read_mprim_file(&data("sbpl_pr2.mprim")).unwrap();
+    let mut rng = Lcg(0x5B_91_2C);
+    let (mut found, mut condition_matters) = (0, 0);
+    for case in 0..36 {
+        let env = random_env(&base, &mut rng);
+        let polygon = POLYGONS[case % POLYGONS.len()];
+        let acts = actions(&env, &mprim, polygon);
+        let oracle = sbpl_optimum(&env, &acts, FootprintCheck::Sbpl);
+        let always = sbpl_optimum(&env, &acts, FootprintCheck::Always);
+        let never = sbpl_optimum(&env, &acts, FootprintCheck::Never);
+        let ours = usv_cost(env.clone(), &mprim, polygon);
+        assert_eq!(
+            ours,
+            oracle.map(|c| c as f64),
+            "case {case}: obsthresh {} inscribed {} circumscribed {}",
+            env.obsthresh,
+            env.cost_inscribed_thresh,
+            env.cost_possibly_circumscribed_thresh
+        );
+        found += usize::from(oracle.is_some());
+        condition_matters += usize::from(oracle != always || oracle != never);
+    }
+    assert!(found >= 12, "only {found} of 36 cases have a path");
+    assert!(
+        condition_matters >= 5,
+        "the circumscribed condition decides only {condition_matters} of 36 cases"
+    );
+}
+
+/// A corridor one cell wide of value 5 between obstacles: the polygon, three cells wide,
+/// overlaps the walls all along. SBPL checks the footprint only where the centre cells
+/// reach `cost_possibly_circumscribed_thresh`: at 6 it plans through (over cells costing
+/// 5, so × 6), at 5 it refuses every action and there is no path.
+#[test]
+fn the_footprint_is_checked_only_from_the_circumscribed_threshold() {
+    let base = read_sbpl_env_file(&data("sbpl_env1.cfg")).unwrap();
+    let mprim = read_mprim_file(&data("sbpl_pr2.mprim")).unwrap();
+    let polygon: &[[f64; 2]] = &[[0.02, 0.02], [-0.02, 0.02], [-0.02, -0.02], [0.02, -0.02]];
+    let mut env = base.clone();
+    let (w, h) = (30u32, 7u32);
+    env.width = w;
+    env.height = h;
+    env.obsthresh = 50;
+    env.cost_inscribed_thresh = 50;
+    env.cells = (0..w * h)
+        .map(|k| if k / w == 3 { 5 } else { 60 })
+        .collect();
+    let r = env.cellsize_m;
+    env.start = [2.5 * r, 3.5 * r, 0.0];
+    env.goal = [22.5 * r, 3.5 * r, 0.0];
+    for (circumscribed, plans) in [(6, true), (5, false), (0, false)] {
+        env.cost_possibly_circumscribed_thresh = circumscribed;
+        let acts = actions(&env, &mprim, polygon);
+        let oracle = sbpl_optimum(&env, &acts, FootprintCheck::Sbpl);
+        let ours = usv_cost(env.clone(), &mprim, polygon);
+        assert_eq!(
+            ours,
+            oracle.map(|c| c as f64),
+            "circumscribed {circumscribed}"
+        );
+        assert_eq!(ours.is_some(), plans, "circumscribed {circumscribed}");
+        if let Some(cost) = ours {
+            // 20 cells straight ahead at 1 m/s over cells of 5: two 8-cell moves and four
+            // 1-cell moves (200 ms and 25 ms each), × 6.
+            assert_eq!(cost, 6.0 * (2.0 * 200.0 + 4.0 * 25.0));
+        }
+    }
+    // The accepted plan's footprint lies on the walls: what SBPL accepts, usv accepts.
+    let acts = actions(&env, &mprim, polygon);
+    let straight = acts
+        .iter()
+        .find(|a| a.start_angle == 0 && a.end == (1, 0, 0))
+        .unwrap();
+    assert!(straight.footprint.iter().any(|&(_, y)| y != 0));
+}
