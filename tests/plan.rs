@@ -415,3 +415,52 @@ fn a_plan_stopped_by_its_budget_exits_3_and_reports_its_work() {
     assert!(report["planning_time_s"].as_f64().is_some_and(|t| t >= 0.0));
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A graded SBPL environment with a `--footprint` polygon plans as SBPL plans it: a
+/// corridor of cells costing 5 between walls the polygon overlaps, goal 20 cells ahead.
+/// With `cost_possibly_circumscribed_thresh` 6 SBPL does not check the footprint there
+/// (two 8-cell and four 1-cell moves, 500 ms × 6); with 5 it does, and there is no path.
+#[test]
+fn sbpl_env_with_a_polygon_on_a_graded_grid_plans_at_sbpl_cost() {
+    use usv_engine::lattice::format::{read_sbpl_env_file, sbpl_env_to_string};
+    let lattice_data = data("crates/usv-lattice/tests/data");
+    let mut env = read_sbpl_env_file(&lattice_data.join("sbpl_env1.cfg")).unwrap();
+    let (w, h) = (30u32, 7u32);
+    env.width = w;
+    env.height = h;
+    env.obsthresh = 50;
+    env.cost_inscribed_thresh = 50;
+    env.cells = (0..w * h)
+        .map(|k| if k / w == 3 { 5 } else { 60 })
+        .collect();
+    let r = env.cellsize_m;
+    env.start = [2.5 * r, 3.5 * r, 0.0];
+    env.goal = [22.5 * r, 3.5 * r, 0.0];
+    let dir = std::env::temp_dir().join(format!("usv-sbpl-polygon-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let json = dir.join("plan.json");
+    for (circumscribed, code) in [(6, 0), (5, 2)] {
+        env.cost_possibly_circumscribed_thresh = circumscribed;
+        let cfg = dir.join(format!("corridor{circumscribed}.cfg"));
+        std::fs::write(&cfg, sbpl_env_to_string(&env)).unwrap();
+        let out = Command::new(env!("CARGO_BIN_EXE_usv"))
+            .arg("plan")
+            .arg("--sbpl-env")
+            .arg(&cfg)
+            .arg("--primitives")
+            .arg(lattice_data.join("sbpl_pr2.mprim"))
+            .args(["--footprint=0.02,0.02;-0.02,0.02;-0.02,-0.02;0.02,-0.02"])
+            .args(["--force", "--json"])
+            .arg(&json)
+            .output()
+            .unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{circumscribed}: {stderr}");
+        if code == 0 {
+            let plan: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+            assert_eq!(plan["cost"].as_f64(), Some(3000.0), "{plan}");
+        }
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -49,3 +49,29 @@ def test_bad_files_are_typed_errors(tmp_path: Path) -> None:
         usv.SbplProblem.load(PR2, PR2)
     with pytest.raises(usv.FileFormatError, match="polygon"):
         usv.SbplProblem.load(ENV1, PR2, footprint=[(0.0, 0.0)])
+
+
+def _corridor(tmp_path: Path, circumscribed: int) -> Path:
+    """A graded SBPL grid: a corridor of cells costing 5 between walls (60) that a
+    4 cm square overlaps, start and goal 20 cells apart on it."""
+    rows = [" ".join(["5" if y == 3 else "60"] * 30) for y in range(7)]
+    cfg = tmp_path / f"corridor{circumscribed}.cfg"
+    cfg.write_text(
+        "discretization(cells): 30 7\nobsthresh: 50\ncost_inscribed_thresh: 50\n"
+        f"cost_possibly_circumscribed_thresh: {circumscribed}\ncellsize(meters): 0.025\n"
+        "nominalvel(mpersecs): 1.0\ntimetoturn45degsinplace(secs): 2.0\n"
+        "start(meters,rads): 0.0625 0.0875 0\nend(meters,rads): 0.5625 0.0875 0\n"
+        "environment:\n" + "\n".join(rows) + "\n"
+    )
+    return cfg
+
+
+def test_a_polygon_on_a_graded_grid_plans_as_sbpl_plans(tmp_path: Path) -> None:
+    # SBPL checks the footprint only where the centre cells reach
+    # cost_possibly_circumscribed_thresh: at 6 the corridor (cells of 5) plans, two 8-cell
+    # and four 1-cell moves at 500 ms × 6; at 5 the walls refuse every move.
+    square = [(0.02, 0.02), (-0.02, 0.02), (-0.02, -0.02), (0.02, -0.02)]
+    path = _plan(usv.SbplProblem.load(_corridor(tmp_path, 6), PR2, footprint=square))
+    assert path.cost == 3000.0
+    with pytest.raises(usv.NoPathError):
+        _plan(usv.SbplProblem.load(_corridor(tmp_path, 5), PR2, footprint=square))
