@@ -64,11 +64,13 @@ fn actions(env: &SbplEnvironment, mprim: &MprimSet, polygon: &[[f64; 2]]) -> Vec
                 .iter()
                 .map(|q| (disc(q[0] + r / 2.0, r), disc(q[1] + r / 2.0, r)))
                 .collect();
-            let mut first = BTreeSet::new();
-            sbpl_footprint_cells(polygon, p.poses[0], r, &mut first);
-            let mut all = BTreeSet::new();
-            for &q in &p.poses[1..] {
-                sbpl_footprint_cells(polygon, q, r, &mut all);
+            // A point (at most one vertex) has no footprint cells.
+            let (mut first, mut all) = (BTreeSet::new(), BTreeSet::new());
+            if polygon.len() > 1 {
+                sbpl_footprint_cells(polygon, p.poses[0], r, &mut first);
+                for &q in &p.poses[1..] {
+                    sbpl_footprint_cells(polygon, q, r, &mut all);
+                }
             }
             let footprint = all
                 .difference(&first)
@@ -177,9 +179,14 @@ fn sbpl_optimum(env: &SbplEnvironment, actions: &[Action], check: FootprintCheck
     None
 }
 
-/// usv's optimal cost, `None` when it finds no path.
+/// usv's optimal cost, `None` when it finds no path; `polygon` empty for a point robot.
 fn usv_cost(env: SbplEnvironment, mprim: &MprimSet, polygon: &[[f64; 2]]) -> Option<f64> {
-    let problem = SbplProblem::new(env, mprim, SbplFootprint::Polygon(polygon.to_vec())).unwrap();
+    let footprint = if polygon.is_empty() {
+        SbplFootprint::Point
+    } else {
+        SbplFootprint::Polygon(polygon.to_vec())
+    };
+    let problem = SbplProblem::new(env, mprim, footprint).unwrap();
     let planner = Planner::new(problem.map, problem.set, &problem.planner_options).unwrap();
     let options = PlanOptions {
         goal_tolerance_m: Some(0.0),
@@ -286,6 +293,35 @@ fn polygons_on_graded_grids_cost_what_sbpl_finds() {
     assert!(
         condition_matters >= 5,
         "the circumscribed condition decides only {condition_matters} of 36 cases"
+    );
+}
+
+/// A point robot where `cost_inscribed_thresh` is above `obsthresh`: SBPL lets an
+/// intermediate centre cell cost up to the former, the end cells only up to the latter.
+#[test]
+fn a_point_with_inscribed_above_obsthresh_costs_what_sbpl_finds() {
+    let base = read_sbpl_env_file(&data("sbpl_env1.cfg")).unwrap();
+    let mprim = read_mprim_file(&data("sbpl_pr2.mprim")).unwrap();
+    let mut rng = Lcg(0x9E_37_79);
+    let (mut found, mut between) = (0, 0);
+    for case in 0..12 {
+        let mut env = random_env(&base, &mut rng);
+        env.cost_inscribed_thresh = env.obsthresh + 1 + rng.below(8) as i32;
+        let acts = actions(&env, &mprim, &[]);
+        let oracle = sbpl_optimum(&env, &acts, FootprintCheck::Sbpl);
+        // What blocking every cell from obsthresh on would give.
+        let mut blocked = env.clone();
+        blocked.cost_inscribed_thresh = env.obsthresh;
+        let strict = sbpl_optimum(&blocked, &acts, FootprintCheck::Sbpl);
+        let ours = usv_cost(env, &mprim, &[]);
+        assert_eq!(ours, oracle.map(|c| c as f64), "case {case}");
+        found += usize::from(oracle.is_some());
+        between += usize::from(oracle != strict);
+    }
+    assert!(found >= 4, "only {found} of 12 cases have a path");
+    assert!(
+        between >= 1,
+        "no case passes a centre cell between the thresholds"
     );
 }
 

@@ -3,7 +3,9 @@
 //! map, its start and goal states, its cost rule (nominal speed and turn time from the
 //! file) and its collision test ([`usv_lattice::format::sbpl_cells`]).
 //!
-//! A point robot is tested on its centre cells. A polygon footprint is tested as SBPL's
+//! A point robot is tested on its centre cells (by SBPL's rule below where
+//! `cost_inscribed_thresh > obsthresh`, which lets an intermediate centre cell cost more
+//! than the end cells may). A polygon footprint is tested as SBPL's
 //! `GetActionCost` tests it ([`usv_lattice::search::SbplCollision`]): the centre cells price
 //! the action and must be below `cost_inscribed_thresh`, and the footprint's cells over the
 //! motion must be below `obsthresh` where the centre cells reach
@@ -175,7 +177,6 @@ impl SbplProblem {
             ))
             .into());
         }
-        let polygon = matches!(footprint, SbplFootprint::Polygon(_));
         if let SbplFootprint::Polygon(vertices) = &footprint
             && (vertices.len() < 3 || vertices.iter().flatten().any(|v| !v.is_finite()))
         {
@@ -198,10 +199,10 @@ impl SbplProblem {
             };
         }
         let mut set = format::mprim_to_primitive_set(mprim, &options)?;
-        format::apply_sbpl_rule(&mut set, mprim, &footprint, &env)?;
+        let sbpl_rule = format::apply_sbpl_rule(&mut set, mprim, &footprint, &env)?;
         poll(cancel)?;
         let map = env
-            .cost_map_cancellable(polygon, cancel)
+            .cost_map_cancellable(sbpl_rule, cancel)
             .map_err(cancelled)?;
         let pose = |c: SbplCell| MapPose {
             x_m: (f64::from(c.x) + 0.5) * env.cellsize_m,

@@ -227,17 +227,26 @@ pub fn apply_sbpl_collision(
 /// As [`apply_sbpl_collision`], and for a polygon also SBPL's own test of it with `env`'s
 /// thresholds ([`PrimitiveSet::sbpl_collision`]): under SBPL's cost rule a search then
 /// prices an action by its centre cells and checks the footprint's cells only where those
-/// reach `cost_possibly_circumscribed_thresh`, as SBPL's `GetActionCost` does.
+/// reach `cost_possibly_circumscribed_thresh`, as SBPL's `GetActionCost` does. A point
+/// robot gets the rule too (without footprint cells) where `cost_inscribed_thresh` is
+/// above `obsthresh`: SBPL then lets an intermediate centre cell cost up to the former,
+/// the end cells only up to the latter, which one blocking value cannot say. Returns
+/// whether the set has the rule (the map must then be made with
+/// [`SbplEnvironment::cost_map`]`(true)`).
 pub fn apply_sbpl_rule(
     set: &mut PrimitiveSet,
     mprim: &MprimSet,
     footprint: &SbplFootprint,
     env: &SbplEnvironment,
-) -> Result<(), FormatError> {
+) -> Result<bool, FormatError> {
     apply_sbpl_collision(set, mprim, footprint)?;
-    let SbplFootprint::Polygon(polygon) = footprint else {
-        set.sbpl_collision = None;
-        return Ok(());
+    let polygon = match footprint {
+        SbplFootprint::Polygon(polygon) => Some(polygon),
+        SbplFootprint::Point if env.cost_inscribed_thresh > env.obsthresh => None,
+        SbplFootprint::Point => {
+            set.sbpl_collision = None;
+            return Ok(false);
+        }
     };
     let order = matched_order(set, mprim, footprint)?;
     let r = mprim.resolution_m;
@@ -245,7 +254,7 @@ pub fn apply_sbpl_rule(
     for k in order {
         let m = &mprim.primitives[k];
         centre_cells.push(sbpl_centre_cells(&m.poses, r));
-        footprint_cells.push(sbpl_motion_cells(polygon, &m.poses, r));
+        footprint_cells.push(polygon.map_or_else(Vec::new, |p| sbpl_motion_cells(p, &m.poses, r)));
     }
     set.sbpl_collision = Some(Arc::new(SbplCollision {
         obstacle_cost: env.obsthresh,
@@ -254,7 +263,7 @@ pub fn apply_sbpl_rule(
         centre_cells,
         footprint_cells,
     }));
-    Ok(())
+    Ok(true)
 }
 
 /// For each primitive of `set`, the index of its primitive in `mprim`.

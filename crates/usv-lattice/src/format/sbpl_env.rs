@@ -115,13 +115,14 @@ impl SbplEnvironment {
         }
     }
 
-    /// The value from which a cell is lethal in [`Self::cost_map`]: for a point robot
-    /// `min(obsthresh, cost_inscribed_thresh)` (SBPL checks its centre cells against both);
-    /// for a polygon `max(obsthresh, cost_inscribed_thresh)`, a cell that fails both of
-    /// SBPL's tests — the cells below it keep their values, which SBPL's polygon test
+    /// The value from which a cell is lethal in [`Self::cost_map`]: for a set tested by
+    /// swaths (a point robot: its centre cells) `min(obsthresh, cost_inscribed_thresh)`; for
+    /// one tested by SBPL's rule (`sbpl_rule`: a polygon, see
+    /// [`crate::format::apply_sbpl_rule`]) `max(obsthresh, cost_inscribed_thresh)`, a cell
+    /// that fails both of SBPL's tests — the cells below it keep their values, which the rule
     /// ([`crate::search::SbplCollision`]) compares with each threshold.
-    pub fn blocking_value(&self, polygon: bool) -> i32 {
-        if polygon {
+    pub fn blocking_value(&self, sbpl_rule: bool) -> i32 {
+        if sbpl_rule {
             self.obsthresh.max(self.cost_inscribed_thresh)
         } else {
             self.obsthresh.min(self.cost_inscribed_thresh)
@@ -133,18 +134,18 @@ impl SbplEnvironment {
     /// other keeps its value as its cost (SBPL multiplies an action's cost by the highest
     /// such value + 1). A traversable value above 252 cannot be held by the cost layer
     /// (Nav2 semantics) and is refused.
-    pub fn cost_map(&self, polygon: bool) -> Result<OccupancyMap, FormatError> {
-        self.cost_map_cancellable(polygon, Cancel::NEVER)
+    pub fn cost_map(&self, sbpl_rule: bool) -> Result<OccupancyMap, FormatError> {
+        self.cost_map_cancellable(sbpl_rule, Cancel::NEVER)
     }
 
     /// As [`Self::cost_map`], polling `cancel` once a row of each pass over the cells
     /// (cancelled: [`FormatError::Cancelled`]).
     pub fn cost_map_cancellable(
         &self,
-        polygon: bool,
+        sbpl_rule: bool,
         cancel: Cancel<'_>,
     ) -> Result<OccupancyMap, FormatError> {
-        let block = self.blocking_value(polygon);
+        let block = self.blocking_value(sbpl_rule);
         let mut costs = Vec::with_capacity(self.cells.len());
         let width = (self.width as usize).max(1);
         for (k, &v) in self.cells.iter().enumerate() {
