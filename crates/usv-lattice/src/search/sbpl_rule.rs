@@ -110,9 +110,12 @@ pub(crate) struct SbplEdgeRule {
     per_primitive: Vec<FootprintCells>,
 }
 
-fn to_i16(cells: &[[i32; 2]]) -> Vec<[i16; 2]> {
+/// Cell offsets, sorted, as the search stores them.
+type Cells = Vec<[i16; 2]>;
+
+fn to_i16(cells: &[[i32; 2]]) -> Cells {
     // Checked by `SbplCollision::validate`.
-    let mut v: Vec<[i16; 2]> = cells.iter().map(|&[x, y]| [x as i16, y as i16]).collect();
+    let mut v: Cells = cells.iter().map(|&[x, y]| [x as i16, y as i16]).collect();
     v.sort_unstable();
     v.dedup();
     v
@@ -124,7 +127,7 @@ impl SbplEdgeRule {
     pub(crate) fn new(
         rule: &Arc<SbplCollision>,
         primitives: usize,
-    ) -> Result<(Self, Vec<Vec<[i16; 2]>>), SearchError> {
+    ) -> Result<(Self, Vec<Cells>), SearchError> {
         rule.validate(primitives)?;
         let mut cells = Vec::new();
         let mut per_primitive = Vec::with_capacity(primitives);
