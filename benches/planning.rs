@@ -9,6 +9,7 @@
 //! stored. The bundled maps are timed by `benches/crossing.rs`.
 
 use std::hint::black_box;
+use std::sync::Arc;
 use std::time::Instant;
 
 use criterion::Criterion;
@@ -16,7 +17,8 @@ use usv_lattice::primitive::PrimitiveSet;
 use usv_lattice::search::synthetic::{sbpl_like_set, synthetic_set};
 use usv_lattice::search::{
     CostModel, FreeSpaceTable, GoalQuery, GridObstacles, HeuristicCache, LatticeGraph,
-    LatticeSearch, Obstacles, PoseQuery, Query, Relaxation, SearchConfig, SearchMode,
+    LatticeSearch, Obstacles, PoseQuery, Query, Relaxation, SbplCollision, SearchConfig,
+    SearchMode,
 };
 
 #[path = "support/peak_alloc.rs"]
@@ -124,6 +126,37 @@ fn cases() -> Vec<Case> {
             table,
         });
     }
+    // SBPL's polygon test on the 16-heading set: the poses' cells price, the swath is the
+    // footprint, checked from cell cost 128 (on the binary map never; on the graded one
+    // near obstacles).
+    let set = sbpl_like_set("nonuniform16", 1.0, 1.0, 0.3, 2.0);
+    let mut costs = CostModel::sbpl(1.0, 2.0);
+    let centre = |p: &usv_lattice::primitive::Primitive| {
+        let mut cells: Vec<[i32; 2]> = p
+            .poses
+            .iter()
+            .map(|q| [q.x_m.round() as i32, q.y_m.round() as i32])
+            .collect();
+        cells.dedup();
+        cells
+    };
+    if let Some(s) = costs.sbpl.as_mut() {
+        s.collision = Some(Arc::new(SbplCollision {
+            obstacle_cost: 253,
+            inscribed_cost: 253,
+            circumscribed_cost: 128,
+            centre_cells: set.primitives.iter().map(centre).collect(),
+            footprint_cells: set.primitives.iter().map(|p| p.swath.clone()).collect(),
+        }));
+    }
+    let lattice = LatticeGraph::new(&set, &costs).unwrap();
+    let table = FreeSpaceTable::compute(&lattice, 12);
+    out.push(Case {
+        name: "sbpl-like16/sbpl-polygon",
+        query: query(&set, [20, 20, 0], [480, 480, 2]),
+        lattice,
+        table,
+    });
     out
 }
 
