@@ -94,7 +94,7 @@ pub use error::MapError;
 pub use georef::{GeoError, Georeference, UTM_REACH_DEG};
 pub use hull_clearance::{HullClearance, HullClearanceMap, HullOutline};
 pub use nearest::{ClosestPoint, ObstacleComponents, first_blocked_on_segment};
-pub use ros::RosMapYaml;
+pub use ros::{MAX_YAML_DEPTH, RosMapYaml};
 
 /// The state of one map cell.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]

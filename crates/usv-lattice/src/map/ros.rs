@@ -19,7 +19,8 @@
 
 use std::path::{Path, PathBuf};
 
-use saphyr::{LoadableYamlNode, Scalar, Yaml};
+use saphyr::{Scalar, Yaml, YamlLoader};
+use saphyr_parser::{Event, Parser, SpannedEventReceiver};
 
 use super::{
     Georeference, Interpretation, MAX_YAML_BYTES, MapError, MapMode, Origin, check_interpretation,
@@ -42,6 +43,45 @@ pub struct RosMapYaml {
     pub cost_image: Option<PathBuf>,
     /// `crs` and `crs_offset`: the projected CRS of the map frame (see [`Georeference`]).
     pub georeference: Option<Georeference>,
+}
+
+/// The deepest nesting of sequences and mappings a map YAML may have. The format is flat
+/// (depth 2: the mapping, then `origin`'s list); the limit keeps a hostile file from
+/// building a tree whose recursive drop, hash and comparison overflow the stack (20 000
+/// nested `- ` on one line, 40 kB, did in `saphyr`'s loader).
+pub const MAX_YAML_DEPTH: usize = 32;
+
+/// Every document of `text`, or the parser's error, or a nesting deeper than
+/// [`MAX_YAML_DEPTH`] (as a message with its line and column). The parser's events are fed
+/// to `saphyr`'s loader one by one, not through `Parser::load` (which recurses once per
+/// level), and the first event too deep stops the load, so no deep tree is ever built.
+/// (The one difference from `Parser::load`: an alias in a later document may name an
+/// anchor of an earlier one; only the first document is read.)
+fn load_documents(text: &str) -> Result<Vec<Yaml<'_>>, String> {
+    let mut loader: YamlLoader<'_, Yaml<'_>> = YamlLoader::default();
+    let mut depth = 0_usize;
+    for event in Parser::new_from_str(text) {
+        let (event, span) = event.map_err(|e| e.to_string())?;
+        match event {
+            Event::SequenceStart(..) | Event::MappingStart(..) => {
+                depth += 1;
+                if depth > MAX_YAML_DEPTH {
+                    return Err(format!(
+                        "nested deeper than {MAX_YAML_DEPTH} levels at line {} column {}",
+                        span.start.line(),
+                        span.start.col() + 1
+                    ));
+                }
+            }
+            Event::SequenceEnd | Event::MappingEnd => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        loader.on_event(event, span);
+        if let Some(e) = loader.error() {
+            return Err(e.to_string());
+        }
+    }
+    Ok(loader.into_documents())
 }
 
 fn describe(v: &Yaml) -> String {
@@ -71,10 +111,7 @@ impl RosMapYaml {
     /// Parses and validates map YAML text; `path` is used in errors only.
     pub fn parse(text: &str, path: &Path) -> Result<Self, MapError> {
         let p = || path.to_path_buf();
-        let docs = Yaml::load_from_str(text).map_err(|e| MapError::Yaml {
-            path: p(),
-            message: e.to_string(),
-        })?;
+        let docs = load_documents(text).map_err(|message| MapError::Yaml { path: p(), message })?;
         let doc = match docs.first() {
             Some(d) if d.is_mapping() => d,
             _ => return Err(MapError::NotAMapping { path: p() }),
@@ -289,6 +326,34 @@ mod tests {
         // map_saver's plain form stays plain
         let m = RosMapYaml::parse(OK, Path::new("x")).unwrap();
         assert!(m.to_yaml_string().starts_with("image: m.pgm\n"));
+    }
+
+    /// A sequence nested 20 000 deep (40 kB, `- - - … x`) overflowed the stack in the
+    /// loaded tree's recursive drop; flow nesting (`[[[…]]]`) and a mapping at the limit too.
+    #[test]
+    fn nesting_deeper_than_the_limit_is_a_yaml_error_not_a_stack_overflow() {
+        let path = Path::new("deep.yaml");
+        let deep = |open: &str, close: &str, n: usize| {
+            format!("{OK}k: {}1{}\n", open.repeat(n), close.repeat(n))
+        };
+        for text in [
+            "- ".repeat(20_000) + "x\n",
+            deep("[", "]", MAX_YAML_DEPTH),
+            deep("{a: ", "}", MAX_YAML_DEPTH),
+        ] {
+            match RosMapYaml::parse(&text, path) {
+                Err(MapError::Yaml { message, .. }) => {
+                    assert!(
+                        message.contains("nested deeper than 32 levels"),
+                        "{message}"
+                    )
+                }
+                other => panic!("{:?}…: {other:?}", &text[..40]),
+            }
+        }
+        // at the limit (the document's mapping is level 1) it loads
+        let m = RosMapYaml::parse(&deep("[", "]", MAX_YAML_DEPTH - 1), path).unwrap();
+        assert_eq!(m, RosMapYaml::parse(OK, path).unwrap());
     }
 
     #[test]
