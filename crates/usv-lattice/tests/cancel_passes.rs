@@ -1,6 +1,7 @@
 //! Cancelling the passes over a map's cells mid-way: building a map from costs, its
 //! blocked cells, the cost layer's distance field the search prepares, the obstacles of a
-//! potential field, and reading an SBPL environment's grid. Each poll a row (or more), so
+//! potential field, and reading an SBPL environment's grid and an `.mprim` set. Each poll a
+//! row (or a primitive, or 1024 poses), so
 //! the wait after a raise is a row's work whatever the map's size. A countdown flag
 //! ([`Cancel::after_polls`]) cancels at a chosen poll: the polls of an uncancelled run are
 //! counted, then the run is cancelled at polls spread over them (each must end with the
@@ -9,7 +10,10 @@
 
 use usv_lattice::cancel::polls::{at as poll_at, count as count_polls, spread as spread_polls};
 use usv_lattice::cancel::{Cancel, Cancelled};
-use usv_lattice::format::{read_sbpl_env, read_sbpl_env_cancellable, sbpl_env_to_string};
+use usv_lattice::format::{
+    MAX_MPRIM_BYTES, read_mprim, read_mprim_cancellable, read_mprim_file, read_sbpl_env,
+    read_sbpl_env_cancellable, sbpl_env_to_string,
+};
 use usv_lattice::map::{MapError, ObstacleComponents, OccupancyMap, Origin};
 use usv_lattice::search::MapObstacles;
 
@@ -157,3 +161,46 @@ fn an_sbpl_grid_is_cancelled_line_by_line_and_its_cost_map_row_by_row() {
         assert!(e.is_cancelled(), "poll {at} of {total}: {e}");
     }
 }
+
+/// Three straight primitives of 2 500 poses each: polled once a primitive and every 1 024
+/// poses, so a long primitive is no longer than 1 024 poses' work between polls.
+#[test]
+fn an_mprim_set_is_cancelled_per_primitive_and_within_long_primitives() {
+    let np = 2500;
+    let mut text =
+        String::from("resolution_m: 1.0\nnumberofangles: 1\ntotalnumberofprimitives: 3\n");
+    for id in 0..3 {
+        text.push_str(&format!(
+            "primID: {id}\nstartangle_c: 0\nendpose_c: {} 0 0\nadditionalactioncostmult: 1\n\
+             intermediateposes: {np}\n",
+            10 + id
+        ));
+        for i in 0..np {
+            let x = f64::from(10 + id) * i as f64 / (np - 1) as f64;
+            text.push_str(&format!("{x} 0.0 0.0\n"));
+        }
+    }
+    let plain = read_mprim(&text).unwrap();
+    let (total, whole) = count_polls(|c| read_mprim_cancellable(&text, c));
+    assert_eq!(whole.unwrap(), plain);
+    // one before the header, one a primitive, two within each primitive's poses
+    assert_eq!(total, 1 + 3 + 3 * 2, "{total} polls");
+    for at in spread_polls(total) {
+        let e = poll_at(at, |c| read_mprim_cancellable(&text, c)).unwrap_err();
+        assert!(e.is_cancelled(), "poll {at} of {total}: {e}");
+    }
+}
+
+/// A file over the cap is refused from its size, before any of it is read (a sparse file:
+/// no disk is used).
+#[test]
+fn an_mprim_file_over_the_cap_is_refused_unread() {
+    let path = std::env::temp_dir().join(format!("usv-big-{}.mprim", std::process::id()));
+    let file = std::fs::File::create(&path).unwrap();
+    file.set_len(MAX_MPRIM_BYTES + 1).unwrap();
+    let e = read_mprim_file(&path).unwrap_err();
+    std::fs::remove_file(&path).unwrap();
+    assert!(!e.is_cancelled());
+    assert!(e.to_string().contains("byte limit"), "{e}");
+}
+

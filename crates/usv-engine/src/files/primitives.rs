@@ -119,6 +119,16 @@ pub(crate) fn read_file_polling(
             Err(e) if e.is_cancelled() => return Err(cancelled(usv_lattice::cancel::Cancelled)),
             read => read?,
         },
+        PrimitiveFileKind::Mprim => match format::read_mprim_file_cancellable(path, cancel) {
+            Err(e) if e.is_cancelled() => return Err(cancelled(usv_lattice::cancel::Cancelled)),
+            read => {
+                let in_file = |e: FormatError| FormatError::InFile {
+                    path: path.display().to_string(),
+                    source: Box::new(e),
+                };
+                format::mprim_to_primitive_set(&read?, &import_options(spec)).map_err(in_file)?
+            }
+        },
         kind => read_file_as(path, kind, spec)?,
     };
     cancel.check().map_err(cancelled)?;

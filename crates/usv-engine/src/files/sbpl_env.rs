@@ -126,8 +126,7 @@ impl SbplProblem {
             u64::from(env.height),
             max_memory_mib,
         )?;
-        let file = format::read_mprim_file(mprim)?;
-        poll(cancel)?;
+        let file = format::read_mprim_file_cancellable(mprim, cancel).map_err(cancelled)?;
         let problem =
             Self::new_cancellable(env, &file, footprint, cancel).map_err(|e| match e {
                 crate::Error::Format(f) => crate::Error::Format(FormatError::InFile {

@@ -25,8 +25,9 @@ mod tokens;
 
 pub use convert::ImportOptions;
 pub use mprim::{
-    MprimPrimitive, MprimSet, mprim_to_primitive_set, mprim_to_string, primitive_set_to_mprim,
-    read_mprim, read_mprim_file, write_mprim, write_mprim_file,
+    MAX_MPRIM_BYTES, MprimPrimitive, MprimSet, mprim_to_primitive_set, mprim_to_string,
+    primitive_set_to_mprim, read_mprim, read_mprim_cancellable, read_mprim_file,
+    read_mprim_file_cancellable, write_mprim, write_mprim_file,
 };
 pub use nav2::{Nav2Lattice, nav2_to_primitive_set, read_nav2_json, read_nav2_json_file};
 pub use sbpl_cells::{SbplFootprint, apply_sbpl_collision};
@@ -168,4 +169,49 @@ impl FormatError {
             source,
         }
     }
+}
+
+/// The text of `path` (at most `limit` bytes, UTF-8), read a MiB at a time with a poll of
+/// `cancel` before each: what the text readers share. Errors name the file (`format` in a
+/// size error).
+pub(crate) fn read_text_capped(
+    path: &std::path::Path,
+    limit: u64,
+    format: &'static str,
+    cancel: crate::cancel::Cancel<'_>,
+) -> Result<String, FormatError> {
+    let io = |e| FormatError::io(path, e);
+    let cancelled = || FormatError::Cancelled.in_file(path);
+    let too_large = |message: String| {
+        FormatError::Invalid {
+            format,
+            primitive: None,
+            message,
+        }
+        .in_file(path)
+    };
+    cancel.check().map_err(|_| cancelled())?;
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > limit {
+        return Err(too_large(format!(
+            "{size} bytes is above the {limit}-byte limit"
+        )));
+    }
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let mut bytes = Vec::with_capacity(usize::try_from(size).unwrap_or(0));
+    let mut chunk = vec![0u8; 1 << 20];
+    loop {
+        cancel.check().map_err(|_| cancelled())?;
+        let n = std::io::Read::read(&mut file, &mut chunk).map_err(io)?;
+        if n == 0 {
+            break;
+        }
+        // a file that grows while it is read
+        if bytes.len() as u64 + n as u64 > limit {
+            return Err(too_large(format!("more than the {limit}-byte limit")));
+        }
+        bytes.extend_from_slice(&chunk[..n]);
+    }
+    String::from_utf8(bytes)
+        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))
 }

@@ -47,9 +47,13 @@ use super::convert::{
 };
 use super::sbpl_env::sbpl_heading_bin;
 use super::tokens::Tokens;
+use crate::cancel::Cancel;
 use crate::lattice::heading::angle_difference;
 use crate::primitive::PrimitiveSet;
 
+/// Largest `.mprim` file read, bytes: far above real sets (SBPL's `pr2.mprim` is 35 kB,
+/// the thesis' 72 primitives of 64 poses 130 kB), far below what would exhaust memory.
+pub const MAX_MPRIM_BYTES: u64 = 64 << 20;
 /// Largest `numberofangles` accepted (heading indices are `u16`).
 pub const MAX_ANGLES: usize = 65535;
 /// End cells and poses must lie within this many cells of the start.
@@ -106,6 +110,17 @@ fn canonical_angle(theta: f64) -> f64 {
 
 /// Parses an SBPL `.mprim` file.
 pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
+    read_mprim_cancellable(text, Cancel::NEVER)
+}
+
+/// Poses read between two polls of the flag (a primitive is polled at its start too).
+const POSES_PER_POLL: usize = 1024;
+
+/// As [`read_mprim`], polling `cancel` once a primitive and once per [`POSES_PER_POLL`]
+/// poses ([`FormatError::Cancelled`] once it is raised).
+pub fn read_mprim_cancellable(text: &str, cancel: Cancel<'_>) -> Result<MprimSet, FormatError> {
+    let poll = || cancel.check().map_err(|_| FormatError::Cancelled);
+    poll()?;
     let mut t = Tokens::new(".mprim", text);
     t.key("resolution_m:")?;
     let (line, resolution_m) = t.float("resolution_m")?;
@@ -132,6 +147,7 @@ pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
     let limit = MAX_EXTENT_CELLS * resolution_m;
     let mut primitives = Vec::with_capacity(total);
     for k in 0..total {
+        poll()?;
         t.primitive = Some(k);
         t.key("primID:")?;
         let (_, id) = t.int::<u32>("primID")?;
@@ -174,6 +190,9 @@ pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
         }
         let mut poses = Vec::with_capacity(np);
         for i in 0..np {
+            if i % POSES_PER_POLL == POSES_PER_POLL - 1 {
+                poll()?;
+            }
             let (line, x) = t.float("pose x")?;
             let (_, y) = t.float("pose y")?;
             let (_, th) = t.float("pose θ")?;
@@ -243,10 +262,19 @@ pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
     })
 }
 
-/// Reads an `.mprim` file from disk.
+/// Reads an `.mprim` file from disk (at most [`MAX_MPRIM_BYTES`]).
 pub fn read_mprim_file(path: &Path) -> Result<MprimSet, FormatError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FormatError::io(path, e))?;
-    read_mprim(&text).map_err(|e| e.in_file(path))
+    read_mprim_file_cancellable(path, Cancel::NEVER)
+}
+
+/// As [`read_mprim_file`], polling `cancel` once per MiB read and as
+/// [`read_mprim_cancellable`] does (cancelled: [`FormatError::Cancelled`] in the file).
+pub fn read_mprim_file_cancellable(
+    path: &Path,
+    cancel: Cancel<'_>,
+) -> Result<MprimSet, FormatError> {
+    let text = super::read_text_capped(path, MAX_MPRIM_BYTES, ".mprim", cancel)?;
+    read_mprim_cancellable(&text, cancel).map_err(|e| e.in_file(path))
 }
 
 /// A number as SBPL writes it (4 decimals) if that is exact, else in full.

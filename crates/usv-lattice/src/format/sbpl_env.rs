@@ -386,42 +386,7 @@ pub fn read_sbpl_env_file_cancellable(
     path: &Path,
     cancel: Cancel<'_>,
 ) -> Result<SbplEnvironment, FormatError> {
-    let io = |e| FormatError::Io {
-        path: path.display().to_string(),
-        source: e,
-    };
-    let cancelled = || FormatError::Cancelled.in_file(path);
-    cancel.check().map_err(|_| cancelled())?;
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    if size > MAX_CFG_BYTES {
-        return Err(FormatError::Invalid {
-            format: FORMAT,
-            primitive: None,
-            message: format!("{size} bytes is above the {MAX_CFG_BYTES}-byte limit"),
-        }
-        .in_file(path));
-    }
-    let mut file = std::fs::File::open(path).map_err(io)?;
-    let mut bytes = Vec::with_capacity(usize::try_from(size).unwrap_or(0));
-    let mut chunk = vec![0u8; 1 << 20];
-    loop {
-        cancel.check().map_err(|_| cancelled())?;
-        let n = std::io::Read::read(&mut file, &mut chunk).map_err(io)?;
-        if n == 0 {
-            break;
-        }
-        if bytes.len() as u64 + n as u64 > MAX_CFG_BYTES {
-            return Err(FormatError::Invalid {
-                format: FORMAT,
-                primitive: None,
-                message: format!("more than the {MAX_CFG_BYTES}-byte limit"),
-            }
-            .in_file(path));
-        }
-        bytes.extend_from_slice(&chunk[..n]);
-    }
-    let text = String::from_utf8(bytes)
-        .map_err(|e| io(std::io::Error::new(std::io::ErrorKind::InvalidData, e)))?;
+    let text = super::read_text_capped(path, MAX_CFG_BYTES, FORMAT, cancel)?;
     read_sbpl_env_cancellable(&text, cancel).map_err(|e| e.in_file(path))
 }
 
