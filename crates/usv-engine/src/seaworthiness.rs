@@ -32,7 +32,8 @@ use usv_dynamics::environment::{Current, Environment, Wind};
 use usv_dynamics::follower::FollowerConfig;
 use usv_dynamics::model::Model;
 
-use usv_lattice::map::{OccupancyMap, Outside};
+use usv_lattice::cancel::Cancel;
+use usv_lattice::map::{DistanceField, OccupancyMap, Outside};
 use usv_lattice::primitive::PrimitiveSet;
 
 use crate::compare::SplitMix64;
@@ -154,7 +155,11 @@ impl SuiteRow {
     }
 }
 
-/// Draws `options.cases_per_map` plannable cases on each map.
+/// The phase a cancel during [`draw_cases`]' distance fields names.
+const DRAWING_THE_CASES: &str = "drawing the suite's cases";
+
+/// Draws `options.cases_per_map` plannable cases on each map (each map's distance field
+/// polls `options.cancel` once a row).
 pub fn draw_cases(
     maps: &[(String, OccupancyMap)],
     set: &PrimitiveSet,
@@ -166,7 +171,13 @@ pub fn draw_cases(
     let mut unplannable = 0;
     let plan_options = options.plan_options();
     for (index, (_, map)) in maps.iter().enumerate() {
-        let field = map.distance_field(Outside::Occupied);
+        let cancel = Cancel::new(options.cancel.as_deref());
+        let field =
+            DistanceField::new_cancellable(map, Outside::Occupied, cancel).map_err(|_| {
+                crate::Error::Cancelled {
+                    during: DRAWING_THE_CASES,
+                }
+            })?;
         let planner = options.planner(map, set)?;
         let (w, h) = (map.width() as usize, map.height() as usize);
         // a map without such clearance anywhere (a narrow canal) gives up after 10 000 draws

@@ -1,6 +1,7 @@
-//! Cancelling the loading phases and the potential field mid-way: a sweep's maps and sets,
-//! an SBPL problem (its `.cfg` and grid), and the APF planner (its obstacles and its
-//! descent). A countdown flag ([`Cancel::after_polls`]) cancels at a chosen poll, so each
+//! Cancelling the loading phases and the potential field mid-way: a sweep's maps, sets and
+//! random pairs, an SBPL problem (its `.cfg`, grid and `.mprim`), the seeded pairs of a map
+//! and the seaworthiness suite's draw (their distance fields), and the APF planner (its
+//! obstacles and its descent). A countdown flag ([`Cancel::after_polls`]) cancels at a chosen poll, so each
 //! test is the same on a busy machine: the polls of an uncancelled run are counted, the run
 //! is cancelled at polls spread over them (each must end with the cancelled error naming
 //! the phase) and, given all of them, it gives the uncancelled answer. Behaviour only,
@@ -9,7 +10,9 @@
 use std::path::{Path, PathBuf};
 
 use usv_engine::apf::{self, ApfOptions};
-use usv_engine::files::SbplProblem;
+use usv_engine::compare::{sample_pairs, sample_pairs_cancellable};
+use usv_engine::files::{SbplProblem, load_map};
+use usv_engine::seaworthiness::{SuiteOptions, draw_cases};
 use usv_engine::lattice::cancel::Cancel;
 use usv_engine::lattice::cancel::polls::{
     at as poll_at, count as count_polls, spread as spread_polls,
@@ -77,19 +80,30 @@ fn a_sweep_is_cancelled_while_its_map_and_set_are_read() {
             .unwrap();
         assert_cancelled(&e, &phases, at);
     }
-    // early: in the map; late: in the set
+    // early: in the map; then in the set; last, in the random pairs' distance field
     let e = poll_at(h as u64 / 2, |c| Sweep::load_cancellable(&path, c))
         .err()
         .unwrap();
     assert_cancelled(&e, &["reading the map"], h as u64 / 2);
-    let e = poll_at(total - 3, |c| Sweep::load_cancellable(&path, c))
+    let map = load_map(&dir.join("open.pgm"), Some(1.0)).unwrap();
+    let (field_polls, _) =
+        count_polls(|c| sample_pairs_cancellable(&map, 2, 1, 0.0, 100.0, c).map(|_| ()));
+    assert!(field_polls >= h as u64, "{field_polls} polls in the field");
+    let in_set = total - field_polls - 3;
+    let e = poll_at(in_set, |c| Sweep::load_cancellable(&path, c))
         .err()
         .unwrap();
     assert_cancelled(
         &e,
         &["reading the primitive set", "loading the sweep"],
-        total - 3,
+        in_set,
     );
+    for at in [total - field_polls + 1, total - 1] {
+        let e = poll_at(at, |c| Sweep::load_cancellable(&path, c))
+            .err()
+            .unwrap();
+        assert_cancelled(&e, &["loading the sweep"], at);
+    }
     std::fs::remove_dir_all(&dir).unwrap();
 }
 
@@ -185,3 +199,33 @@ fn the_potential_field_is_cancelled_in_its_obstacles_and_in_its_descent() {
         scene_polls / 2,
     );
 }
+
+/// The seeded pairs of a map poll once a row of its distance field (seconds of work on an
+/// 8000 × 8000 map); given every poll, the same pairs as the uncancellable draw.
+#[test]
+fn seeded_pairs_are_cancelled_in_their_distance_field() {
+    let map = bundled::crossing().unwrap().map;
+    let draw = |c: Cancel<'_>| sample_pairs_cancellable(&map, 4, 7, 20.0, 200.0, c);
+    let (total, whole) = count_polls(draw);
+    assert_eq!(whole.unwrap(), sample_pairs(&map, 4, 7, 20.0, 200.0));
+    assert!(total >= u64::from(map.height()), "{total} polls");
+    for at in spread_polls(total) {
+        assert!(poll_at(at, draw).is_err(), "poll {at} of {total}");
+    }
+}
+
+/// The suite's draw computes each map's distance field before its planner: a raised flag
+/// stops it there, in the field, not later in a plan.
+#[test]
+fn the_seaworthiness_draw_is_cancelled_in_its_distance_field() {
+    let maps = vec![("crossing".to_string(), bundled::crossing().unwrap().map)];
+    let set = bundled::gunnerus_primitives().unwrap();
+    let raised = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(true));
+    let options = SuiteOptions {
+        cancel: Some(raised),
+        ..SuiteOptions::default()
+    };
+    let e = draw_cases(&maps, &set, &options).err().unwrap();
+    assert_cancelled(&e, &["drawing the suite's cases"], 0);
+}
+

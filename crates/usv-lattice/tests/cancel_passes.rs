@@ -203,4 +203,3 @@ fn an_mprim_file_over_the_cap_is_refused_unread() {
     assert!(!e.is_cancelled());
     assert!(e.to_string().contains("byte limit"), "{e}");
 }
-

@@ -19,7 +19,7 @@ mod table;
 pub use table::{Summary, summarise};
 
 pub use figure::{Panel, figure_svg, thesis_panel, thesis_panel_cancellable};
-pub use pairs::{Pair, SplitMix64, map_seed, sample_pairs};
+pub use pairs::{Pair, SplitMix64, map_seed, sample_pairs, sample_pairs_cancellable};
 
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -230,14 +230,18 @@ pub fn compare(
         let planner =
             Planner::new_cancellable(m.map.clone(), set.clone(), &PlannerOptions::default(), flag)?;
         let (w, h) = m.map.size_m();
-        let pairs = sample_pairs(
+        let cancel = Cancel::new(flag);
+        let pairs = sample_pairs_cancellable(
             &m.map,
             options.pairs_per_map,
             map_seed(options.seed, m.name),
             options.clearance_m,
             options.separation_fraction * w.min(h),
-        );
-        let cancel = Cancel::new(flag);
+            cancel,
+        )
+        .map_err(|_| Error::Cancelled {
+            during: "comparing the planners",
+        })?;
         let field = apf::MapField::new_cancellable(&m.map, apf_options.range_m(), cancel).map_err(
             |_| Error::Cancelled {
                 during: "comparing the planners",

@@ -3,7 +3,8 @@
 
 use serde::{Deserialize, Serialize};
 
-use usv_lattice::map::{OccupancyMap, Outside};
+use usv_lattice::cancel::{Cancel, Cancelled};
+use usv_lattice::map::{DistanceField, OccupancyMap, Outside};
 
 use crate::pose::MapPose;
 
@@ -69,6 +70,51 @@ pub fn sample_pairs(
     separation_m: f64,
 ) -> Vec<Pair> {
     let field = map.distance_field(Outside::Occupied);
+    pairs_in(map, &field, count, seed, clearance_m, separation_m)
+}
+
+/// As [`sample_pairs`], polling `cancel` once a row of the map's distance field (the slow
+/// part on a large map: seconds on 8000 × 8000 cells); the same pairs when not cancelled.
+///
+/// ```
+/// use std::sync::atomic::AtomicBool;
+/// use usv_engine::compare::{sample_pairs, sample_pairs_cancellable};
+/// use usv_engine::lattice::cancel::{Cancel, Cancelled};
+/// let map = usv_engine::bundled::crossing().unwrap().map;
+/// let pairs = sample_pairs_cancellable(&map, 3, 7, 20.0, 200.0, Cancel::NEVER);
+/// assert_eq!(pairs, Ok(sample_pairs(&map, 3, 7, 20.0, 200.0)));
+/// let raised = AtomicBool::new(true);
+/// let cancel = Cancel::new(Some(&raised));
+/// assert_eq!(sample_pairs_cancellable(&map, 3, 7, 20.0, 200.0, cancel), Err(Cancelled));
+/// ```
+pub fn sample_pairs_cancellable(
+    map: &OccupancyMap,
+    count: usize,
+    seed: u64,
+    clearance_m: f64,
+    separation_m: f64,
+    cancel: Cancel<'_>,
+) -> Result<Vec<Pair>, Cancelled> {
+    let field = DistanceField::new_cancellable(map, Outside::Occupied, cancel)?;
+    Ok(pairs_in(
+        map,
+        &field,
+        count,
+        seed,
+        clearance_m,
+        separation_m,
+    ))
+}
+
+/// The pairs of [`sample_pairs`], drawn with the map's distance field.
+fn pairs_in(
+    map: &OccupancyMap,
+    field: &DistanceField,
+    count: usize,
+    seed: u64,
+    clearance_m: f64,
+    separation_m: f64,
+) -> Vec<Pair> {
     let (w, h) = (map.width(), map.height());
     let mut rng = SplitMix64::new(seed);
     let draw = |rng: &mut SplitMix64| -> Option<(f64, f64)> {

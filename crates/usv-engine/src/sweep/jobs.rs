@@ -30,7 +30,14 @@ pub(super) fn conditions(grid: Option<&EnvironmentGrid>) -> Vec<((f64, f64), (f6
         .collect()
 }
 
-pub(super) fn expand_jobs(spec: &SweepSpec, inputs: &SweepInputs, path: &Path) -> Result<Vec<Job>> {
+/// The jobs of `spec` on `inputs`; `cancel` is polled while the random pairs are drawn
+/// (once a row of each map's distance field).
+pub(super) fn expand_jobs(
+    spec: &SweepSpec,
+    inputs: &SweepInputs,
+    path: &Path,
+    cancel: Cancel<'_>,
+) -> Result<Vec<Job>> {
     let mut per_map: Vec<Vec<(MapPose, MapPose)>> = vec![Vec::new(); inputs.maps.len()];
     for (i, p) in spec.scenarios.pairs.iter().enumerate() {
         let m = inputs
@@ -79,11 +86,18 @@ pub(super) fn expand_jobs(spec: &SweepSpec, inputs: &SweepInputs, path: &Path) -
         }
         for (m, (name, map)) in inputs.maps.iter().enumerate() {
             let seed = map_seed(spec.seed, name);
-            per_map[m].extend(
-                sample_pairs(map, r.pairs_per_map, seed, r.clearance_m, r.separation_m)
-                    .into_iter()
-                    .map(|p| (p.start, p.goal)),
-            );
+            let pairs = sample_pairs_cancellable(
+                map,
+                r.pairs_per_map,
+                seed,
+                r.clearance_m,
+                r.separation_m,
+                cancel,
+            )
+            .map_err(|_| Error::Cancelled {
+                during: inputs::LOADING_THE_SWEEP,
+            })?;
+            per_map[m].extend(pairs.into_iter().map(|p| (p.start, p.goal)));
         }
     }
     let mut jobs = Vec::new();

@@ -53,7 +53,7 @@ use rayon::prelude::*;
 use usv_dynamics::model::Model;
 use usv_lattice::cancel::Cancel;
 
-use crate::compare::{map_seed, sample_pairs};
+use crate::compare::{map_seed, sample_pairs_cancellable};
 use crate::error::{Error, ErrorKind, Result};
 use crate::follow::{FollowOptions, FollowerChoice, environment_from_compass, sail_planned};
 use crate::options::{PlanOptions, PlannerOptions};
@@ -170,7 +170,7 @@ impl Sweep {
         cancel: Cancel<'_>,
     ) -> Result<Self> {
         let inputs = SweepInputs::load_cancellable(&spec, base_dir, spec_path, cancel)?;
-        Self::new(spec, inputs, spec_path)
+        Self::new(spec, inputs, spec_path, cancel)
     }
 
     /// The sweep as plain bytes (its spec and every map, primitive set and vessel it
@@ -191,10 +191,10 @@ impl Sweep {
             message: e.to_string(),
         })?;
         let (spec, inputs) = packed.unpack()?;
-        Self::new(spec, inputs, path)
+        Self::new(spec, inputs, path, Cancel::NEVER)
     }
 
-    fn new(spec: SweepSpec, inputs: SweepInputs, path: &Path) -> Result<Self> {
+    fn new(spec: SweepSpec, inputs: SweepInputs, path: &Path, cancel: Cancel<'_>) -> Result<Self> {
         let columns =
             SweepTable::select(spec.record.columns.as_deref()).map_err(|m| spec_error(path, m))?;
         let planner_options = PlannerOptions {
@@ -269,7 +269,7 @@ impl Sweep {
                 (Some(options), sails)
             }
         };
-        let jobs = expand_jobs(&spec, &inputs, path)?;
+        let jobs = expand_jobs(&spec, &inputs, path, cancel)?;
         let models = inputs
             .vessels
             .iter()
