@@ -12,12 +12,12 @@ use std::path::{Path, PathBuf};
 use usv_engine::apf::{self, ApfOptions};
 use usv_engine::compare::{sample_pairs, sample_pairs_cancellable};
 use usv_engine::files::{SbplProblem, load_map};
-use usv_engine::seaworthiness::{SuiteOptions, draw_cases};
 use usv_engine::lattice::cancel::Cancel;
 use usv_engine::lattice::cancel::polls::{
     at as poll_at, count as count_polls, spread as spread_polls,
 };
 use usv_engine::lattice::format::SbplFootprint;
+use usv_engine::seaworthiness::{SuiteOptions, draw_cases};
 use usv_engine::sweep::Sweep;
 use usv_engine::{Error, ErrorKind, MapPose, bundled};
 
@@ -228,4 +228,3 @@ fn the_seaworthiness_draw_is_cancelled_in_its_distance_field() {
     let e = draw_cases(&maps, &set, &options).err().unwrap();
     assert_cancelled(&e, &["drawing the suite's cases"], 0);
 }
-

@@ -116,7 +116,7 @@ pub fn read_mprim(text: &str) -> Result<MprimSet, FormatError> {
 /// Poses read between two polls of the flag (a primitive is polled at its start too).
 const POSES_PER_POLL: usize = 1024;
 
-/// As [`read_mprim`], polling `cancel` once a primitive and once per [`POSES_PER_POLL`]
+/// As [`read_mprim`], polling `cancel` once a primitive and once per 1024
 /// poses ([`FormatError::Cancelled`] once it is raised).
 pub fn read_mprim_cancellable(text: &str, cancel: Cancel<'_>) -> Result<MprimSet, FormatError> {
     let poll = || cancel.check().map_err(|_| FormatError::Cancelled);
