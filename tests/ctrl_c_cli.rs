@@ -16,8 +16,9 @@
 //!    the feeding stops.
 //!
 //! The one assumption left is that the CLI's Ctrl-C thread, which raises the flag, runs
-//! within the [`FEED_FOR`] seconds of feeding (else the CLI reads a truncated PGM and the
-//! test fails with its message); no step waits on a guessed delay.
+//! within the [`FEED_FOR`] seconds of feeding (else the pipe ends, the CLI refuses the
+//! image with exit 4 and the test fails with its message); no step waits on a guessed
+//! delay.
 #![cfg(target_os = "linux")]
 
 use std::io::Write;
@@ -32,11 +33,12 @@ use nix::sys::stat::Mode;
 use nix::unistd::{Pid, mkfifo};
 
 /// How long the map is fed before the test gives up on the cancel (an upper bound, not a
-/// delay: a cancelled CLI stops the feeding within a few milliseconds).
-const FEED_FOR: Duration = Duration::from_secs(20);
+/// delay: a cancelled CLI stops the feeding within a few milliseconds). At most 64 MiB a
+/// second, so under the reader's 1 GiB file cap.
+const FEED_FOR: Duration = Duration::from_secs(10);
 
-/// The image the pipe claims: 20 000 × 20 000, 400 MB, more than is ever fed (about
-/// 64 MiB a second for [`FEED_FOR`] is under the reader's 1 GiB file cap too).
+/// The image the pipe claims (20 000 × 20 000); the reader reads the whole file before
+/// decoding it, so only a run that is never cancelled gets to the size.
 const PGM_HEADER: &[u8] = b"P5\n20000 20000\n255\n";
 
 /// Pixels fed before the SIGINT: more than a pipe holds (64 KiB) and than the reader
