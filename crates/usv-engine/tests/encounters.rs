@@ -457,10 +457,16 @@ mod suite {
             turn_deg: -30.0,
             speed_factor: 1.0,
         };
-        assert_eq!(case.with_deviation(&d).unwrap().truth.options, case.truth.options);
+        assert_eq!(
+            case.with_deviation(&d).unwrap().truth.options,
+            case.truth.options
+        );
         value["traffic"]["options"] = serde_json::json!({"min_passing_distance_m": -1});
         let e = Case::parse(&value.to_string(), &path).unwrap_err();
-        assert!(e.to_string().contains("options.min_passing_distance_m"), "{e}");
+        assert!(
+            e.to_string().contains("options.min_passing_distance_m"),
+            "{e}"
+        );
     }
 
     /// The blind baseline runs into the head-on target, in plan and in closed loop: the

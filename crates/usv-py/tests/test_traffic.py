@@ -27,6 +27,20 @@ START = (150.0, 30.0, math.pi / 2)
 GOAL = (150.0, 270.0, math.pi / 2)
 
 
+def cli_plan(pgm, traffic, folder):
+    """`usv plan` from START to GOAL among `traffic` (a traffic file's object): its JSON."""
+    traffic_file = folder / "traffic.json"
+    traffic_file.write_text(json.dumps(traffic))
+    out = folder / "cli.json"
+    r = run_cli(
+        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
+        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
+        "--json", out,
+    )
+    assert r.returncode == 0, r.stderr
+    return json.loads(out.read_text())
+
+
 @pytest.fixture(scope="module")
 def sea(tmp_path_factory):
     """A 300 x 300 m open-water map at 1 m cells, as an image file and a planner."""
@@ -52,16 +66,7 @@ def test_a_plan_among_traffic_keeps_the_passing_distance_and_matches_the_cli(sea
     assert planner.plan(START, GOAL).traffic is None
 
     # the same plan as the CLI for the same input
-    traffic_file = tmp_path / "traffic.json"
-    traffic_file.write_text(json.dumps({"targets": [PASSING]}))
-    out = tmp_path / "cli.json"
-    r = run_cli(
-        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
-        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
-        "--json", out,
-    )
-    assert r.returncode == 0, r.stderr
-    cli = json.loads(out.read_text())
+    cli = cli_plan(pgm, {"targets": [PASSING]}, tmp_path)
     assert np.array_equal(np.array(cli["poses"]), path.poses)
     ours = json.loads(path.to_json())
     assert ours["traffic"]["targets"] == cli["traffic"]["targets"]
@@ -293,16 +298,8 @@ def test_the_traffic_options_reach_the_plan_as_from_the_cli(sea, tmp_path):
     assert traffic.options["port_turn_weight"] == usv.Traffic([PASSING]).options["port_turn_weight"]
     assert np.array_equal(planner.plan(START, GOAL, traffic=traffic).poses, path.poses)
     # the CLI reads them from the file and plans the same
-    traffic_file = tmp_path / "traffic.json"
-    traffic_file.write_text(json.dumps({"targets": [PASSING], "options": wide}))
-    out = tmp_path / "cli.json"
-    r = run_cli(
-        require_cli(), "plan", "--map", pgm, "--resolution", "1", "--primitives", GUNNERUS_USVP,
-        "--start", "150,30,90", "--goal", "150,270,90", "--traffic", traffic_file,
-        "--json", out,
-    )
-    assert r.returncode == 0, r.stderr
-    assert np.array_equal(np.array(json.loads(out.read_text())["poses"]), path.poses)
+    cli = cli_plan(pgm, {"targets": [PASSING], "options": wide}, tmp_path)
+    assert np.array_equal(np.array(cli["poses"]), path.poses)
 
 
 @pytest.mark.parametrize(
