@@ -240,5 +240,6 @@ fn the_seaworthiness_draw_is_cancelled_not_counted_unplannable() {
     let Err(e) = usv_engine::seaworthiness::draw_cases(&maps, &s.primitives, &options) else {
         panic!("a raised flag did not cancel the draw")
     };
-    assert_cancelled(&e, "preparing the planner");
+    // the draw's distance field is the first phase that polls
+    assert_cancelled(&e, "drawing the suite's cases");
 }
