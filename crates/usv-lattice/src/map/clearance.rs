@@ -57,21 +57,8 @@ impl OccupancyMap {
         }
         let limit = margin_m / self.resolution;
         let limit2 = limit * limit;
-        for (i, &d2) in squared_cells(&dilated, w, h, cancel)?.iter().enumerate() {
-            if i % w.max(1) == 0 {
-                cancel.check()?;
-            }
-            if d2 != INF_SQ && (d2 as f64) < limit2 && self.blocked[i] == 0 {
-                out.cells[i] = Occupancy::Occupied;
-                out.blocked[i] = 1;
-                if let Some(v) = &mut out.values {
-                    v[i] = 100;
-                }
-                if let Some(c) = &mut out.costs {
-                    c[i] = super::LETHAL_COST;
-                }
-            }
-        }
+        let d2 = squared_cells(&dilated, w, h, cancel)?;
+        out.occupy_where(&d2, |d| (d as f64) < limit2, cancel)?;
         Ok(out)
     }
 
@@ -103,21 +90,34 @@ impl OccupancyMap {
             super::Outside::Free,
             cancel,
         )?;
+        out.occupy_where(&d2, |d| (d as f64) <= limit2, cancel)?;
+        Ok(out)
+    }
+
+    /// Occupies every free cell whose squared distance `d2` (in cells², [`INF_SQ`] for
+    /// none) passes `near` (polled once a row).
+    fn occupy_where(
+        &mut self,
+        d2: &[u64],
+        near: impl Fn(u64) -> bool,
+        cancel: Cancel<'_>,
+    ) -> Result<(), Cancelled> {
+        let w = (self.width as usize).max(1);
         for (i, &d) in d2.iter().enumerate() {
-            if i % w.max(1) == 0 {
+            if i % w == 0 {
                 cancel.check()?;
             }
-            if d != INF_SQ && (d as f64) <= limit2 && self.blocked[i] == 0 {
-                out.cells[i] = Occupancy::Occupied;
-                out.blocked[i] = 1;
-                if let Some(v) = &mut out.values {
+            if d != INF_SQ && near(d) && self.blocked[i] == 0 {
+                self.cells[i] = Occupancy::Occupied;
+                self.blocked[i] = 1;
+                if let Some(v) = &mut self.values {
                     v[i] = 100;
                 }
-                if let Some(c) = &mut out.costs {
+                if let Some(c) = &mut self.costs {
                     c[i] = super::LETHAL_COST;
                 }
             }
         }
-        Ok(out)
+        Ok(())
     }
 }
